@@ -1,0 +1,26 @@
+# Quick start: `make run` and `make test`. Both create .venv when it is missing or when
+# pyproject.toml changed since the last install, and are no-ops for set-up otherwise.
+PYTHON ?= python3.11
+VENV := .venv
+BIN := $(VENV)/bin
+STAMP := $(VENV)/.installed
+EXTRAS := test,can,camera,record
+
+.PHONY: run test venv clean
+
+$(STAMP): pyproject.toml
+	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV) || python3 -m venv $(VENV)
+	$(BIN)/python -m pip install -q --upgrade pip
+	$(BIN)/python -m pip install -q -e ".[$(EXTRAS)]"
+	@touch $(STAMP)
+
+venv: $(STAMP)
+
+run: $(STAMP)
+	$(BIN)/tacframe run examples/sim-air.yaml --set world.object=glue_bottle --picture out/sim-air.png
+
+test: $(STAMP)
+	$(BIN)/python -m pytest -x -q -n auto
+
+clean:
+	rm -rf $(VENV) out .pytest_cache
