@@ -1,0 +1,5 @@
+import sys
+
+from tacframe.cli import main
+
+sys.exit(main())

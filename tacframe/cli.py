@@ -1,0 +1,171 @@
+"""The command line. Exit codes come from :mod:`tacframe.errors`, mapped in one place."""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from typing import Sequence
+
+import numpy as np
+
+from tacframe import __version__
+from tacframe.errors import EXIT_BY_OUTCOME, EXIT_USAGE, TacframeError, UsageError, exit_code_for
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):  # argparse exits 2 with usage, which matches our contract
+        self.print_usage(sys.stderr)
+        print(f"{self.prog}: error: {message}", file=sys.stderr)
+        raise SystemExit(EXIT_USAGE)
+
+
+def _config_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("config", help="the YAML config")
+    p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
+                   help="override a dotted key, the value parsed as YAML (repeatable)")
+
+
+def build_parser(manager) -> argparse.ArgumentParser:
+    parser = _Parser(prog="tacframe", description="Tactile in-hand reorientation framework.")
+    parser.add_argument("--version", action="version", version=f"tacframe {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+
+    p = sub.add_parser("run", help="run a task on the rig a config names")
+    _config_args(p)
+    p.add_argument("--seed", type=int, default=0, help="seed for simulation and noise (default 0)")
+    p.add_argument("--json", action="store_true", help="print exactly one JSON object on stdout")
+    p.add_argument("--record", metavar="PATH", help="record the episode (needs a recorder plugin)")
+    p.add_argument("--picture", metavar="PNG", help="write a picture of the final state, where the "
+                   "world can render one")
+    p.add_argument("--quiet", action="store_true", help="no progress on stderr")
+    p.set_defaults(func=cmd_run)
+
+    p = sub.add_parser("check", help="validate a config; exit 0, or 2 with the located error")
+    _config_args(p)
+    p.set_defaults(func=cmd_check)
+
+    p = sub.add_parser("plugins", help="list plugins, their status and drivers")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=cmd_plugins)
+
+    p = sub.add_parser("probe", help="open each configured driver, read a few samples, close it")
+    _config_args(p)
+    p.add_argument("--frames", type=int, default=5, help="samples per driver (default 5)")
+    p.add_argument("--json", action="store_true")
+    p.add_argument("--timeout", type=float, default=2.0, help="seconds to wait for each sample")
+    p.set_defaults(func=cmd_probe)
+
+    for spec in manager.commands:
+        p = sub.add_parser(spec.name, help=spec.help)
+        spec.configure(p)
+        p.set_defaults(func=lambda args, _run=spec.run: _run(args))
+    return parser
+
+
+def _load(args, manager, require=()):
+    from tacframe import config
+    from tacframe.method.params import PHASE_PARAMS, TASK_PARAMS
+    return config.load(args.config, manager.registry, args.overrides, require=require,
+                       task_params=TASK_PARAMS, phase_params=PHASE_PARAMS)
+
+
+RUN_REQUIRES = ("tactile", "gripper", "arm", "pose", "task")
+
+
+def cmd_check(args, manager) -> int:
+    cfg = _load(args, manager, RUN_REQUIRES)
+    print(f"{args.config}: ok ({len(cfg.roles)} drivers, {len(cfg.task['phases'])} phase(s))",
+          file=sys.stderr)
+    return 0
+
+
+def cmd_plugins(args, manager) -> int:
+    infos = [i.as_json() for i in manager.infos]
+    if args.json:
+        print(json.dumps({"plugins": infos}))
+        return 0
+    for i in infos:
+        drivers = ", ".join(f"{d['kind']}:{d['name']}" for d in i["drivers"]) or "-"
+        line = f"{i['name']:<12} {i['distribution']} {i['version']}  {i['status']}  {drivers}"
+        print(line)
+        if i["error"]:
+            print(f"    error: {i['error']}")
+    return 0
+
+
+def cmd_run(args, manager) -> int:
+    from tacframe.host import Host
+    cfg = _load(args, manager, RUN_REQUIRES)
+    options = {"record": args.record, "picture": args.picture, "config": cfg}
+    observers = manager.observers_for(options)
+    if args.record and not observers:
+        raise UsageError("--record needs a recorder plugin; none is installed")
+    host = Host(cfg, manager, seed=args.seed, observers=observers, quiet=args.quiet or False)
+    result = host.run()
+    if args.picture and host.rig.world is not None and hasattr(host.rig.world, "last_picture"):
+        result["picture"] = host.rig.world.last_picture
+    if args.json:
+        print(json.dumps(result, default=_jsonable))
+    else:
+        print(f"{result['outcome']}: {result['reason']} (error {result['final_error_deg']}°, "
+              f"slip {result['max_slip_mm']} mm, {result['cycles']} cycles, "
+              f"{result['duration_s']} s simulated/controller time, {result['wall_s']} s wall)")
+    return EXIT_BY_OUTCOME[result["outcome"]]
+
+
+def _jsonable(o):
+    if isinstance(o, np.ndarray):
+        return o.tolist()
+    if isinstance(o, (np.floating, np.integer)):
+        return o.item()
+    return str(o)
+
+
+def cmd_probe(args, manager) -> int:
+    from tacframe.probe import probe
+    cfg = _load(args, manager)
+    report = probe(cfg, manager.registry, args.frames, args.timeout)
+    if args.json:
+        print(json.dumps(report, default=_jsonable))
+    else:
+        for role, entry in report["drivers"].items():
+            print(f"{role} ({entry['driver']}):")
+            for s in entry["samples"]:
+                print("  " + "  ".join(f"{k}={_short(v)}" for k, v in s.items()))
+            if entry.get("error"):
+                print(f"  error: {entry['error']}")
+            if entry.get("counters"):
+                print(f"  counters: {entry['counters']}")
+    return 0 if report["ok"] else 3
+
+
+def _short(v):
+    if isinstance(v, (list, tuple)):
+        return "[" + ", ".join(_short(x) for x in v) + "]"
+    if isinstance(v, float):
+        return f"{v:.4g}"
+    return str(v)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    from tacframe.plugins import default_manager
+    manager = default_manager()
+    parser = build_parser(manager)
+    args = parser.parse_args(argv)
+    if not getattr(args, "func", None):
+        parser.print_help(sys.stderr)
+        return EXIT_USAGE
+    try:
+        if args.func in (cmd_run, cmd_check, cmd_plugins, cmd_probe):
+            return args.func(args, manager)
+        return args.func(args)
+    except TacframeError as exc:
+        print(f"tacframe: error: {exc}", file=sys.stderr)
+        return exit_code_for(exc)
+    except KeyboardInterrupt:
+        print("tacframe: interrupted", file=sys.stderr)
+        return exit_code_for(KeyboardInterrupt())
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,102 @@
+"""The exception tree, and the one place that maps it to exit codes.
+
+::
+
+    TacframeError
+    ├── UsageError              bad command line                     exit 2
+    ├── ConfigError             bad YAML, key or value (file + key)  exit 2
+    ├── PluginError             a plugin failed to load or register  exit 2
+    │   └── PluginAPIMismatch   it targets another plugin-API version
+    ├── UnknownDriver           no driver of that kind and name      exit 2
+    └── DriverError             a driver could not do what it was asked   exit 3
+        ├── SensorTimeout       no fresh data within the allowed age
+        └── DeviceFault         the device reports a fault, or the link is lost
+
+``interrupted`` (SIGINT, SIGTERM) is not an error: the host turns it into an outcome, exit 130.
+"""
+from __future__ import annotations
+
+
+class TacframeError(Exception):
+    """Base of every error tacframe raises on purpose."""
+
+
+class UsageError(TacframeError):
+    """The command line does not make sense."""
+
+
+class ConfigError(TacframeError):
+    """A config that cannot be used. Names the file, the dotted key and, where known, the line."""
+
+    def __init__(self, message: str, *, file: str | None = None, key: str | None = None,
+                 line: int | None = None):
+        self.file, self.key, self.line, self.detail = file, key, line, message
+        super().__init__(self._render())
+
+    def _render(self) -> str:
+        where = self.file or "<config>"
+        if self.line is not None:
+            where += f":{self.line}"
+        if self.key:
+            where += f": {self.key}"
+        return f"{where}: {self.detail}"
+
+    def located(self, *, file: str | None = None, line: int | None = None) -> "ConfigError":
+        """A copy with the file and line filled in where they were unknown."""
+        return ConfigError(self.detail, file=self.file or file, key=self.key,
+                           line=self.line if self.line is not None else line)
+
+
+class PluginError(TacframeError):
+    """A plugin could not be loaded or registered. Names the plugin and its distribution."""
+
+
+class PluginAPIMismatch(PluginError):
+    """A plugin targets a plugin-API version this tacframe does not provide."""
+
+
+class UnknownDriver(ConfigError):
+    """No driver of that kind is registered under that name."""
+
+
+class DriverError(TacframeError):
+    """A driver failed at run time. Names the driver and, where it has one, the device address."""
+
+
+class SensorTimeout(DriverError):
+    """No fresh data arrived within the allowed age."""
+
+
+class DeviceFault(DriverError):
+    """The device reports a fault, or the link to it is lost."""
+
+
+EXIT_SUCCESS = 0
+EXIT_FAILED = 1          # the episode ended slipped or stopped
+EXIT_USAGE = 2           # config or usage error
+EXIT_ABORTED = 3         # aborted on a fault
+EXIT_INTERRUPTED = 130   # SIGINT / SIGTERM
+
+_EXIT_BY_ERROR: tuple[tuple[type[BaseException], int], ...] = (
+    (UsageError, EXIT_USAGE),
+    (ConfigError, EXIT_USAGE),
+    (PluginError, EXIT_USAGE),
+    (DriverError, EXIT_ABORTED),
+    (KeyboardInterrupt, EXIT_INTERRUPTED),
+)
+
+EXIT_BY_OUTCOME = {
+    "success": EXIT_SUCCESS,
+    "slipped": EXIT_FAILED,
+    "stopped": EXIT_FAILED,
+    "aborted": EXIT_ABORTED,
+    "interrupted": EXIT_INTERRUPTED,
+}
+
+
+def exit_code_for(exc: BaseException) -> int:
+    """The exit code for an exception; anything unexpected is an abort (3)."""
+    for kind, code in _EXIT_BY_ERROR:
+        if isinstance(exc, kind):
+            return code
+    return EXIT_ABORTED

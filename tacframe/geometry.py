@@ -1,0 +1,82 @@
+"""Rotations used by the method and the drivers. Angles in rad unless a name says deg."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+
+def rot_x(a: float) -> np.ndarray:
+    c, s = math.cos(a), math.sin(a)
+    return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
+
+
+def rot_y(a: float) -> np.ndarray:
+    c, s = math.cos(a), math.sin(a)
+    return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
+
+
+def rot_z(a: float) -> np.ndarray:
+    c, s = math.cos(a), math.sin(a)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def rpy_world(theta: np.ndarray) -> np.ndarray:
+    """R(θ1, θ2, θ3) = R(Z_G, θ1) R(Y_G, θ2) R(X_G, θ3): the air scenario's coordinating rotation
+    (METHOD.md, "Actions, air scenario"; paper Eq. (A3)). ``theta = [θ1, θ2, θ3]`` in rad."""
+    return rot_z(theta[0]) @ rot_y(theta[1]) @ rot_x(theta[2])
+
+
+def rpy_from_matrix(R: np.ndarray) -> np.ndarray:
+    """Inverse of :func:`rpy_world`: [θ1, θ2, θ3] with θ2 in [-π/2, π/2]."""
+    sy = -R[2, 0]
+    sy = min(1.0, max(-1.0, sy))
+    t2 = math.asin(sy)
+    if abs(sy) < 1.0 - 1e-12:
+        t1 = math.atan2(R[1, 0], R[0, 0])
+        t3 = math.atan2(R[2, 1], R[2, 2])
+    else:  # gimbal lock: put everything in θ1
+        t1 = math.atan2(-R[0, 1], R[1, 1])
+        t3 = 0.0
+    return np.array([t1, t2, t3])
+
+
+def rotvec_from_matrix(R: np.ndarray) -> np.ndarray:
+    """Axis-angle vector (rad) of a rotation matrix."""
+    cos = (np.trace(R) - 1.0) / 2.0
+    cos = min(1.0, max(-1.0, cos))
+    angle = math.acos(cos)
+    if angle < 1e-12:
+        return np.zeros(3)
+    w = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
+    if math.pi - angle < 1e-6:  # near π the antisymmetric part vanishes: axis = eigenvector of 1
+        vals, vecs = np.linalg.eigh((R + R.T) / 2.0)
+        axis = vecs[:, int(np.argmax(vals))]
+        if np.dot(axis, w) < 0:
+            axis = -axis
+        return axis * angle
+    return w / (2.0 * math.sin(angle)) * angle
+
+
+def matrix_from_rotvec(v: np.ndarray) -> np.ndarray:
+    angle = float(np.linalg.norm(v))
+    if angle < 1e-12:
+        return np.eye(3)
+    k = np.asarray(v, dtype=float) / angle
+    K = np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]])
+    return np.eye(3) + math.sin(angle) * K + (1.0 - math.cos(angle)) * (K @ K)
+
+
+def signed_angle_about(R: np.ndarray, axis: np.ndarray) -> float:
+    """The signed angle (rad) of the rotation R about a unit axis: the swing-twist twist angle."""
+    axis = np.asarray(axis, dtype=float)
+    axis = axis / np.linalg.norm(axis)
+    # quaternion of R: w and the vector part's projection on the axis define the twist
+    w = math.sqrt(max(0.0, 1.0 + R[0, 0] + R[1, 1] + R[2, 2])) / 2.0
+    v = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
+    if w > 1e-9:
+        v = v / (4.0 * w)
+    else:  # 180°: fall back on the rotation vector
+        return float(np.dot(rotvec_from_matrix(R), axis))
+    p = float(np.dot(v, axis))
+    return 2.0 * math.atan2(p, w)

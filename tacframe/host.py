@@ -1,0 +1,343 @@
+"""The controller host: runs the method on a rig, phase by phase, with the safety limits.
+
+Two modes (``host.mode``):
+
+- **lockstep**: the world is a :class:`~tacframe.interfaces.SteppedWorld`; each cycle advances its
+  clock by one period, so an episode runs as fast as the machine allows and is deterministic for
+  a seed.
+- **paced**: real hardware; each cycle waits for a new frame from every tactile sensor.
+
+The watchdog turns a stale sensor (no new frame for ``host.watchdog_periods`` periods) or an invalid
+one (no valid marker) into a safe hold: the arm stops and the grip is kept. A hold that lasts
+``host.hold_timeout_s`` aborts the episode. A device fault aborts at once. On any end, an
+exception, SIGINT or SIGTERM: the arm stops, the grip is **kept**, the drivers close in reverse
+order and the observers are flushed.
+"""
+from __future__ import annotations
+
+import signal
+import sys
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from tacframe import __version__
+from tacframe.config import Config
+from tacframe.errors import DeviceFault, DriverError, TacframeError
+from tacframe.interfaces import SteppedWorld, TactileFrame
+from tacframe.method.controller import Command, Controller, Observation
+from tacframe.method.outcome import OutcomeTracker
+from tacframe.rig import Rig
+from tacframe.safety import Applied, SafetyLimits
+
+
+@dataclass
+class CycleRecord:
+    """What observers receive each cycle. Arrays are the host's: copy what you keep."""
+
+    cycle: int
+    t_s: float
+    phase: int
+    frames: list[TactileFrame]
+    grip: Any
+    arm: Any
+    pose: Any
+    command: Command | None          # None during a hold
+    applied: Applied | None
+    hold: bool
+    error_deg: float
+    compute_us: float
+
+
+@dataclass
+class _Timing:
+    cycle_us: list[float] = field(default_factory=list)
+    controller_us: list[float] = field(default_factory=list)
+    host_us: list[float] = field(default_factory=list)
+
+    def summary(self) -> dict:
+        def pct(v, q):
+            return round(float(np.percentile(v, q)), 2) if v else 0.0
+        return {"cycle_us_p50": pct(self.cycle_us, 50), "cycle_us_p99": pct(self.cycle_us, 99),
+                "controller_us_p50": pct(self.controller_us, 50),
+                "host_us_p50": pct(self.host_us, 50), "host_us_p99": pct(self.host_us, 99)}
+
+
+class Host:
+    def __init__(self, cfg: Config, manager: Any, *, seed: int = 0, observers: list = (),
+                 log=sys.stderr, quiet: bool = False):
+        self.cfg, self.manager, self.seed = cfg, manager, seed
+        self.rig = Rig(cfg, manager.registry, seed)
+        self.log, self.quiet = log, quiet
+        self.period_s = 1.0 / cfg.host["rate_hz"]
+        self.safety = SafetyLimits(cfg.safety, self.period_s)
+        self.observers = list(observers)
+        self.hook = manager.pm.hook
+        self.interrupted = False
+        self.timing = _Timing()
+        self.events: list[dict] = []
+        self.cycles = 0
+        self._t0_s = 0.0
+        self.closed_order: list[str] = []
+
+    # -- helpers ---------------------------------------------------------------------------
+    def say(self, msg: str) -> None:
+        if not self.quiet:
+            print(f"tacframe: {msg}", file=self.log)
+
+    def event(self, t_s: float, kind: str, detail: Any) -> None:
+        ev = {"t_s": t_s, "kind": kind, "detail": detail}
+        self.events.append(ev)
+        self._notify("tacframe_event", event=ev)
+
+    def _notify(self, name: str, **kw) -> None:
+        caller = getattr(self.hook, name)
+        try:
+            caller(**kw)
+        except Exception as exc:  # an observer must never take the rig down
+            self.say(f"observer error in {name}: {exc}")
+
+    def _now(self) -> float:
+        return self.world.time_s if self.lockstep else time.monotonic() - self._t0_s
+
+    # -- the episode -------------------------------------------------------------------------
+    def run(self) -> dict:
+        wall0 = time.perf_counter()
+        result: dict = {"outcome": "aborted", "reason": "", "final_error_deg": float("nan"),
+                        "max_slip_mm": 0.0, "failure_modes": []}
+        for obs in self.observers:
+            self.manager.pm.register(obs)
+        old_handlers = self._install_signals()
+        tracker = None
+        try:
+            self.rig.build()
+            self.world = self.rig.world
+            mode = self.cfg.host["mode"]
+            self.lockstep = mode == "lockstep" or (mode == "auto" and isinstance(self.world, SteppedWorld))
+            if self.lockstep and not isinstance(self.world, SteppedWorld):
+                raise DriverError("host.mode is lockstep, but the world driver has no simulated "
+                                  "clock (advance, time_s)")
+            self.rig.open()
+            self._t0_s = time.monotonic()
+            self._notify("tacframe_episode_start", info=self._info())
+            for i, phase in enumerate(self.cfg.task["phases"]):
+                tracker = self._run_phase(i, phase, result)
+                if tracker.outcome != "success":
+                    break
+        except KeyboardInterrupt:
+            result["outcome"], result["reason"] = "interrupted", "interrupted by signal"
+        except TacframeError as exc:
+            result["outcome"], result["reason"] = "aborted", str(exc)
+            self.event(self._safe_now(), "fault", str(exc))
+        except Exception as exc:  # a bug in a driver or the controller: stop safely, then report
+            result["outcome"], result["reason"] = "aborted", f"{type(exc).__name__}: {exc}"
+            self.event(self._safe_now(), "fault", result["reason"])
+        finally:
+            self._shutdown()
+            self._restore_signals(old_handlers)
+        if self.interrupted and result["outcome"] not in ("aborted",):
+            result["outcome"], result["reason"] = "interrupted", "interrupted by signal"
+        scen = [p["scenario"] for p in self.cfg.task["phases"]]
+        abl = [p["ablation"] for p in self.cfg.task["phases"]]
+        result.update({"cycles": self.cycles, "duration_s": round(self._safe_now(), 6),
+                       "wall_s": round(time.perf_counter() - wall0, 4),
+                       "scenario": "+".join(scen), "ablation": "+".join(dict.fromkeys(abl)),
+                       "seed": self.seed, "timing": self.timing.summary()})
+        self._notify("tacframe_episode_end", result=result)
+        for obs in self.observers:
+            try:
+                self.manager.pm.unregister(obs)
+            except Exception:
+                pass
+        return result
+
+    def _safe_now(self) -> float:
+        try:
+            return self._now()
+        except Exception:
+            return 0.0
+
+    def _info(self) -> dict:
+        return {"config": self.cfg.raw, "source": self.cfg.source, "seed": self.seed,
+                "tacframe_version": __version__,
+                "plugins": {i.name: i.version for i in self.manager.infos},
+                "period_s": self.period_s, "lockstep": self.lockstep}
+
+    def _wait(self, seconds: float) -> None:
+        if self.lockstep:
+            self.world.advance(seconds)
+        else:
+            time.sleep(seconds)
+
+    def _run_phase(self, index: int, phase: dict, result: dict) -> OutcomeTracker:
+        rig = self.rig
+        gripper, arm, pose_src = rig.get("gripper"), rig.get("arm"), rig.get("pose")
+        sensors = [d for _, d in rig.tactile()]
+        if gripper is None or arm is None or pose_src is None or not sensors:
+            raise DriverError("run needs a gripper, an arm, a pose source and tactile sensors")
+        R_HC = [rc.R_HC if rc.R_HC is not None else np.eye(3) for rc in self.cfg.of_kind("tactile")]
+        name = phase.get("name") or f"{index}:{phase['scenario']}"
+        self.event(self._now(), "phase", {"index": index, "name": name,
+                                          "scenario": phase["scenario"],
+                                          "target_deg": phase["target_deg"]})
+        self.say(f"phase {name}: {phase['scenario']}, {phase['ablation']}, target "
+                 f"{phase['target_deg']}°")
+        force0 = self.safety.clamp_force(phase["grip_force_n"])
+        gripper.set_force(force0)
+        if index == 0 and self.cfg.host["settle_s"] > 0:
+            self._wait(self.cfg.host["settle_s"])
+        ctrl = Controller(phase, self.period_s, R_HC, (self.safety.force_min_n,
+                          self.safety.force_max_n), self.cfg.safety["max_rotation_deg_per_cycle"],
+                          self.safety.max_speed_m_s)
+        sample = self._pose(pose_src)
+        tracker = OutcomeTracker(phase, sample.rotation, self._now(), sample.slip_mm or 0.0)
+        last_index = [None] * len(sensors)
+        last_fresh_t = [self._now()] * len(sensors)
+        hold_since: float | None = None
+        stale_s = self.cfg.host["watchdog_periods"] * self.period_s
+        observing = bool(self.hook.tacframe_cycle.get_hookimpls())
+        perf = time.perf_counter_ns
+        while True:
+            if self.interrupted:
+                raise KeyboardInterrupt
+            if self.lockstep:
+                self.world.advance(self.period_s)
+            else:
+                self._wait_frames(sensors, last_index, stale_s)
+            c0 = perf()
+            now = self._now()
+            d0 = perf()
+            frames = [s.read() for s in sensors]
+            grip, arm_pose = gripper.state(), arm.pose()
+            d1 = perf()
+            if grip.fault:
+                raise DeviceFault(f"gripper fault: {grip.fault}")
+            if arm_pose.fault:
+                raise DeviceFault(f"arm fault: {arm_pose.fault}")
+            # Watchdog: stale (no new frame in watchdog_periods) or invalid (no valid marker).
+            bad = None
+            for k, f in enumerate(frames):
+                if f is not None and f.frame_index != last_index[k]:
+                    last_index[k], last_fresh_t[k] = f.frame_index, now
+                if f is None or now - last_fresh_t[k] > stale_s:
+                    bad = f"tactile sensor {k} stale"
+                elif not f.valid.any():
+                    bad = f"tactile sensor {k} invalid"
+            command = applied = None
+            ctrl_ns = 0
+            if bad is not None:
+                if hold_since is None:
+                    hold_since = now
+                    arm.stop()
+                    self.event(now, "watchdog", {"hold": True, "reason": bad})
+                    self.say(f"safe hold: {bad}")
+                elif now - hold_since > self.cfg.host["hold_timeout_s"]:
+                    raise DriverError(f"safe hold for more than {self.cfg.host['hold_timeout_s']} s:"
+                                      f" {bad}")
+                d2 = d3 = perf()
+            else:
+                if hold_since is not None:
+                    self.event(now, "watchdog", {"hold": False})
+                    hold_since = None
+                k0 = perf()
+                command = ctrl.step(Observation(now, frames, grip, arm_pose))
+                k1 = perf()
+                ctrl_ns = k1 - k0
+                applied = self.safety.apply(command.grip_force_n, command.translate_m,
+                                            command.rotate_rpy_rad, arm_pose.position_m)
+                d2 = perf()
+                gripper.set_force(applied.grip_force_n)
+                arm.translate(applied.translate_m, applied.speed_m_s)
+                if applied.rotate_rpy_rad.any():
+                    arm.rotate(applied.rotate_rpy_rad)
+                d3 = perf()
+                if command.plan != "nominal" or ctrl.opt.last_update is not None:
+                    self._optimiser_events(now, ctrl, command)
+            sample = self._pose(pose_src)
+            outcome = tracker.update(now, sample)
+            c1 = perf()
+            self.cycles += 1
+            cycle_ns = c1 - c0
+            drivers_ns = (d1 - d0) + (d3 - d2)
+            self.timing.cycle_us.append(cycle_ns / 1e3)
+            self.timing.controller_us.append(ctrl_ns / 1e3)
+            self.timing.host_us.append((cycle_ns - drivers_ns - ctrl_ns) / 1e3)
+            if observing:
+                self._notify("tacframe_cycle", record=CycleRecord(
+                    self.cycles, now, index, frames, grip, arm_pose, sample, command, applied,
+                    hold_since is not None, tracker.error_deg, cycle_ns / 1e3))
+            if outcome is not None:
+                break
+        result.update({"outcome": tracker.outcome, "reason": tracker.reason,
+                       "final_error_deg": round(tracker.error_deg, 4),
+                       "max_slip_mm": round(max(result.get("max_slip_mm", 0.0),
+                                                tracker.max_slip_mm), 4),
+                       "failure_modes": tracker.failure_modes,
+                       "final_force_n": round(ctrl.force_n, 4),
+                       "optimiser_updates": result.get("optimiser_updates", 0) + ctrl.opt.updates})
+        result.setdefault("phases", []).append(
+            {"name": name, "outcome": tracker.outcome, "reason": tracker.reason,
+             "final_error_deg": round(tracker.error_deg, 4), "end_s": round(self._now(), 6),
+             "rotation_deg": round(tracker.rotation_deg(sample.rotation), 4)})
+        self.event(self._now(), "outcome", {"phase": index, "outcome": tracker.outcome,
+                                            "reason": tracker.reason})
+        self.say(f"phase {name}: {tracker.outcome} ({tracker.reason}); error "
+                 f"{tracker.error_deg:.2f}°, slip {tracker.max_slip_mm:.1f} mm, t={self._now():.2f} s")
+        return tracker
+
+    def _optimiser_events(self, now: float, ctrl: Controller, command: Command) -> None:
+        if not self.hook.tacframe_event.get_hookimpls():
+            return
+        up = ctrl.opt.last_update
+        if up is not None:
+            self.event(now, "update", {"q_before": up.q_before.tolist(),
+                                       "q_after": up.q_after.tolist(),
+                                       "gradient": up.gradient.tolist()})
+        if command.plan == "probe" and "probe" in command.parts:
+            m, s = command.parts["probe"]
+            self.event(now, "probe", {"component": m, "sign": s})
+
+    def _pose(self, src):
+        sample = src.read()
+        if sample is None:
+            raise DriverError("pose source gave no sample")
+        return sample
+
+    def _wait_frames(self, sensors, last_index, stale_s: float) -> None:
+        deadline = time.monotonic() + stale_s
+        while time.monotonic() < deadline:
+            frames = [s.read() for s in sensors]
+            if all(f is not None and f.frame_index != li for f, li in zip(frames, last_index)):
+                return
+            if self.interrupted:
+                return
+            time.sleep(0.0005)
+
+    def _shutdown(self) -> None:
+        """Stop the arm, keep the grip, close in reverse order, flush observers."""
+        arm = self.rig.drivers.get("arm")
+        if arm is not None and "arm" in self.rig.opened:
+            try:
+                arm.stop()
+            except Exception as exc:
+                self.say(f"arm stop failed: {exc}")
+        # The gripper is deliberately left holding: closing a gripper driver keeps the grip.
+        self.closed_order = self.rig.close(self.log)
+
+    # -- signals -----------------------------------------------------------------------------
+    def _install_signals(self):
+        import threading
+        if threading.current_thread() is not threading.main_thread():
+            return None
+
+        def handler(signum, frame):
+            self.interrupted = True
+        return {sig: signal.signal(sig, handler) for sig in (signal.SIGINT, signal.SIGTERM)}
+
+    def _restore_signals(self, old) -> None:
+        if old:
+            for sig, h in old.items():
+                signal.signal(sig, h)
+

@@ -1,0 +1,221 @@
+"""The controller: features -> the three superposed actions -> one command per cycle.
+
+It reads only what a rig gives it: tactile frames, the gripper's state and the arm's pose. The
+object's pose never reaches it. Ablation groups switch off exactly one part each (METHOD.md):
+
+=====  ==================================================================================
+CG     everything
+NTO    no task-oriented action (contact: no v1 and so nothing to optimise; air: no force decrease)
+NCB    no constraint-based action (no force increase)
+NC     no coordinating action (contact: no v2; air: no rotation and so nothing to optimise)
+NOA    no online adjustment: q keeps its initial value, no probes
+=====  ==================================================================================
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from tacframe.errors import ConfigError
+from tacframe.geometry import matrix_from_rotvec, rotvec_from_matrix, rpy_from_matrix
+from tacframe.interfaces import ArmPose, GripperState, TactileFrame
+from tacframe.method import actions
+from tacframe.method.features import Features, hand_features, sensor_features
+from tacframe.method.loss import loss, renormalise
+from tacframe.method.optimiser import NOMINAL, PROBE, RETURN, FiniteDifferenceOptimiser, Plan
+
+_ZERO3 = np.zeros(3)
+
+
+@dataclass
+class Observation:
+    t_s: float
+    frames: list[TactileFrame]
+    grip: GripperState
+    arm: ArmPose
+
+
+@dataclass
+class Command:
+    """What the controller asks for this cycle, before the host's safety clamps."""
+
+    grip_force_n: float
+    translate_m: np.ndarray           # world frame, this cycle
+    rotate_rpy_rad: np.ndarray        # world-frame RPY, this cycle
+    speed_m_s: float
+    features: Features
+    loss: float
+    plan: str                         # nominal, probe or return
+    parts: dict = field(default_factory=dict)   # each action's contribution
+
+
+class Controller:
+    """One phase of the method. ``phase`` is a validated ``task`` (or ``task.phases[i]``) mapping."""
+
+    def __init__(self, phase: dict, period_s: float, R_HC: list[np.ndarray],
+                 force_range_n: tuple[float, float], max_rotation_deg_per_cycle: float,
+                 max_speed_m_s: float):
+        self.p = phase
+        self.scenario = phase["scenario"]
+        self.period_s = float(period_s)
+        self.R_HC = [np.asarray(R, dtype=float) for R in R_HC]
+        self.force_range_n = (float(force_range_n[0]), float(force_range_n[1]))
+        self.max_rot_rad = math.radians(max_rotation_deg_per_cycle)
+        self.v0_m_s = phase["speed_mm_s"] / 1000.0
+        self.pivot = np.asarray(phase["pivot_axis_hand"], dtype=float)
+        self.pivot /= np.linalg.norm(self.pivot)
+        self.direction = 1.0 if phase["target_deg"] >= 0 else -1.0
+        g = phase["ablation"]
+        self.task_on, self.constraint_on, self.coordinating_on = g != "NTO", g != "NCB", g != "NC"
+        if self.scenario == "contact":
+            if 3.0 * self.v0_m_s > max_speed_m_s:
+                raise ConfigError(f"3 × v0 = {3 * self.v0_m_s:.3f} m/s exceeds the speed limit "
+                                  f"{max_speed_m_s} m/s: probes and their returns need that much "
+                                  "headroom to stay exact", key="task.speed_mm_s")
+            self.optimising = g != "NOA" and self.task_on
+            q0 = np.asarray(phase["n_task_initial"], dtype=float)
+            self.opt = FiniteDifferenceOptimiser(
+                q0, phase["fd_eps_task"], phase["learning_rate_task"],
+                phase["probe_interval_cycles"], phase["probe_cycles"],
+                lambda q, q0=renormalise(q0, q0): renormalise(q, q0))
+        else:
+            self.optimising = g != "NOA" and self.coordinating_on
+            eps = math.radians(phase["fd_eps_coor_deg"])
+            # Nominal n_coor keeps ε of headroom under the limit, so that every probe and its
+            # return fit within the per-cycle rotation limit (METHOD.md: clip to 3°).
+            self.coor_limit_rad = max(self.max_rot_rad - eps, 0.0)
+            lr = phase["learning_rate_coor"] * math.pi / 180.0
+            self.opt = FiniteDifferenceOptimiser(
+                np.radians(phase["n_coor_initial_deg"]), eps, lr,
+                phase["probe_interval_cycles"], phase["probe_cycles"],
+                lambda q: actions.clip_angles(q, self.coor_limit_rad))
+        self.force_n = actions.clamp_force(phase["grip_force_n"], self.force_range_n)
+        # Probe bookkeeping, in command space: the deviation from the un-probed trajectory.
+        self._offset_m = np.zeros(3)
+        self._C = np.eye(3)           # rotation commanded since the probe started
+        self._N = np.eye(3)           # rotation the nominal action would have commanded
+        self.cycles = 0
+
+    # -- features ----------------------------------------------------------------------------
+    def features(self, frames: list[TactileFrame]) -> Features:
+        per = [sensor_features(f, self.p["contact_threshold_mm"], self.p["max_displacement_mm"])
+               for f in frames]
+        return hand_features(per, self.R_HC, self.pivot, self.direction)
+
+    # -- one cycle ---------------------------------------------------------------------------
+    def step(self, obs: Observation) -> Command:
+        self.cycles += 1
+        feats = self.features(obs.frames)
+        L = loss(feats.slip_mm, feats.s2_mm, self.p["lambda0_mm"])
+        plan = self.opt.tick(L) if self.optimising else Plan(NOMINAL, self.opt.q)
+        if self.scenario == "contact":
+            return self._contact(obs, feats, L, plan)
+        return self._air(feats, L, plan)
+
+    def _contact(self, obs: Observation, feats: Features, L: float, plan: Plan) -> Command:
+        p, dt = self.p, self.period_s
+        # 1. Task-oriented action first (METHOD.md: "execute it before the other two").
+        v1 = _ZERO3
+        if self.task_on:
+            nominal = actions.task_translation(self.opt.q, self.v0_m_s, dt)
+            v1 = nominal
+            if plan.kind == PROBE:
+                v1 = actions.task_translation(plan.q, self.v0_m_s, dt)
+                self._offset_m = self._offset_m + (v1 - nominal)
+            elif plan.kind == RETURN:
+                back = _limit_norm(-self._offset_m, self.v0_m_s * dt)
+                v1 = nominal + back
+                self._offset_m = self._offset_m + back
+                if not self._offset_m.any():
+                    self.opt.returned()
+        # 2. Constraint-based action (Eq. (4)).
+        before = self.force_n
+        force = before
+        if self.constraint_on:
+            force = actions.constraint_force(force, feats.slip_mm, p["slip_threshold_mm"],
+                                             p["force_step_n"])
+        # 3. Coordinating action (Eqs. (5)-(6)).
+        v2 = _ZERO3
+        if self.coordinating_on:
+            e_tan = actions.tangential_direction(feats.s1_tangential_mm,
+                                                 p["coordinating_deadband_mm"])
+            v2 = actions.coordinating_translation(e_tan, obs.arm.rotation, self.v0_m_s, dt)
+        self.force_n = actions.clamp_force(force, self.force_range_n)
+        move = v1 + v2
+        parts = {"task_m": v1, "coordinating_m": v2, "task_dn": 0.0,
+                 "constraint_dn": force - before, "rotation_rpy_rad": _ZERO3}
+        return self._command(move, _ZERO3, feats, L, plan, parts)
+
+    def _air(self, feats: Features, L: float, plan: Plan) -> Command:
+        p = self.p
+        before = self.force_n
+        # 1. Task-oriented action first: lower the force while nothing slips (Eq. (A1)).
+        force = before
+        if self.task_on:
+            force = actions.air_task_force(force, feats.slip_mm, p["slip_threshold_mm"],
+                                           p["force_step_n"])
+        after_task = force
+        # 2. Constraint-based action (Eq. (A2)).
+        if self.constraint_on:
+            force = actions.constraint_force(force, feats.slip_mm, p["slip_threshold_mm"],
+                                             p["force_step_n"])
+        self.force_n = actions.clamp_force(force, self.force_range_n)
+        # 3. Coordinating rotation R(n_coor) (Eqs. (A3)-(A4)).
+        rpy = _ZERO3
+        if self.coordinating_on:
+            nominal = actions.coordinating_rotation(self.opt.q)
+            if plan.kind == NOMINAL:
+                rpy = self.opt.q.copy()
+            else:
+                if plan.first:
+                    self._C, self._N = np.eye(3), np.eye(3)
+                if plan.kind == PROBE:
+                    rpy = actions.clip_angles(plan.q, self.max_rot_rad)
+                    delta = actions.coordinating_rotation(rpy)
+                else:
+                    delta, rpy, done = self._return_rotation(nominal @ self._N @ self._C.T)
+                    if done:
+                        self.opt.returned()
+                self._C = delta @ self._C
+                self._N = nominal @ self._N
+        parts = {"task_m": _ZERO3, "coordinating_m": _ZERO3, "task_dn": after_task - before,
+                 "constraint_dn": force - after_task, "rotation_rpy_rad": rpy}
+        return self._command(_ZERO3, rpy, feats, L, plan, parts)
+
+    def _return_rotation(self, want: np.ndarray) -> tuple[np.ndarray, np.ndarray, bool]:
+        """The largest step toward ``want`` that keeps every RPY angle within the limit."""
+        rpy = rpy_from_matrix(want)
+        if np.all(np.abs(rpy) <= self.max_rot_rad + 1e-12):
+            return want, rpy, True
+        w = rotvec_from_matrix(want)
+        t = 0.5
+        while True:
+            delta = matrix_from_rotvec(t * w)
+            rpy = rpy_from_matrix(delta)
+            if np.all(np.abs(rpy) <= self.max_rot_rad):
+                return delta, rpy, False
+            t *= 0.5
+
+    def _command(self, move: np.ndarray, rpy: np.ndarray, feats: Features, L: float, plan: Plan,
+                 parts: dict) -> Command:
+        parts["q"] = self.opt.q.copy()
+        if plan.kind == PROBE:
+            parts["probe"] = (plan.component, plan.sign)
+        return Command(self.force_n, move, rpy, float(np.linalg.norm(move)) / self.period_s,
+                       feats, L, plan.kind, parts)
+
+    @property
+    def nominal_offset_m(self) -> np.ndarray:
+        """The commanded position minus the un-probed one (zero outside probes)."""
+        return self._offset_m
+
+    def nominal_rotation_error(self) -> float:
+        """Angle (rad) between the commanded and the un-probed posture since the last probe."""
+        return float(np.linalg.norm(rotvec_from_matrix(self._C @ self._N.T)))
+
+
+def _limit_norm(v: np.ndarray, limit: float) -> np.ndarray:
+    n = float(np.linalg.norm(v))
+    return v if n <= limit else v * (limit / n)

@@ -1,0 +1,43 @@
+"""The loss and its finite-difference gradient (METHOD.md "Online optimisation"; Eqs. (7)-(10))."""
+from __future__ import annotations
+
+import numpy as np
+
+
+def slip_loss(slip_mm: float) -> float:
+    """L1 = |S1|^2 (Eq. (8)), |S1| the tangential magnitude (see features.py)."""
+    return slip_mm * slip_mm
+
+
+def rotation_loss(s2_mm: float, lambda0_mm: float) -> float:
+    """L2 = (λ0 - S2)^2 - λ0^2 if S2 > 0, else S2^2 (Eq. (8)).
+
+    For S2 > 0 this is S2^2 - 2 λ0 S2: it falls until S2 = λ0 and rises after, so it rewards
+    rotation at the rate λ0 and penalises rotation the wrong way.
+    """
+    if s2_mm > 0.0:
+        return (lambda0_mm - s2_mm) ** 2 - lambda0_mm ** 2
+    return s2_mm * s2_mm
+
+
+def loss(slip_mm: float, s2_mm: float, lambda0_mm: float) -> float:
+    """L(q) = L1 + L2 (Eq. (7))."""
+    return slip_loss(slip_mm) + rotation_loss(s2_mm, lambda0_mm)
+
+
+def central_difference(loss_plus: np.ndarray, loss_minus: np.ndarray, eps: float) -> np.ndarray:
+    """[∇L]_m ≈ (L(q + ε e_m) - L(q - ε e_m)) / (2ε), m = 1, 2, 3 (Eq. (9))."""
+    return (np.asarray(loss_plus) - np.asarray(loss_minus)) / (2.0 * eps)
+
+
+def gradient_step(q: np.ndarray, grad: np.ndarray, learning_rate: float) -> np.ndarray:
+    """q^(k+1) = q^(k) - α ∇L (Eq. (10))."""
+    return q - learning_rate * grad
+
+
+def renormalise(q: np.ndarray, fallback: np.ndarray) -> np.ndarray:
+    """n_task is a unit direction: renormalise after the step (METHOD.md)."""
+    norm = float(np.linalg.norm(q))
+    if not np.isfinite(norm) or norm < 1e-12:
+        return fallback
+    return q / norm

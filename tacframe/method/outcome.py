@@ -1,0 +1,76 @@
+"""Outcomes (METHOD.md "Outcomes"): success, SL (slipped), ST (stopped).
+
+The pose source decides only when to stop and how the episode is scored; nothing here reaches the
+controller. The orientation error is the whole rotation between the object's orientation in the
+hand and the target one, R_HO* = R(a_H, target) R_HO(0): the object must turn about the pivot
+axis and not otherwise.
+
+ST is either no progress (the error improved by less than ``stall_min_progress_deg`` over
+``stall_window_s``) or the phase's ``budget_s`` running out. SL ends the phase at once; when the
+object had also not rotated by ``stall_min_progress_deg`` by then, both modes are reported
+(the paper's "ST&SL").
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from tacframe.geometry import matrix_from_rotvec, rotvec_from_matrix
+from tacframe.interfaces import PoseSample
+
+
+class OutcomeTracker:
+    def __init__(self, phase: dict, R_HO_start: np.ndarray, t_start_s: float,
+                 slip_start_mm: float = 0.0):
+        self.p = phase
+        axis = np.asarray(phase["pivot_axis_hand"], dtype=float)
+        self.axis = axis / np.linalg.norm(axis)
+        self.target = matrix_from_rotvec(self.axis * math.radians(phase["target_deg"])) @ R_HO_start
+        self.R_start = R_HO_start
+        self.t_start = t_start_s
+        self.slip_start = slip_start_mm
+        self.error_deg = self._error(R_HO_start)
+        self.initial_error_deg = self.error_deg
+        self._ref_error, self._t_ref = self.error_deg, t_start_s
+        self.max_slip_mm = 0.0
+        self.outcome: str | None = None
+        self.reason = ""
+        self.failure_modes: list[str] = []
+
+    def _error(self, R_HO: np.ndarray) -> float:
+        return math.degrees(float(np.linalg.norm(rotvec_from_matrix(R_HO @ self.target.T))))
+
+    def rotation_deg(self, R_HO: np.ndarray) -> float:
+        """The signed in-hand rotation about the pivot axis since the phase started."""
+        return math.degrees(float(np.dot(rotvec_from_matrix(R_HO @ self.R_start.T), self.axis)))
+
+    def update(self, t_s: float, sample: PoseSample) -> str | None:
+        """Score one pose sample; returns the outcome once the phase has ended, else None."""
+        if self.outcome is not None:
+            return self.outcome
+        p = self.p
+        self.error_deg = self._error(sample.rotation)
+        if sample.slip_mm is not None:
+            self.max_slip_mm = max(self.max_slip_mm, sample.slip_mm - self.slip_start)
+        if self.error_deg < p["success_tolerance_deg"]:
+            return self._end("success", f"error {self.error_deg:.2f}° < "
+                             f"{p['success_tolerance_deg']}°", [])
+        if self.max_slip_mm > p["slip_limit_mm"]:
+            modes = ["SL"]
+            if self.initial_error_deg - self.error_deg < p["stall_min_progress_deg"]:
+                modes = ["ST", "SL"]
+            return self._end("slipped", f"slip {self.max_slip_mm:.1f} mm > "
+                             f"{p['slip_limit_mm']} mm", modes)
+        if self.error_deg < self._ref_error - p["stall_min_progress_deg"]:
+            self._ref_error, self._t_ref = self.error_deg, t_s
+        if t_s - self._t_ref > p["stall_window_s"]:
+            return self._end("stopped", f"less than {p['stall_min_progress_deg']}° of progress "
+                             f"in {p['stall_window_s']} s", ["ST"])
+        if t_s - self.t_start > p["budget_s"]:
+            return self._end("stopped", f"budget of {p['budget_s']} s exhausted", ["ST"])
+        return None
+
+    def _end(self, outcome: str, reason: str, modes: list[str]) -> str:
+        self.outcome, self.reason, self.failure_modes = outcome, reason, modes
+        return outcome

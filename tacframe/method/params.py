@@ -1,0 +1,70 @@
+"""The method's parameters, as ``task.*`` keys, with units and the reason for each default.
+
+One parameter set serves every object and every ablation group; nothing here is per object.
+"""
+from __future__ import annotations
+
+from tacframe.params import Param
+
+ABLATIONS = ("CG", "NTO", "NCB", "NC", "NOA")
+SCENARIOS = ("contact", "air")
+
+
+def _unit_vector(v):
+    if sum(x * x for x in v) < 1e-12:
+        raise ValueError("must not be the zero vector")
+
+
+TASK_PARAMS: tuple[Param, ...] = (
+    Param("scenario", str, doc="contact or air: told to the controller, never detected",
+          choices=SCENARIOS),
+    Param("ablation", str, "CG", "experiment group: CG (all), NTO, NCB, NC or NOA",
+          choices=ABLATIONS),
+    Param("target_deg", float, doc="in-hand rotation to reach, about the pivot axis", unit="deg",
+          min=-180.0, max=180.0),
+    Param("pivot_axis_hand", list, [0.0, 1.0, 0.0],
+          "pivot axis a_H in the hand frame: the line through the two finger contacts",
+          shape=(3,), check=_unit_vector),
+    Param("grip_force_n", float, 4.0, "grip force at the start of the phase", "N", min=0.0),
+    # Actions (METHOD.md "Actions")
+    Param("speed_mm_s", float, 10.0, "v0: the preset gripper speed of the translations", "mm/s",
+          min=0.0),
+    Param("force_step_n", float, 0.05, "ΔF: the grip-force step per cycle", "N", min=0.0),
+    Param("slip_threshold_mm", float, 0.12, "d_lim: the slip threshold on |S1|", "mm", min=0.0),
+    Param("coordinating_deadband_mm", float, 0.03,
+          "below this |S1| the slip direction e_tan is sensor noise and v2 is zero", "mm", min=0.0),
+    Param("n_task_initial", list, [0.0, 0.0, -1.0],
+          "initial task direction n_task, world frame (contact)", shape=(3,), check=_unit_vector),
+    Param("n_coor_initial_deg", list, [0.0, 0.0, 0.0],
+          "initial coordinating rotation n_coor = [θ1, θ2, θ3] per cycle (air)", "deg",
+          shape=(3,)),
+    # Loss and optimisation (METHOD.md "Online optimisation")
+    Param("lambda0_mm", float, 0.05, "λ0: the S2 the loss rewards most", "mm", min=0.0),
+    Param("fd_eps_task", float, 0.3, "ε for n_task's components (unitless)", min=1e-6),
+    Param("fd_eps_coor_deg", float, 0.5, "ε for n_coor's components", "deg/cycle", min=1e-6),
+    Param("learning_rate_task", float, 20.0, "α for n_task", "1/mm²", min=0.0),
+    Param("learning_rate_coor", float, 0.5, "α for n_coor", "deg/(cycle·mm²)", min=0.0),
+    Param("probe_interval_cycles", int, 15, "nominal cycles between two gradient estimates",
+          min=1),
+    Param("probe_cycles", int, 2, "cycles each of the six probes lasts", min=1),
+    # Features
+    Param("contact_threshold_mm", float, 0.02, "indentation above which a marker is in contact",
+          "mm", min=0.0),
+    Param("max_displacement_mm", float, 5.0, "a larger displacement is an invalid reading", "mm",
+          min=0.0),
+    # Outcomes (METHOD.md "Outcomes")
+    Param("success_tolerance_deg", float, 5.0, "success below this orientation error", "deg",
+          min=0.0),
+    Param("slip_limit_mm", float, 20.0, "SL above this accumulated macroscopic slip", "mm",
+          min=0.0),
+    Param("stall_window_s", float, 6.0, "ST when the error improves less than "
+          "stall_min_progress_deg over this window", "s", min=0.0),
+    Param("stall_min_progress_deg", float, 1.0, "progress that counts within the window", "deg",
+          min=0.0),
+    Param("budget_s", float, 60.0, "ST when the phase lasts longer than this", "s", min=0.0),
+)
+
+#: Keys only a phase in ``task.phases`` may carry.
+PHASE_PARAMS: tuple[Param, ...] = (
+    Param("name", str, "", "a label for the phase, in events and recordings"),
+)

@@ -1,0 +1,145 @@
+"""Plugin discovery and isolation.
+
+Entry points in the group ``tacframe`` are loaded one by one. A plugin that fails to import, targets
+another plugin-API version, or whose hooks fail is recorded as ``broken`` with its error, and the
+others keep working. Only a run that needs a broken plugin's driver fails.
+"""
+from __future__ import annotations
+
+import traceback
+from dataclasses import dataclass, field
+from importlib.metadata import EntryPoint, entry_points
+from types import ModuleType
+from typing import Any, Iterable
+
+import pluggy
+
+from tacframe import PLUGIN_API_VERSION, hookspecs
+from tacframe.errors import PluginAPIMismatch, PluginError
+from tacframe.registry import CommandSpec, DriverSpec, Registry
+
+ENTRY_POINT_GROUP = "tacframe"
+
+
+@dataclass
+class PluginInfo:
+    name: str
+    distribution: str
+    version: str
+    status: str = "ok"                 # "ok" or "broken"
+    error: str | None = None
+    drivers: list[tuple[str, str]] = field(default_factory=list)
+
+    def as_json(self) -> dict:
+        return {"name": self.name, "distribution": self.distribution, "version": self.version,
+                "status": self.status, "error": self.error,
+                "drivers": [{"kind": k, "name": n} for k, n in self.drivers]}
+
+
+def _check_api(module: ModuleType, name: str, dist: str) -> None:
+    api = getattr(module, "TACFRAME_PLUGIN_API", None)
+    if api is None:
+        raise PluginAPIMismatch(f"plugin {name!r} ({dist}) does not declare TACFRAME_PLUGIN_API; "
+                                f"this tacframe provides plugin API {PLUGIN_API_VERSION}")
+    if api != PLUGIN_API_VERSION:
+        raise PluginAPIMismatch(f"plugin {name!r} ({dist}) targets plugin API {api}, but this "
+                                f"tacframe provides {PLUGIN_API_VERSION}; upgrade one of them")
+
+
+class PluginManager:
+    """Loads plugins, validates their hooks and fills the driver registry."""
+
+    def __init__(self) -> None:
+        self.pm = pluggy.PluginManager(hookspecs.PROJECT)
+        self.pm.add_hookspecs(hookspecs)
+        self.registry = Registry()
+        self.infos: list[PluginInfo] = []
+        self.commands: list[CommandSpec] = []
+
+    # -- loading ---------------------------------------------------------------------------
+    def load_entry_points(self, eps: Iterable[EntryPoint] | None = None) -> None:
+        if eps is None:
+            eps = entry_points(group=ENTRY_POINT_GROUP)
+        for ep in sorted(eps, key=lambda e: e.name):
+            dist = ep.dist.name if ep.dist is not None else "?"
+            ver = ep.dist.version if ep.dist is not None else "?"
+            info = PluginInfo(ep.name, dist, ver)
+            try:
+                module = ep.load()
+                self.register_module(module, info)
+            except Exception as exc:  # isolate: record and go on
+                info.status, info.error = "broken", _describe(exc)
+            self.infos.append(info)
+
+    def register_module(self, module: Any, info: PluginInfo) -> None:
+        """Register one plugin module (or object); raise PluginError on any problem."""
+        _check_api(module, info.name, info.distribution)
+        try:
+            self.pm.register(module, name=info.name)
+            self.pm.check_pending()
+        except pluggy.PluginValidationError as exc:
+            self._unregister(info.name)
+            raise PluginError(f"plugin {info.name!r} ({info.distribution}): {exc}") from None
+        try:
+            specs = self._call_own(module, "tacframe_drivers")
+            commands = self._call_own(module, "tacframe_commands")
+            added = []
+            for spec in specs:
+                if not isinstance(spec, DriverSpec):
+                    raise PluginError(f"plugin {info.name!r}: tacframe_drivers returned "
+                                      f"{type(spec).__name__}, expected DriverSpec")
+                spec = DriverSpec(spec.kind, spec.name, spec.factory, tuple(spec.params),
+                                  spec.description, info.name)
+                self.registry.add(spec)
+                added.append(spec)
+            for cmd in commands:
+                if not isinstance(cmd, CommandSpec):
+                    raise PluginError(f"plugin {info.name!r}: tacframe_commands returned "
+                                      f"{type(cmd).__name__}, expected CommandSpec")
+            self.commands.extend(commands)
+            info.drivers = [(s.kind, s.name) for s in added]
+        except Exception:
+            self._unregister(info.name)
+            raise
+
+    def _call_own(self, module: Any, hook: str) -> list:
+        fn = getattr(module, hook, None)
+        if fn is None:
+            return []
+        result = fn()
+        return list(result or [])
+
+    def _unregister(self, name: str) -> None:
+        plugin = self.pm.get_plugin(name)
+        if plugin is not None:
+            self.pm.unregister(plugin)
+
+    # -- observers -------------------------------------------------------------------------
+    def observers_for(self, options: dict) -> list[Any]:
+        out: list[Any] = []
+        for result in self.pm.hook.tacframe_observers(options=options):
+            out.extend(result or [])
+        return out
+
+    def info(self, name: str) -> PluginInfo | None:
+        return next((i for i in self.infos if i.name == name), None)
+
+
+def _describe(exc: BaseException) -> str:
+    if isinstance(exc, PluginError):
+        return str(exc)
+    frame = traceback.extract_tb(exc.__traceback__)[-1] if exc.__traceback__ else None
+    where = f" at {frame.filename}:{frame.lineno}" if frame else ""
+    return f"{type(exc).__name__}: {exc}{where}"
+
+
+_default: PluginManager | None = None
+
+
+def default_manager() -> PluginManager:
+    """The process-wide manager with every installed plugin loaded (once)."""
+    global _default
+    if _default is None:
+        _default = PluginManager()
+        _default.load_entry_points()
+    return _default

@@ -1,0 +1,100 @@
+"""``tacframe probe``: open each configured driver, read a few samples, close, report.
+
+Accepts a config that names only some roles. In a simulated world the clock is advanced one
+period between samples; on hardware each sample waits for new data up to a timeout.
+"""
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from tacframe.config import Config
+from tacframe.errors import TacframeError
+from tacframe.interfaces import SteppedWorld
+from tacframe.method.features import sensor_features
+from tacframe.registry import Registry
+from tacframe.rig import Rig
+
+
+def _tactile_sample(frame) -> dict:
+    f = sensor_features(frame)
+    d = frame.displacements_mm[frame.valid]
+    mean = np.nanmean(d, axis=0) if d.size else np.full(3, np.nan)
+    return {"index": frame.frame_index, "timestamp_s": frame.timestamp_s,
+            "markers": frame.marker_count, "valid": int(frame.valid.sum()),
+            "mean_displacement_mm": [float(x) for x in mean],
+            "S1_mm": [float(x) for x in f.s1_mm], "S2_mm": f.s2_mm}
+
+
+def _sample(kind: str, driver, last):
+    if kind == "tactile":
+        frame = driver.read()
+        if frame is None or (last is not None and frame.frame_index == last):
+            return None, last
+        return _tactile_sample(frame), frame.frame_index
+    if kind == "gripper":
+        s = driver.state()
+        return {"force_n": s.force_n, "opening_mm": s.opening_mm, "fault": s.fault,
+                "timestamp_s": s.timestamp_s}, None
+    if kind == "arm":
+        p = driver.pose()
+        return {"position_m": [float(x) for x in p.position_m],
+                "rotation": np.asarray(p.rotation).round(6).tolist(), "fault": p.fault,
+                "timestamp_s": p.timestamp_s}, None
+    if kind == "pose":
+        s = driver.read()
+        if s is None:
+            return None, None
+        return {"rotation": np.asarray(s.rotation).round(6).tolist(), "slip_mm": s.slip_mm,
+                "reliable": s.reliable, "timestamp_s": s.timestamp_s}, None
+    return None, None
+
+
+def probe(cfg: Config, registry: Registry, frames: int, timeout_s: float = 2.0) -> dict:
+    rig = Rig(cfg, registry)
+    report: dict = {"ok": True, "drivers": {}}
+    try:
+        rig.build()
+        rig.open()
+        world = rig.world
+        stepped = isinstance(world, SteppedWorld)
+        period = 1.0 / cfg.host["rate_hz"]
+        roles = [rc for rc in cfg.roles.values() if rc.kind != "world"]
+        entries = {rc.role: {"driver": rc.driver, "kind": rc.kind, "samples": []} for rc in roles}
+        last = {rc.role: None for rc in roles}
+        for _ in range(frames):
+            deadline = time.monotonic() + timeout_s
+            pending = {rc.role for rc in roles}
+            while pending:
+                if stepped:
+                    world.advance(period)
+                for rc in roles:
+                    if rc.role not in pending:
+                        continue
+                    s, last[rc.role] = _sample(rc.kind, rig.drivers[rc.role], last[rc.role])
+                    if s is not None:
+                        entries[rc.role]["samples"].append(s)
+                        pending.discard(rc.role)
+                if pending and not stepped:
+                    if time.monotonic() > deadline:
+                        for role in pending:
+                            entries[role]["error"] = f"no new sample within {timeout_s} s"
+                            report["ok"] = False
+                        break
+                    time.sleep(0.002)
+                if stepped and time.monotonic() > deadline:
+                    break
+            if not report["ok"]:
+                break
+        for rc in roles:
+            counters = getattr(rig.drivers[rc.role], "counters", None)
+            if callable(counters):
+                entries[rc.role]["counters"] = counters()
+        report["drivers"] = entries
+    except TacframeError as exc:
+        report["ok"], report["error"] = False, str(exc)
+        raise
+    finally:
+        rig.close()
+    return report

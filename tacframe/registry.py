@@ -1,0 +1,75 @@
+"""The driver registry: (kind, name) -> factory, filled by plugins through ``tacframe_drivers``."""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Callable, Sequence
+
+from tacframe.errors import PluginError, UnknownDriver
+from tacframe.interfaces import KINDS
+from tacframe.params import Param, did_you_mean
+
+
+@dataclass
+class DriverContext:
+    """What a factory gets besides its parameters."""
+
+    role: str                    # e.g. "tactile.left", "gripper"
+    world: Any = None            # the shared resource, when the config names one
+    seed: int = 0
+    config: dict = field(default_factory=dict)   # the whole resolved config, read-only
+
+
+@dataclass(frozen=True)
+class DriverSpec:
+    """A driver a plugin provides."""
+
+    kind: str
+    name: str
+    factory: Callable[[dict, DriverContext], Any]
+    params: Sequence[Param] = ()
+    description: str = ""
+    plugin: str = ""             # filled in by the plugin manager
+
+    def __post_init__(self):
+        if self.kind not in KINDS:
+            raise PluginError(f"driver {self.name!r} has kind {self.kind!r}; kinds are {KINDS}")
+
+
+@dataclass(frozen=True)
+class CommandSpec:
+    """A CLI command a plugin adds (``tacframe NAME ...``)."""
+
+    name: str
+    help: str
+    configure: Callable[[Any], None]
+    run: Callable[[Any], int]
+
+
+class Registry:
+    """Name -> spec per kind. Lookup of an unknown name lists the known ones."""
+
+    def __init__(self) -> None:
+        self._specs: dict[tuple[str, str], DriverSpec] = {}
+
+    def add(self, spec: DriverSpec) -> None:
+        key = (spec.kind, spec.name)
+        if key in self._specs:
+            other = self._specs[key].plugin
+            raise PluginError(f"plugin {spec.plugin!r} registers {spec.kind} driver {spec.name!r}, "
+                              f"which plugin {other!r} already provides")
+        self._specs[key] = spec
+
+    def names(self, kind: str) -> list[str]:
+        return sorted(name for k, name in self._specs if k == kind)
+
+    def get(self, kind: str, name: str) -> DriverSpec:
+        try:
+            return self._specs[(kind, name)]
+        except KeyError:
+            known = self.names(kind)
+            hint = did_you_mean(name, known)
+            raise UnknownDriver(f"no {kind} driver named {name!r}{hint}; known {kind} drivers: "
+                                f"{', '.join(known) or 'none (is its plugin installed?)'}") from None
+
+    def __iter__(self):
+        return iter(self._specs.values())

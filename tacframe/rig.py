@@ -1,0 +1,74 @@
+"""A rig: the drivers a config names, built through the registry and opened in dependency order.
+
+The world (shared resource) opens first and closes last; then the gripper, the arm, the tactile
+sensors and the pose source. Closing goes in reverse and never opens the gripper.
+"""
+from __future__ import annotations
+
+import sys
+from typing import Any
+
+from tacframe.config import Config
+from tacframe.errors import ConfigError, DriverError, PluginError
+from tacframe.interfaces import PROTOCOL_BY_KIND
+from tacframe.registry import DriverContext, Registry
+
+OPEN_ORDER = ("world", "gripper", "arm", "tactile", "pose")
+
+
+class Rig:
+    def __init__(self, cfg: Config, registry: Registry, seed: int = 0):
+        self.cfg, self.registry, self.seed = cfg, registry, seed
+        self.drivers: dict[str, Any] = {}
+        self.opened: list[str] = []
+        self.world: Any = None
+
+    def build(self) -> None:
+        for kind in OPEN_ORDER:
+            for rc in self.cfg.of_kind(kind):
+                spec = self.registry.get(kind, rc.driver)
+                ctx = DriverContext(role=rc.role, world=self.world, seed=self.seed,
+                                    config=self.cfg.raw)
+                try:
+                    driver = spec.factory(dict(rc.params), ctx)
+                except (ConfigError, DriverError):
+                    raise
+                except Exception as exc:
+                    raise DriverError(f"{rc.role}: driver {rc.driver!r} (plugin {spec.plugin}) "
+                                      f"failed to build: {type(exc).__name__}: {exc}") from exc
+                proto = PROTOCOL_BY_KIND[kind]
+                if not isinstance(driver, proto):
+                    raise PluginError(f"{rc.role}: driver {rc.driver!r} from plugin {spec.plugin} "
+                                      f"does not implement {proto.__name__}")
+                self.drivers[rc.role] = driver
+                if kind == "world":
+                    self.world = driver
+
+    def open(self) -> None:
+        for role in self.drivers:            # insertion order is OPEN_ORDER
+            try:
+                self.drivers[role].open()
+            except DriverError:
+                raise
+            except Exception as exc:
+                raise DriverError(f"{role}: failed to open: {type(exc).__name__}: {exc}") from exc
+            self.opened.append(role)
+
+    def close(self, log=sys.stderr) -> list[str]:
+        """Close in reverse order; an error in one close does not skip the others."""
+        closed = []
+        for role in reversed(self.opened):
+            try:
+                self.drivers[role].close()
+            except Exception as exc:  # keep closing the rest
+                print(f"tacframe: {role}: error while closing: {exc}", file=log)
+            closed.append(role)
+        self.opened = []
+        return closed
+
+    def get(self, kind: str) -> Any:
+        rcs = self.cfg.of_kind(kind)
+        return self.drivers[rcs[0].role] if rcs else None
+
+    def tactile(self) -> list[tuple[str, Any]]:
+        return [(rc.role, self.drivers[rc.role]) for rc in self.cfg.of_kind("tactile")]
