@@ -28,10 +28,19 @@ from tacframe.errors import ConfigError
 from tacframe.params import Param, did_you_mean, validate_params
 from tacframe.registry import Registry
 
-try:  # the C loader is much faster; fall back where PyYAML was built without libyaml
-    _Loader = yaml.CSafeLoader
-except AttributeError:  # pragma: no cover
-    _Loader = yaml.SafeLoader
+import re
+
+_Base = getattr(yaml, "CSafeLoader", yaml.SafeLoader)  # the C loader where libyaml is built in
+
+
+class _Loader(_Base):  # type: ignore[misc, valid-type]
+    """Safe loading, plus YAML 1.2 floats: ``1e-3`` is a number, not the string PyYAML makes it."""
+
+
+_Loader.yaml_implicit_resolvers = {k: list(v) for k, v in _Base.yaml_implicit_resolvers.items()}
+_Loader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"^[-+]?(?:[0-9][0-9_]*)(?:\.[0-9_]*)?[eE][-+]?[0-9]+$"), list("-+0123456789"))
 
 SINGLE_ROLES = ("world", "gripper", "arm", "pose")
 SECTIONS = ("world", "tactile", "gripper", "arm", "pose", "task", "safety", "host")

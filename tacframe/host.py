@@ -93,11 +93,18 @@ class Host:
         self._notify("tacframe_event", event=ev)
 
     def _notify(self, name: str, **kw) -> None:
-        caller = getattr(self.hook, name)
-        try:
-            caller(**kw)
-        except Exception as exc:  # an observer must never take the rig down
-            self.say(f"observer error in {name}: {exc}")
+        """Call each implementation on its own: one that raises is unregistered for the rest of
+        the run and reported, and the others still get the call (an observer must never take
+        the rig down)."""
+        for impl in getattr(self.hook, name).get_hookimpls():
+            try:
+                impl.function(**kw)
+            except Exception as exc:
+                self.manager.pm.unregister(impl.plugin)
+                self.say(f"observer {impl.plugin_name} failed in {name} and was removed: {exc}")
+                if name != "tacframe_event":
+                    self.event(self._safe_now(), "observer_error",
+                               {"observer": impl.plugin_name, "hook": name, "error": str(exc)})
 
     def _now(self) -> float:
         return self.world.time_s if self.lockstep else time.monotonic() - self._t0_s
@@ -147,10 +154,8 @@ class Host:
                        "seed": self.seed, "timing": self.timing.summary()})
         self._notify("tacframe_episode_end", result=result)
         for obs in self.observers:
-            try:
+            if self.manager.pm.is_registered(obs):
                 self.manager.pm.unregister(obs)
-            except Exception:
-                pass
         return result
 
     def _safe_now(self) -> float:
@@ -271,7 +276,7 @@ class Host:
             if outcome is not None:
                 break
         result.update({"outcome": tracker.outcome, "reason": tracker.reason,
-                       "final_error_deg": round(tracker.error_deg, 4),
+                       "final_error_deg": tracker.error_deg,
                        "max_slip_mm": round(max(result.get("max_slip_mm", 0.0),
                                                 tracker.max_slip_mm), 4),
                        "failure_modes": tracker.failure_modes,
@@ -279,7 +284,7 @@ class Host:
                        "optimiser_updates": result.get("optimiser_updates", 0) + ctrl.opt.updates})
         result.setdefault("phases", []).append(
             {"name": name, "outcome": tracker.outcome, "reason": tracker.reason,
-             "final_error_deg": round(tracker.error_deg, 4), "end_s": round(self._now(), 6),
+             "final_error_deg": tracker.error_deg, "end_s": round(self._now(), 6),
              "rotation_deg": round(tracker.rotation_deg(sample.rotation), 4)})
         self.event(self._now(), "outcome", {"phase": index, "outcome": tracker.outcome,
                                             "reason": tracker.reason})

@@ -1,0 +1,1 @@
+"""PyBullet simulation plugin for tacframe: every driver kind on real physics."""

@@ -1,0 +1,194 @@
+"""The host: lifecycle and shutdown order, faults, signals, the watchdog, clamps, observers."""
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+
+import tacframe
+from tacframe import config
+from tacframe.host import Host
+from tacframe.method.params import PHASE_PARAMS, TASK_PARAMS
+from tacframe.safety import SafetyLimits
+
+OPEN_ORDER = ["open world", "open gripper", "open arm", "open tactile.left", "open tactile.right",
+              "open pose"]
+
+
+def host_for(manager, path, overrides=(), observers=()):
+    cfg = config.load(path, manager.registry, overrides, task_params=TASK_PARAMS,
+                      phase_params=PHASE_PARAMS)
+    return Host(cfg, manager, observers=list(observers), quiet=True)
+
+
+def journal():
+    import tacframe_testrig_mod
+    return list(tacframe_testrig_mod.JOURNAL)
+
+
+def closes(j):
+    return [e for e in j if e.startswith("close")]
+
+
+def test_a_successful_episode_opens_and_closes_in_order(manager, rig_config):
+    h = host_for(manager, rig_config())
+    result = h.run()
+    assert result["outcome"] == "success" and result["final_error_deg"] < 5
+    j = journal()
+    assert j[:6] == OPEN_ORDER
+    assert j.index("stop arm") < j.index("close pose")
+    assert [c.split(" holding")[0] for c in closes(j)] == [
+        "close pose", "close tactile.right", "close tactile.left", "close arm", "close gripper",
+        "close world"]
+    assert "release" not in j
+
+
+def test_an_injected_device_fault_aborts_keeps_the_grip_and_closes_in_reverse(manager, rig_config):
+    h = host_for(manager, rig_config(), ["gripper.fault_at_s=0.5", "pose.rate_deg_s=0"])
+    result = h.run()
+    assert result["outcome"] == "aborted" and "injected overcurrent" in result["reason"]
+    j = journal()
+    assert "release" not in j
+    grip_close = next(e for e in j if e.startswith("close gripper"))
+    assert float(grip_close.split("holding ")[1].split(" N")[0]) > 0.5   # still holding
+    assert j.index("stop arm") < j.index(grip_close)
+    assert closes(j)[0] == "close pose" and closes(j)[-1] == "close world"
+    assert any(e["kind"] == "fault" for e in h.events)
+
+
+def test_an_exception_in_a_driver_is_an_abort_with_a_clean_shutdown(manager, rig_config):
+    h = host_for(manager, rig_config(), ["world.raise_at_s=0.3", "pose.rate_deg_s=0"])
+    result = h.run()
+    assert result["outcome"] == "aborted" and "injected exception" in result["reason"]
+    assert closes(journal())[-1] == "close world" and "release" not in journal()
+
+
+def test_run_cli_json_contract_and_exit_codes(run_cli, rig_config):
+    r = run_cli("run", rig_config(), "--json", "--seed", "7")
+    assert r.returncode == 0, r.stderr
+    out = json.loads(r.stdout)
+    for key in ("outcome", "reason", "final_error_deg", "max_slip_mm", "cycles", "duration_s",
+                "wall_s", "scenario", "ablation", "seed", "timing"):
+        assert key in out
+    assert out["seed"] == 7 and out["outcome"] == "success"
+    assert {"cycle_us_p50", "cycle_us_p99"} <= set(out["timing"])
+    r = run_cli("run", rig_config(), "--json", "--set", "pose.rate_deg_s=0",
+                "--set", "task.stall_window_s=1")
+    assert r.returncode == 1 and json.loads(r.stdout)["outcome"] == "stopped"
+    r = run_cli("run", rig_config(), "--json", "--set", "gripper.fault_at_s=0.2")
+    assert r.returncode == 3 and json.loads(r.stdout)["outcome"] == "aborted"
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
+def test_a_signal_interrupts_with_a_clean_shutdown(testrig_path, rig_config, tmp_path, sig):
+    jpath = tmp_path / "journal.txt"
+    env = dict(os.environ, PYTHONPATH=str(testrig_path), TESTRIG_JOURNAL=str(jpath))
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "tacframe", "run", str(rig_config()), "--json",
+         "--set", "pose.rate_deg_s=0", "--set", "world.sleep_per_advance_s=0.005",
+         "--set", "task.budget_s=1000", "--set", "task.stall_window_s=1000"],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+    deadline = time.time() + 20
+    while time.time() < deadline and not (jpath.exists() and "open pose" in jpath.read_text()):
+        time.sleep(0.05)
+    time.sleep(0.3)
+    proc.send_signal(sig)
+    out, err = proc.communicate(timeout=20)
+    assert proc.returncode == 130, err
+    assert json.loads(out)["outcome"] == "interrupted"
+    j = jpath.read_text().splitlines()
+    assert j[:6] == OPEN_ORDER
+    assert "release" not in j and "stop arm" in j
+    assert [c.split(" holding")[0] for c in closes(j)] == [
+        "close pose", "close tactile.right", "close tactile.left", "close arm", "close gripper",
+        "close world"]
+
+
+def test_the_watchdog_holds_within_three_periods_of_a_stale_sensor(manager, rig_config):
+    h = host_for(manager, rig_config(), ["tactile.right.stale_after_s=1.0", "pose.rate_deg_s=0",
+                                         "host.hold_timeout_s=0.5"])
+    result = h.run()
+    hold = next(e for e in h.events if e["kind"] == "watchdog")
+    period = 1 / 30
+    # The last new frame is at t=1.0; stale means older than 3 periods; detection is per cycle.
+    assert 1.0 + 3 * period <= hold["t_s"] <= 1.0 + 4 * period + 1e-9
+    assert result["outcome"] == "aborted" and "safe hold" in result["reason"]
+    arm = h.rig.drivers["arm"]
+    moves_after = [m for m in arm.moves]
+    assert len(moves_after) <= round(hold["t_s"] * 30) + 1   # nothing moved during the hold
+    assert "release" not in journal()
+
+
+def test_the_watchdog_holds_on_an_invalid_sensor_and_resumes(manager, rig_config, tmp_path):
+    h = host_for(manager, rig_config(), ["tactile.left.invalid_after_s=0.4", "pose.rate_deg_s=0",
+                                         "host.hold_timeout_s=0.3"])
+    result = h.run()
+    kinds = [e for e in h.events if e["kind"] == "watchdog"]
+    assert kinds and kinds[0]["detail"]["hold"] is True and "invalid" in kinds[0]["detail"]["reason"]
+    assert abs(kinds[0]["t_s"] - 0.4) <= 1 / 30 + 1e-9
+    assert result["outcome"] == "aborted"
+
+
+def test_safety_limits_clamp_every_command():
+    safety = {"grip_force_n": [1.0, 10.0], "max_speed_m_s": 0.03, "max_rotation_deg_per_cycle": 3.0,
+              "workspace_m": {"min": [-0.1, -0.1, 0.0], "max": [0.1, 0.1, 0.5]}}
+    lim = SafetyLimits(safety, 0.1)
+    a = lim.apply(50.0, np.array([0.01, 0.0, 0.0]), np.radians([5.0, -1.0, -9.0]), np.zeros(3) + 0.05)
+    assert a.grip_force_n == 10.0
+    assert np.isclose(np.linalg.norm(a.translate_m), 0.003) and np.isclose(a.speed_m_s, 0.03)
+    assert np.allclose(np.degrees(a.rotate_rpy_rad), [3.0, -1.0, -3.0])
+    assert set(a.clamped) == {"force", "speed", "rotation"}
+    a = lim.apply(-1.0, np.array([0.0, 0.0, -0.003]), np.zeros(3), np.array([0.0, 0.0, 0.001]))
+    assert a.grip_force_n == 1.0 and np.allclose(a.translate_m, [0, 0, -0.001])
+    assert "workspace" in a.clamped
+    a = lim.apply(float("nan"), np.array([np.nan, 0, 0]), np.array([np.inf, 0, 0]), np.zeros(3) + 0.05)
+    assert a.grip_force_n == 1.0 and not np.isnan(a.translate_m).any() and np.isfinite(a.rotate_rpy_rad).all()
+
+
+class Recorder:
+    def __init__(self):
+        self.cycles, self.ends, self.starts, self.events = [], [], [], []
+
+    @tacframe.hookimpl
+    def tacframe_episode_start(self, info):
+        self.starts.append(info)
+
+    @tacframe.hookimpl
+    def tacframe_cycle(self, record):
+        self.cycles.append((record.cycle, record.t_s, record.applied.grip_force_n if record.applied else None))
+
+    @tacframe.hookimpl
+    def tacframe_event(self, event):
+        self.events.append(event["kind"])
+
+    @tacframe.hookimpl
+    def tacframe_episode_end(self, result):
+        self.ends.append(result)
+
+
+class Raiser:
+    @tacframe.hookimpl
+    def tacframe_cycle(self, record):
+        raise RuntimeError("observer bug")
+
+
+def test_observers_get_every_cycle_and_the_result(manager, rig_config):
+    rec = Recorder()
+    h = host_for(manager, rig_config(), observers=[rec, Raiser()])
+    result = h.run()
+    assert result["outcome"] == "success"
+    assert len(rec.cycles) == result["cycles"] and rec.ends == [result]
+    assert rec.starts[0]["seed"] == 0 and "config" in rec.starts[0]
+    assert "phase" in rec.events and "outcome" in rec.events and "observer_error" in rec.events
+    assert [c[0] for c in rec.cycles] == list(range(1, result["cycles"] + 1))
+
+
+def test_lockstep_is_deterministic(manager, rig_config):
+    a = host_for(manager, rig_config(), ["tactile.left.shear_mm=0.3"]).run()
+    b = host_for(manager, rig_config(), ["tactile.left.shear_mm=0.3"]).run()
+    for k in ("outcome", "final_error_deg", "cycles", "duration_s", "final_force_n"):
+        assert a[k] == b[k]
