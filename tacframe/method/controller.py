@@ -175,7 +175,7 @@ class Controller:
                     rpy = actions.clip_angles(plan.q, self.max_rot_rad)
                     delta = actions.coordinating_rotation(rpy)
                 else:
-                    delta, rpy, done = self._return_rotation(nominal @ self._N @ self._C.T)
+                    delta, rpy, done = self._return_rotation(nominal)
                     if done:
                         self.opt.returned()
                 self._C = delta @ self._C
@@ -184,19 +184,23 @@ class Controller:
                  "constraint_dn": force - after_task, "rotation_rpy_rad": rpy}
         return self._command(_ZERO3, rpy, feats, L, plan, parts)
 
-    def _return_rotation(self, want: np.ndarray) -> tuple[np.ndarray, np.ndarray, bool]:
-        """The largest step toward ``want`` that keeps every RPY angle within the limit."""
-        rpy = rpy_from_matrix(want)
+    def _return_rotation(self, nominal: np.ndarray) -> tuple[np.ndarray, np.ndarray, bool]:
+        """This cycle's rotation during a return: the nominal step times as much of the missing
+        correction K = N C^T as the per-axis limit allows (all of it when it fits)."""
+        K = self._N @ self._C.T
+        delta = nominal @ K
+        rpy = rpy_from_matrix(delta)
         if np.all(np.abs(rpy) <= self.max_rot_rad + 1e-12):
-            return want, rpy, True
-        w = rotvec_from_matrix(want)
+            return delta, rpy, True
+        w = rotvec_from_matrix(K)
         t = 0.5
-        while True:
-            delta = matrix_from_rotvec(t * w)
+        while t > 1e-6:
+            delta = nominal @ matrix_from_rotvec(t * w)
             rpy = rpy_from_matrix(delta)
             if np.all(np.abs(rpy) <= self.max_rot_rad):
                 return delta, rpy, False
             t *= 0.5
+        return nominal, rpy_from_matrix(nominal), False
 
     def _command(self, move: np.ndarray, rpy: np.ndarray, feats: Features, L: float, plan: Plan,
                  parts: dict) -> Command:

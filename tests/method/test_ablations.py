@@ -1,0 +1,111 @@
+"""Each ablation group switches off exactly its part (METHOD.md "Ablations"), and nothing else."""
+import numpy as np
+import pytest
+
+from tacframe.errors import ConfigError
+from tacframe.method.controller import Controller, Observation
+from tacframe.method.optimiser import PROBE
+from tacframe.method.params import TASK_PARAMS
+from tacframe.params import validate_params
+from tests.method.synth import R_LEFT, R_RIGHT, frame, obs_parts
+
+
+def run(scenario, ablation, cycles=120, **kw):
+    ph = validate_params(TASK_PARAMS, {"scenario": scenario, "target_deg": 20,
+                                       "ablation": ablation, "n_coor_initial_deg": [0.5, 0, 0],
+                                       **kw}, "task")
+    ctrl = Controller(ph, 1 / 30, [R_LEFT, R_RIGHT], (0.5, 20.0), 3.0, 0.05)
+    grip, arm = obs_parts()
+    cmds = []
+    for k in range(cycles):
+        # Alternate slipping (|S1| = 0.3 mm > d_lim) and quiet (0.01 mm) stretches of 10 cycles.
+        s = 0.3 if (k // 10) % 2 == 0 else 0.01
+        frames = [frame(shear_mm=(s, 0.0), twist_rad=0.004, index=k),
+                  frame(shear_mm=(s, 0.0), twist_rad=-0.004, index=k)]
+        cmds.append(ctrl.step(Observation(k / 30, frames, grip, arm)))
+    return ctrl, cmds
+
+
+def parts(cmds, key):
+    return [c.parts[key] for c in cmds]
+
+
+def moved(vs):
+    return any(np.linalg.norm(v) > 0 for v in vs)
+
+
+def probes(cmds):
+    return any(c.plan == PROBE for c in cmds)
+
+
+def raised(cmds):
+    return any(x > 0 for x in parts(cmds, "constraint_dn"))
+
+
+def lowered(cmds):
+    return any(x < 0 for x in parts(cmds, "task_dn"))
+
+
+def test_contact_CG_has_every_part():
+    ctrl, c = run("contact", "CG")
+    assert moved(parts(c, "task_m")) and moved(parts(c, "coordinating_m")) and raised(c)
+    assert probes(c) and ctrl.opt.updates > 0
+
+
+def test_contact_NTO_has_no_task_translation_and_so_nothing_to_optimise():
+    ctrl, c = run("contact", "NTO")
+    assert not moved(parts(c, "task_m")) and not probes(c)
+    assert moved(parts(c, "coordinating_m")) and raised(c)
+
+
+def test_contact_NCB_never_raises_the_force():
+    ctrl, c = run("contact", "NCB")
+    assert not raised(c) and all(x.grip_force_n == c[0].grip_force_n for x in c)
+    assert moved(parts(c, "task_m")) and moved(parts(c, "coordinating_m")) and probes(c)
+
+
+def test_contact_NC_has_no_coordinating_motion():
+    ctrl, c = run("contact", "NC")
+    assert not moved(parts(c, "coordinating_m"))
+    assert moved(parts(c, "task_m")) and raised(c) and probes(c)
+
+
+def test_contact_NOA_keeps_n_task():
+    ctrl, c = run("contact", "NOA")
+    assert not probes(c) and ctrl.opt.updates == 0
+    assert all(np.array_equal(q, [0, 0, -1]) for q in parts(c, "q"))
+    assert moved(parts(c, "task_m")) and moved(parts(c, "coordinating_m")) and raised(c)
+
+
+def test_air_CG_has_every_part():
+    ctrl, c = run("air", "CG")
+    assert lowered(c) and raised(c) and moved(parts(c, "rotation_rpy_rad")) and probes(c)
+    assert not moved(parts(c, "task_m")) and not moved(parts(c, "coordinating_m"))
+
+
+def test_air_NTO_never_lowers_the_force():
+    ctrl, c = run("air", "NTO")
+    assert not lowered(c) and raised(c) and moved(parts(c, "rotation_rpy_rad")) and probes(c)
+
+
+def test_air_NCB_never_raises_the_force():
+    ctrl, c = run("air", "NCB")
+    assert not raised(c) and lowered(c) and moved(parts(c, "rotation_rpy_rad")) and probes(c)
+
+
+def test_air_NC_never_rotates_and_so_has_nothing_to_optimise():
+    ctrl, c = run("air", "NC")
+    assert not moved(parts(c, "rotation_rpy_rad")) and not probes(c)
+    assert lowered(c) and raised(c)
+
+
+def test_air_NOA_rotates_by_the_initial_n_coor():
+    ctrl, c = run("air", "NOA")
+    assert not probes(c) and ctrl.opt.updates == 0
+    assert all(np.allclose(np.degrees(r), [0.5, 0, 0]) for r in parts(c, "rotation_rpy_rad"))
+    assert lowered(c) and raised(c)
+
+
+def test_speed_headroom_is_checked():
+    with pytest.raises(ConfigError, match="task.speed_mm_s|headroom"):
+        run("contact", "CG", cycles=1, speed_mm_s=40.0)

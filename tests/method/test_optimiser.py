@@ -1,0 +1,143 @@
+"""Loss, finite-difference optimiser convergence, and exact probe-and-return."""
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings, strategies as st
+
+from tacframe.geometry import rotvec_from_matrix, rpy_world
+from tacframe.method.controller import Controller, Observation
+from tacframe.method.loss import loss, rotation_loss, slip_loss
+from tacframe.method.optimiser import NOMINAL, PROBE, RETURN, FiniteDifferenceOptimiser
+from tacframe.method.params import TASK_PARAMS
+from tacframe.params import validate_params
+from tests.method.synth import R_LEFT, R_RIGHT, frame, obs_parts
+
+
+def phase(**kw):
+    return validate_params(TASK_PARAMS, {"scenario": "contact", "target_deg": 20, **kw}, "task")
+
+
+def test_loss_terms():
+    assert slip_loss(0.3) == pytest.approx(0.09)
+    lam = 0.05
+    assert rotation_loss(lam, lam) == pytest.approx(-lam ** 2)          # the minimum
+    assert rotation_loss(0.02, lam) > rotation_loss(lam, lam) < rotation_loss(0.08, lam)
+    assert rotation_loss(-0.02, lam) == pytest.approx(0.0004)          # the wrong way costs
+    assert rotation_loss(0.0, lam) == 0.0
+    assert loss(0.1, 0.05, 0.05) == pytest.approx(0.01 - 0.0025)
+
+
+def drive(opt, f, rng, noise, cycles):
+    """Run the schedule against a landscape: each tick sees the loss of the previous plan."""
+    L, updates = f(opt.q), []
+    for _ in range(cycles):
+        plan = opt.tick(L)
+        if plan.kind == RETURN:
+            opt.returned()
+        L = f(plan.q) + rng.normal(0.0, noise)
+        if opt.last_update is not None:
+            updates.append(opt.q.copy())
+    return updates
+
+
+def test_converges_on_a_noisy_quadratic():
+    target = np.array([0.02, -0.03, 0.01])
+    f = lambda q: float(np.sum((q - target) ** 2)) * 100.0
+    opt = FiniteDifferenceOptimiser(np.zeros(3), 0.005, 0.0025, 5, 2,
+                                    lambda q: np.clip(q, -0.05, 0.05))
+    updates = drive(opt, f, np.random.default_rng(1), 0.001, 2000)
+    errors = [np.linalg.norm(q - target) for q in updates]
+    assert errors[0] < np.linalg.norm(target)
+    first_close = next(i for i, e in enumerate(errors) if e < 0.1 * np.linalg.norm(target))
+    assert first_close <= 6          # within 7 gradient estimates
+    assert max(errors[first_close:]) < 0.2 * np.linalg.norm(target)   # and it stays there
+
+
+def test_converges_on_the_sphere_for_n_task():
+    target = np.array([0.6, 0.0, -0.8])
+    f = lambda q: float(np.sum((q / np.linalg.norm(q) - target) ** 2))
+    from tacframe.method.loss import renormalise
+    q0 = np.array([0.0, 0.0, -1.0])
+    opt = FiniteDifferenceOptimiser(q0, 0.2, 0.8, 5, 2, lambda q: renormalise(q, q0))
+    updates = drive(opt, f, np.random.default_rng(2), 0.01, 3000)
+    angle = [math.degrees(math.acos(min(1.0, float(q @ target)))) for q in updates]
+    assert angle[0] < 36.87
+    assert next(i for i, a in enumerate(angle) if a < 5.0) <= 10
+    assert all(abs(np.linalg.norm(q) - 1.0) < 1e-12 for q in updates)
+
+
+def test_one_gradient_is_six_probes_in_order():
+    opt = FiniteDifferenceOptimiser(np.zeros(3), 0.1, 1.0, 3, 2, lambda q: q)
+    kinds = []
+    for _ in range(40):
+        p = opt.tick(0.0)
+        if p.kind == RETURN:
+            opt.returned()
+        kinds.append((p.kind, p.component, p.sign))
+        if opt.last_update is not None:
+            break
+    probes = [k for k in kinds if k[0] == PROBE]
+    assert [(c, s) for _, c, s in probes] == [(0, 1), (0, 1), (0, -1), (0, -1), (1, 1), (1, 1),
+                                               (1, -1), (1, -1), (2, 1), (2, 1), (2, -1), (2, -1)]
+    assert sum(k[0] == RETURN for k in kinds) == 6
+
+
+def _run_controller(ph, cycles, seed, R_GH=np.eye(3)):
+    ctrl = Controller(ph, 1 / 30, [R_LEFT, R_RIGHT], (0.5, 20.0), 3.0, 0.05)
+    rng = np.random.default_rng(seed)
+    grip, arm = obs_parts()
+    from tacframe import ArmPose
+    arm = ArmPose(arm.position_m, R_GH, 0.0)
+    out = []
+    for k in range(cycles):
+        sh = rng.normal(0, 0.15, 2)
+        tw = rng.normal(0, 0.01)
+        frames = [frame(shear_mm=sh, twist_rad=tw, patch_radius_mm=7, index=k),
+                  frame(shear_mm=-sh, twist_rad=-tw, patch_radius_mm=7, index=k)]
+        out.append(ctrl.step(Observation(k / 30, frames, grip, arm)))
+    return ctrl, out
+
+
+def test_probe_and_return_keeps_the_nominal_translation_exactly():
+    ctrl, cmds = _run_controller(phase(ablation="NC"), 400, 3)
+    v0dt = ctrl.v0_m_s / 30
+    commanded, nominal = np.zeros(3), np.zeros(3)
+    checked = 0
+    for c in cmds:
+        commanded += c.parts["task_m"]
+        nominal += v0dt * c.parts["q"]
+        if c.plan == NOMINAL:
+            assert np.linalg.norm(commanded - nominal) < 1e-9
+            checked += 1
+    assert ctrl.opt.updates >= 3 and checked > 100
+    assert any(c.plan == PROBE for c in cmds)
+
+
+def test_probe_and_return_keeps_the_nominal_posture_exactly():
+    ph = phase(scenario="air", n_coor_initial_deg=[1.0, -0.5, 2.0], learning_rate_coor=5.0)
+    ctrl, cmds = _run_controller(ph, 400, 4)
+    C, N = np.eye(3), np.eye(3)
+    checked = 0
+    for c in cmds:
+        C = rpy_world(c.rotate_rpy_rad) @ C
+        N = rpy_world(c.parts["q"]) @ N
+        assert np.all(np.abs(np.degrees(c.rotate_rpy_rad)) <= 3.0 + 1e-9)
+        if c.plan == NOMINAL:
+            assert np.linalg.norm(rotvec_from_matrix(C @ N.T)) < 1e-9
+            checked += 1
+    assert ctrl.opt.updates >= 3 and checked > 100
+
+
+@settings(max_examples=40, deadline=None)
+@given(seed=st.integers(0, 10_000), scenario=st.sampled_from(["contact", "air"]),
+       ablation=st.sampled_from(["CG", "NTO", "NCB", "NC", "NOA"]),
+       force=st.floats(0.0, 40.0), step=st.floats(0.0, 3.0))
+def test_force_and_rotation_clamps_always_hold(seed, scenario, ablation, force, step):
+    ph = phase(scenario=scenario, ablation=ablation, grip_force_n=force, force_step_n=step,
+               n_coor_initial_deg=[5.0, -7.0, 3.0], learning_rate_coor=500.0)
+    ctrl, cmds = _run_controller(ph, 60, seed)
+    for c in cmds:
+        assert 0.5 <= c.grip_force_n <= 20.0
+        assert np.all(np.abs(c.rotate_rpy_rad) <= math.radians(3.0) + 1e-12)
+        assert np.linalg.norm(c.translate_m) <= 3 * ctrl.v0_m_s / 30 + 1e-12
