@@ -6,6 +6,11 @@ import math
 import numpy as np
 
 
+def norm(v: np.ndarray) -> float:
+    """|v| for a short vector; several times faster than np.linalg.norm on the hot path."""
+    return math.sqrt(float(np.dot(v, v)))
+
+
 def rot_x(a: float) -> np.ndarray:
     c, s = math.cos(a), math.sin(a)
     return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])

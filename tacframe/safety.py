@@ -6,6 +6,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from tacframe.geometry import norm
+
 
 @dataclass(frozen=True)
 class Applied:
@@ -41,7 +43,7 @@ class SafetyLimits:
         if f != force_n:
             clamped.append("force")
         t = np.where(np.isfinite(translate_m), translate_m, 0.0)
-        step = float(np.linalg.norm(t))
+        step = norm(t)
         if step > self.max_step_m:
             t = t * (self.max_step_m / step)
             clamped.append("speed")
@@ -54,5 +56,5 @@ class SafetyLimits:
         if np.any(np.abs(r) > self.max_rot_rad):
             r = np.clip(r, -self.max_rot_rad, self.max_rot_rad)
             clamped.append("rotation")
-        speed = float(np.linalg.norm(t)) / self.period_s
+        speed = norm(t) / self.period_s
         return Applied(f, t, r, speed, tuple(clamped))

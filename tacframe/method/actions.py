@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from tacframe.geometry import rpy_world
+from tacframe.geometry import norm, rpy_world
 
 
 def task_translation(n_task: np.ndarray, speed_m_s: float, period_s: float) -> np.ndarray:
@@ -32,10 +32,10 @@ def tangential_direction(s1_tangential: np.ndarray, deadband_mm: float) -> np.nd
 
     Below ``deadband_mm`` the direction is noise, and the action is zero.
     """
-    norm = float(np.linalg.norm(s1_tangential))
-    if norm <= deadband_mm or norm == 0.0:
+    size = norm(s1_tangential)
+    if size <= deadband_mm or size == 0.0:
         return np.zeros(3)
-    return s1_tangential / norm
+    return s1_tangential / size
 
 
 def coordinating_translation(e_tan_hand: np.ndarray, R_GH: np.ndarray, speed_m_s: float,

@@ -19,7 +19,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from tacframe.errors import ConfigError
-from tacframe.geometry import matrix_from_rotvec, rotvec_from_matrix, rpy_from_matrix
+from tacframe.geometry import matrix_from_rotvec, norm, rotvec_from_matrix, rpy_from_matrix
 from tacframe.interfaces import ArmPose, GripperState, TactileFrame
 from tacframe.method import actions
 from tacframe.method.features import Features, hand_features, sensor_features
@@ -65,7 +65,7 @@ class Controller:
         self.max_rot_rad = math.radians(max_rotation_deg_per_cycle)
         self.v0_m_s = phase["speed_mm_s"] / 1000.0
         self.pivot = np.asarray(phase["pivot_axis_hand"], dtype=float)
-        self.pivot /= np.linalg.norm(self.pivot)
+        self.pivot /= norm(self.pivot)
         self.direction = 1.0 if phase["target_deg"] >= 0 else -1.0
         g = phase["ablation"]
         self.task_on, self.constraint_on, self.coordinating_on = g != "NTO", g != "NCB", g != "NC"
@@ -207,7 +207,7 @@ class Controller:
         parts["q"] = self.opt.q.copy()
         if plan.kind == PROBE:
             parts["probe"] = (plan.component, plan.sign)
-        return Command(self.force_n, move, rpy, float(np.linalg.norm(move)) / self.period_s,
+        return Command(self.force_n, move, rpy, norm(move) / self.period_s,
                        feats, L, plan.kind, parts)
 
     @property
@@ -217,9 +217,9 @@ class Controller:
 
     def nominal_rotation_error(self) -> float:
         """Angle (rad) between the commanded and the un-probed posture since the last probe."""
-        return float(np.linalg.norm(rotvec_from_matrix(self._C @ self._N.T)))
+        return norm(rotvec_from_matrix(self._C @ self._N.T))
 
 
 def _limit_norm(v: np.ndarray, limit: float) -> np.ndarray:
-    n = float(np.linalg.norm(v))
+    n = norm(v)
     return v if n <= limit else v * (limit / n)

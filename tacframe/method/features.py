@@ -24,6 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from tacframe.geometry import norm
 from tacframe.interfaces import TactileFrame
 
 _Z = np.array([0.0, 0.0, 1.0])
@@ -60,17 +61,20 @@ class Features:
 def contact_mask(frame: TactileFrame, contact_threshold_mm: float,
                  max_displacement_mm: float) -> np.ndarray:
     """Markers that count: valid, finite, in range, and indented beyond the threshold."""
-    d = frame.displacements_mm
-    with np.errstate(invalid="ignore"):
-        ok = frame.valid & np.isfinite(d).all(axis=1) & np.isfinite(frame.positions_mm).all(axis=1)
-        ok &= (np.abs(d) <= max_displacement_mm).all(axis=1)
-        ok &= -d[:, 2] > contact_threshold_mm
-    return ok
+    d, p = frame.displacements_mm, frame.positions_mm
+    mask = frame.valid & (d[:, 2] < -contact_threshold_mm)
+    # The usual frame is all finite and in range: two scalar reductions prove it (a NaN makes the
+    # max NaN and the test False). Only a frame with bad readings pays for the per-row checks.
+    if not (np.abs(d).max(initial=0.0) <= max_displacement_mm and np.isfinite(p.sum())):
+        with np.errstate(invalid="ignore"):
+            mask &= (np.abs(d) <= max_displacement_mm).all(axis=1) & np.isfinite(p).all(axis=1)
+    return mask
 
 
 def tangential_slip(d_mm: np.ndarray) -> np.ndarray:
     """S1 = (1/N) Σ_i d_i, the tendency to tangential slip (Eq. (1)). ``d_mm``: (N, 3) in contact."""
-    return d_mm.mean(axis=0)
+    n = d_mm.shape[0]
+    return np.full(n, 1.0 / n) @ d_mm       # a matrix product beats mean(axis=0) on (N, 3)
 
 
 def contact_normal(frame: TactileFrame, idx: np.ndarray) -> np.ndarray:
@@ -78,10 +82,10 @@ def contact_normal(frame: TactileFrame, idx: np.ndarray) -> np.ndarray:
     if frame.normals is None:
         return _Z
     n = frame.normals[idx].mean(axis=0)
-    norm = float(np.linalg.norm(n))
-    if not np.isfinite(norm) or norm < 1e-9:
+    size = norm(n)
+    if not np.isfinite(size) or size < 1e-9:
         return _Z
-    return n / norm
+    return n / size
 
 
 def patch_centroid(ref_mm: np.ndarray, indentation_mm: np.ndarray) -> np.ndarray:
@@ -97,11 +101,13 @@ def rotational_slip(ref_mm: np.ndarray, d_mm: np.ndarray, centroid_mm: np.ndarra
     Uses (r × d)·n = r · (d × n) = r · (d K) with K = [n]_x, which avoids a per-row cross product.
     """
     r = centroid_mm - ref_mm
-    rn = np.sqrt(np.einsum("ij,ij->i", r, r))
-    rn[rn < 1e-9] = np.inf                       # a marker at the centroid has no direction
     nx, ny, nz = normal
     K = np.array([[0.0, -nz, ny], [nz, 0.0, -nx], [-ny, nx, 0.0]])
-    return float((np.einsum("ij,ij->i", r, d_mm @ K) / rn).mean())
+    num = np.einsum("ij,ij->i", r, d_mm @ K)
+    r2 = np.einsum("ij,ij->i", r, r)
+    inv = 1.0 / np.sqrt(np.maximum(r2, 1e-18))
+    inv[r2 < 1e-18] = 0.0                    # a marker at the centroid has no direction
+    return float(num @ inv) / num.shape[0]
 
 
 def sensor_features(frame: TactileFrame, contact_threshold_mm: float = 0.02,
@@ -119,7 +125,7 @@ def sensor_features(frame: TactileFrame, contact_threshold_mm: float = 0.02,
 
 def tangential_part(v: np.ndarray, n: np.ndarray) -> np.ndarray:
     """v - (v·n) n: the normal component projected out (METHOD.md's fix of the paper's e_tan)."""
-    return v - np.dot(v, n) * n
+    return v - float(v @ n) * n
 
 
 def hand_features(per_sensor: list[SensorFeatures], R_HC: list[np.ndarray],
@@ -131,23 +137,27 @@ def hand_features(per_sensor: list[SensorFeatures], R_HC: list[np.ndarray],
     -S2_f (n_f^H · a_H) (the minus undoes r~ pointing to the centroid); S2 is their mean times the
     commanded direction (+1 or -1).
     """
-    used = [(f, R) for f, R in zip(per_sensor, R_HC) if f.contact_count > 0]
-    count = sum(f.contact_count for f in per_sensor)
-    if not used:
+    count = 0
+    s1 = n_sum = None
+    twist = 0.0
+    k = 0
+    for f, R in zip(per_sensor, R_HC):
+        if f.contact_count == 0:
+            continue
+        count += f.contact_count
+        k += 1
+        s1_h = R @ f.s1_mm
+        n_h = R @ f.normal
+        along = float(n_h @ pivot_axis_hand)
+        if along < 0:
+            n_h = -n_h
+        s1 = s1_h if s1 is None else s1 + s1_h
+        n_sum = n_h if n_sum is None else n_sum + n_h
+        twist -= f.s2_mm * along
+    if k == 0:
         z = np.zeros(3)
         return Features(z, z, 0.0, 0.0, pivot_axis_hand, 0, per_sensor)
-    s1 = np.zeros(3)
-    n_sum = np.zeros(3)
-    twist = 0.0
-    for f, R in used:
-        s1 += R @ f.s1_mm
-        n_h = R @ f.normal
-        along = float(np.dot(n_h, pivot_axis_hand))
-        n_sum += n_h if along >= 0 else -n_h
-        twist += -f.s2_mm * along
-    k = len(used)
-    s1 /= k
-    n_hand = n_sum / (np.linalg.norm(n_sum) or 1.0)
+    s1 = s1 / k
+    n_hand = n_sum / (norm(n_sum) or 1.0)
     s1_t = tangential_part(s1, n_hand)
-    return Features(s1, s1_t, float(np.linalg.norm(s1_t)), direction * twist / k, n_hand, count,
-                    per_sensor)
+    return Features(s1, s1_t, norm(s1_t), direction * twist / k, n_hand, count, per_sensor)

@@ -3,6 +3,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from tacframe.geometry import norm
+
 
 def slip_loss(slip_mm: float) -> float:
     """L1 = |S1|^2 (Eq. (8)), |S1| the tangential magnitude (see features.py)."""
@@ -37,7 +39,7 @@ def gradient_step(q: np.ndarray, grad: np.ndarray, learning_rate: float) -> np.n
 
 def renormalise(q: np.ndarray, fallback: np.ndarray) -> np.ndarray:
     """n_task is a unit direction: renormalise after the step (METHOD.md)."""
-    norm = float(np.linalg.norm(q))
-    if not np.isfinite(norm) or norm < 1e-12:
+    size = norm(q)
+    if not np.isfinite(size) or size < 1e-12:
         return fallback
-    return q / norm
+    return q / size

@@ -16,7 +16,7 @@ import math
 
 import numpy as np
 
-from tacframe.geometry import matrix_from_rotvec, rotvec_from_matrix
+from tacframe.geometry import matrix_from_rotvec, norm, rotvec_from_matrix
 from tacframe.interfaces import PoseSample
 
 
@@ -25,7 +25,7 @@ class OutcomeTracker:
                  slip_start_mm: float = 0.0):
         self.p = phase
         axis = np.asarray(phase["pivot_axis_hand"], dtype=float)
-        self.axis = axis / np.linalg.norm(axis)
+        self.axis = axis / norm(axis)
         self.target = matrix_from_rotvec(self.axis * math.radians(phase["target_deg"])) @ R_HO_start
         self.R_start = R_HO_start
         self.t_start = t_start_s
@@ -39,7 +39,7 @@ class OutcomeTracker:
         self.failure_modes: list[str] = []
 
     def _error(self, R_HO: np.ndarray) -> float:
-        return math.degrees(float(np.linalg.norm(rotvec_from_matrix(R_HO @ self.target.T))))
+        return math.degrees(norm(rotvec_from_matrix(R_HO @ self.target.T)))
 
     def rotation_deg(self, R_HO: np.ndarray) -> float:
         """The signed in-hand rotation about the pivot axis since the phase started."""
