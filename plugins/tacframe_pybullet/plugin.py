@@ -1,9 +1,87 @@
 """Entry point of the PyBullet plugin (group ``tacframe``, name ``pybullet``)."""
+from __future__ import annotations
+
 import tacframe
+from tacframe import DriverSpec, Param
 
 TACFRAME_PLUGIN_API = 1
+
+_LIST = (list, type(None))
+
+
+def _world(params, ctx):
+    from tacframe_pybullet.world import PyBulletWorld
+    return PyBulletWorld(params, ctx)
+
+
+def _factory(name):
+    def make(params, ctx):
+        from tacframe_pybullet import drivers
+        return getattr(drivers, name)(params, ctx)
+    return make
+
+
+WORLD_PARAMS = (
+    Param("object", str, "glue_bottle", "a built-in object name or the path to a URDF file"),
+    Param("scenario", str, "auto", "initial layout: air, contact, or auto (the first phase's)",
+          choices=("auto", "air", "contact")),
+    Param("gui", bool, False, "open PyBullet's GUI (needs a display)"),
+    Param("time_step_s", float, 1.0 / 240.0, "fixed physics step", "s", min=1e-4, max=0.01),
+    Param("solver_iterations", int, 60, "contact solver iterations per step", min=1),
+    Param("table_friction", float, 0.6, "table friction coefficient", min=0.0),
+    Param("grasp_force_n", float, 10.0, "grip force while the pads close on the object", "N",
+          min=0.1),
+    Param("grasp_offset_fraction", float, 0.25,
+          "grasp point offset from the centre of mass along the long axis, as a fraction of the "
+          "length", min=0.0, max=0.45),
+    Param("air_tilt_deg", float, 0.0, "initial tilt of the long axis below horizontal (air)",
+          "deg", min=-80, max=80),
+    Param("contact_tilt_deg", float, 45.0, "initial tilt of the long axis (contact): the short "
+          "end rests on the table", "deg", min=5, max=85),
+    Param("contact_depth_m", float, 0.0005, "how far the resting end starts pressed into the table",
+          "m", min=0.0, max=0.005),
+    Param("max_opening_mm", float, 110.0, "maximum finger opening", "mm", min=20.0, max=200.0),
+    Param("arm_max_force_n", float, 400.0, "force the floating base's constraint may use", "N",
+          min=1.0),
+    Param("obstacles", _LIST, None, "boxes: [{size_m, position_m, rpy_deg, friction}]"),
+    Param("disturbances", _LIST, None, "external loads on the object: [{type: constant|sine|"
+          "impulse|random|cable, force_n, torque_nm, start_s, duration_s, frequency_hz, std_n}]"),
+    Param("charger_cable", bool, True, "the charger's cable as a spring-damper to the table"),
+    Param("picture_path", (str, type(None)), None, "write a PNG of the final state on close"),
+)
+
+TACTILE_PARAMS = (
+    Param("pad", str, doc="which pad: left (+y of the hand) or right", choices=("left", "right")),
+    Param("rate_hz", float, 30.0, "frame rate (Tac3D: about 30 Hz)", "Hz", min=1.0, max=1000.0),
+    Param("latency_s", float, 0.0, "delay from measurement to delivery", "s", min=0.0),
+    Param("noise_mm", float, 0.003, "Gaussian noise on each displacement component", "mm", min=0.0),
+    Param("dropout_fraction", float, 0.0, "fraction of markers reported invalid per frame",
+          min=0.0, max=1.0),
+    Param("rows", int, 20, "marker rows", min=2),
+    Param("cols", int, 20, "marker columns", min=2),
+    Param("pitch_mm", float, 1.2, "marker pitch; 20 x 1.2 mm covers the 24 mm pad", "mm", min=0.1),
+    Param("normal_stiffness_n_per_mm", float, 0.1, "k_n per marker (400 markers: 40 N/mm)", "N/mm",
+          min=1e-6),
+    Param("shear_stiffness_n_per_mm", float, 0.1, "k_t per marker: G A / h for G = 0.15 MPa, A = 1.44 mm², h = 2 mm", "N/mm", min=1e-6),
+    Param("contact_radius_mm", float, 3.0, "a0: contact radius the gel adds at 1 N", "mm", min=0.0),
+    Param("gel_friction", float, 1.0, "μ of gel on object, as the pad's friction in the physics",
+          min=0.0),
+)
 
 
 @tacframe.hookimpl
 def tacframe_drivers():
-    return []
+    return [
+        DriverSpec("world", "pybullet", _world, WORLD_PARAMS, "PyBullet world: table, object, hand"),
+        DriverSpec("gripper", "pybullet", _factory("SimGripper"), (
+            Param("time_constant_s", float, 0.02, "first-order lag of the force drive", "s",
+                  min=0.0),), "two force-controlled pads"),
+        DriverSpec("arm", "pybullet_floating", _factory("FloatingArm"), (
+            Param("max_angular_speed_deg_s", float, 180.0, "rotation rate limit of the base",
+                  "deg/s", min=1.0),), "the hand on a constraint-driven floating base"),
+        DriverSpec("tactile", "pybullet", _factory("SimTactileSensor"), TACTILE_PARAMS,
+                   "a Tac3D-like 20 x 20 marker gel on one pad"),
+        DriverSpec("pose", "pybullet", _factory("SimPoseSource"), (
+            Param("noise_deg", float, 0.0, "orientation noise", "deg", min=0.0),
+            Param("latency_s", float, 0.0, "delay", "s", min=0.0),), "ground-truth R_HO and slip"),
+    ]

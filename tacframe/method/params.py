@@ -25,7 +25,7 @@ TASK_PARAMS: tuple[Param, ...] = (
     Param("pivot_axis_hand", list, [0.0, 1.0, 0.0],
           "pivot axis a_H in the hand frame: the line through the two finger contacts",
           shape=(3,), check=_unit_vector),
-    Param("grip_force_n", float, 4.0, "grip force at the start of the phase", "N", min=0.0),
+    Param("grip_force_n", float, 10.0, "grip force at the start of the phase", "N", min=0.0),
     # Actions (METHOD.md "Actions")
     Param("speed_mm_s", float, 10.0, "v0: the preset gripper speed of the translations", "mm/s",
           min=0.0),
@@ -43,7 +43,7 @@ TASK_PARAMS: tuple[Param, ...] = (
     Param("fd_eps_task", float, 0.3, "ε for n_task's components (unitless)", min=1e-6),
     Param("fd_eps_coor_deg", float, 0.5, "ε for n_coor's components", "deg/cycle", min=1e-6),
     Param("learning_rate_task", float, 20.0, "α for n_task", "1/mm²", min=0.0),
-    Param("learning_rate_coor", float, 0.5, "α for n_coor", "deg/(cycle·mm²)", min=0.0),
+    Param("learning_rate_coor", float, 0.05, "α for n_coor", "deg/(cycle·mm²)", min=0.0),
     Param("probe_interval_cycles", int, 15, "nominal cycles between two gradient estimates",
           min=1),
     Param("probe_cycles", int, 2, "cycles each of the six probes lasts", min=1),

@@ -1,0 +1,287 @@
+"""Gripper, floating arm, tactile sensors and pose source on the PyBullet world.
+
+Each driver reads only what its real counterpart would measure; the controller sees nothing else.
+"""
+from __future__ import annotations
+
+import math
+from collections import deque
+
+import numpy as np
+import pybullet as pb
+
+from tacframe import ArmPose, GripperState, PoseSample, TactileFrame
+from tacframe.errors import ConfigError, DriverError
+from tacframe.geometry import matrix_from_rotvec, norm, rotvec_from_matrix, rpy_world
+from tacframe_pybullet import tactile_model as tm
+from tacframe_pybullet.world import LEFT, R_HC, RIGHT, PyBulletWorld, quat
+
+
+def _world(ctx, role: str) -> PyBulletWorld:
+    if not isinstance(ctx.world, PyBulletWorld):
+        raise ConfigError("needs the pybullet world: add `world: {driver: pybullet}`", key=role)
+    return ctx.world
+
+
+def pad_contacts(world: PyBulletWorld, side: int):
+    """PyBullet's contact points between the object (A) and one pad (B)."""
+    return pb.getContactPoints(bodyA=world.object_body, bodyB=world.hand, linkIndexB=side,
+                               physicsClientId=world.client)
+
+
+def pad_normal_force(world: PyBulletWorld, side: int) -> float:
+    return float(sum(cp[9] for cp in pad_contacts(world, side)))
+
+
+class SimGripper:
+    """Two force-controlled pads (TORQUE_CONTROL on prismatic joints).
+
+    The applied force follows the command through a first-order lag (``time_constant_s``), as a
+    current-controlled drive does. ``state().force_n`` is the mean of the two pads' measured
+    normal contact forces, like a fingertip force sensor; it equals the command within the
+    tolerance documented in docs/simulation.md once the grasp has settled.
+    """
+
+    def __init__(self, params: dict, ctx):
+        self.world = _world(ctx, ctx.role)
+        self.tau = params["time_constant_s"]
+        self.target_n = None
+        self.applied_n = None
+
+    def open(self) -> None:
+        self.applied_n = self.target_n = self.world.grasp_force_n
+        self.world.add_step_hook(self._step)
+
+    def _step(self, dt: float) -> None:
+        a = 1.0 if self.tau <= 0 else min(1.0, dt / self.tau)
+        self.applied_n += a * (self.target_n - self.applied_n)
+        w = self.world
+        for side in (LEFT, RIGHT):
+            q = pb.getJointState(w.hand, side, physicsClientId=w.client)[0]
+            # Fingers closed on nothing: the drive stops at its travel end rather than push on.
+            force = 0.0 if (q <= 0.0005 and self.applied_n > 0) else self.applied_n
+            pb.setJointMotorControl2(w.hand, side, pb.TORQUE_CONTROL, force=-force,
+                                     physicsClientId=w.client)
+
+    def close(self) -> None:
+        """Keeps the grip: the pads stay under force for as long as the world runs."""
+
+    def set_force(self, force_n: float) -> None:
+        self.target_n = float(force_n)
+
+    def release(self) -> None:
+        self.target_n = -2.0   # a small opening force
+
+    def state(self) -> GripperState:
+        w = self.world
+        forces = [pad_normal_force(w, s) for s in (LEFT, RIGHT)]
+        q = [pb.getJointState(w.hand, s, physicsClientId=w.client)[0] for s in (LEFT, RIGHT)]
+        return GripperState(1000.0 * (q[0] + q[1]), 0.5 * (forces[0] + forces[1]), w.time_s)
+
+
+class FloatingArm:
+    """The hand on a fixed constraint that tracks a target pose at the commanded speeds."""
+
+    def __init__(self, params: dict, ctx):
+        self.world = _world(ctx, ctx.role)
+        self.max_ang_rad_s = math.radians(params["max_angular_speed_deg_s"])
+        self.speed_m_s = 0.0
+
+    def open(self) -> None:
+        pos, R = self.world.hand_pose0
+        self.pos, self.R = pos.copy(), R.copy()             # the constraint's current target
+        self.goal_pos, self.goal_R = pos.copy(), R.copy()
+        self.world.add_step_hook(self._step)
+
+    def close(self) -> None:
+        pass
+
+    def _step(self, dt: float) -> None:
+        w = self.world
+        moved = False
+        step = self.goal_pos - self.pos
+        dist = norm(step)
+        if dist > 0:
+            lim = self.speed_m_s * dt
+            self.pos = self.goal_pos.copy() if dist <= lim else self.pos + step * (lim / dist)
+            moved = True
+        rel = rotvec_from_matrix(self.goal_R @ self.R.T)
+        ang = norm(rel)
+        if ang > 0:
+            lim = self.max_ang_rad_s * dt
+            self.R = self.goal_R.copy() if ang <= lim else matrix_from_rotvec(rel * (lim / ang)) @ self.R
+            moved = True
+        if moved:
+            pb.changeConstraint(w.hand_constraint, self.pos.tolist(), quat(self.R),
+                                maxForce=w.p["arm_max_force_n"], physicsClientId=w.client)
+
+    def pose(self) -> ArmPose:
+        pos, R = self.world.hand_pose()
+        return ArmPose(pos, R, self.world.time_s)
+
+    def translate(self, delta_m: np.ndarray, speed_m_s: float) -> None:
+        self.goal_pos = self.goal_pos + np.asarray(delta_m, dtype=float)
+        self.speed_m_s = float(speed_m_s)
+
+    def rotate(self, rpy_rad: np.ndarray) -> None:
+        self.goal_R = rpy_world(np.asarray(rpy_rad, dtype=float)) @ self.goal_R
+
+    def stop(self) -> None:
+        self.goal_pos, self.goal_R = self.pos.copy(), self.R.copy()
+
+
+class SimTactileSensor:
+    """A Tac3D-like gel on one pad: 20 x 20 markers, frames at ``rate_hz`` with latency and noise.
+
+    The field comes from the contact mechanics in tactile_model.py, fed by PyBullet's contact
+    manifold on the pad and the object's motion relative to the pad.
+    """
+
+    def __init__(self, params: dict, ctx):
+        self.world = _world(ctx, ctx.role)
+        self.side = {"left": LEFT, "right": RIGHT}[params["pad"]]
+        self.role = ctx.role
+        self.g = tm.GelParams(rows=params["rows"], cols=params["cols"], pitch_mm=params["pitch_mm"],
+                              normal_stiffness_n_per_mm=params["normal_stiffness_n_per_mm"],
+                              shear_stiffness_n_per_mm=params["shear_stiffness_n_per_mm"],
+                              contact_radius_mm=params["contact_radius_mm"],
+                              friction=params["gel_friction"])
+        self.period_s = 1.0 / params["rate_hz"]
+        self.latency_s = params["latency_s"]
+        self.noise_mm = params["noise_mm"]
+        self.dropout = params["dropout_fraction"]
+        self.grid = tm.marker_grid(self.g)
+        self.grid3 = np.column_stack([self.grid, np.zeros(len(self.grid))])
+        self.R_HC = R_HC[self.side]
+        self.rng = np.random.default_rng([ctx.seed, self.side, 7])
+        self.state = tm.TangentialState()
+        self._queue: deque = deque()
+        self._latest: TactileFrame | None = None
+        self._index = 0
+        self._next_t = 0.0
+        self._R_CO_prev = None
+        self.compute_s: list[float] = []
+
+    def open(self) -> None:
+        self._next_t = self.world.time_s
+        self.world.add_sampler(self._sample)
+
+    def close(self) -> None:
+        self._queue.clear()
+
+    def zero(self) -> None:
+        """The simulated gel has its unloaded reference by construction."""
+
+    def read(self) -> TactileFrame | None:
+        t = self.world.time_s
+        while self._queue and self._queue[0][0] <= t + 1e-12:
+            self._latest = self._queue.popleft()[1]
+        return self._latest
+
+    def _sample(self, t: float) -> None:
+        if t + 1e-12 < self._next_t:
+            return
+        self._next_t += self.period_s
+        frame = self.measure(t)
+        self._queue.append((t + self.latency_s, frame))
+
+    def measure(self, t: float) -> TactileFrame:
+        import time
+        t0 = time.perf_counter()
+        w = self.world
+        o_C, R_GC = w.pad_pose(self.side)
+        R_GC = R_GC @ self.R_HC          # the link frame is aligned with H; C adds the pad's axes
+        cps = pad_contacts(w, self.side)
+        fn = 0.0
+        pts = []
+        f_pad = np.zeros(3)
+        per_point = []
+        for cp in cps:
+            n_force = cp[9]
+            if n_force <= 0:
+                continue
+            x = R_GC.T @ (np.array(cp[6]) - o_C) * 1000.0          # positionOnB, mm in C
+            # Friction on the object (A) is +f1 d1 + f2 d2 in PyBullet's sign convention; the
+            # object pushes the gel with the opposite force.
+            f_obj = cp[10] * np.array(cp[11]) + cp[12] * np.array(cp[13])
+            f = -(R_GC.T @ f_obj)
+            fn += n_force
+            pts.append(x[:2])
+            per_point.append((x[:2], f[:2]))
+            f_pad += f
+        contact_xy = np.array(pts) if pts else np.zeros((0, 2))
+        p = tm.pressure(self.grid, contact_xy, fn, self.g)
+        # Relative rotation of the object about the pad normal since the last frame.
+        _, R_GK = w.object_pose()
+        R_CO = R_GC.T @ R_GK
+        d_twist = 0.0
+        if self._R_CO_prev is not None:
+            d_twist = float(rotvec_from_matrix(R_CO @ self._R_CO_prev.T)[2])
+        self._R_CO_prev = R_CO
+        moment = 0.0
+        if per_point and fn > 0:
+            c = (p @ self.grid) / p.sum() if p.sum() > 0 else np.zeros(2)
+            for x, f in per_point:
+                r = x - c
+                moment += r[0] * f[1] - r[1] * f[0]
+        dt_xy, diag = tm.tangential_field(self.grid, p, f_pad[:2], moment, self.state, d_twist, self.g)
+        d = np.empty((len(self.grid), 3))
+        d[:, :2] = dt_xy
+        d[:, 2] = -p / self.g.normal_stiffness_n_per_mm
+        if self.noise_mm > 0:
+            d += self.rng.normal(0.0, self.noise_mm, d.shape)
+        valid = np.ones(len(d), bool)
+        if self.dropout > 0:
+            valid &= self.rng.random(len(d)) >= self.dropout
+        forces = np.column_stack([self.g.shear_stiffness_n_per_mm * dt_xy, p])
+        self._index += 1
+        frame = TactileFrame(self.role, self._index, t, self.grid3 + d, d, valid, forces_n=forces,
+                             extras={"stuck_fraction": diag["stuck_fraction"],
+                                     "normal_force_n": fn})
+        self.compute_s.append(time.perf_counter() - t0)
+        return frame
+
+
+class SimPoseSource:
+    """Ground truth R_HO and the macroscopic slip, with optional noise and latency.
+
+    Slip is the displacement, in the pad plane, of the object point that sat at the grasp centre
+    when the source opened: pivoting about the grasp leaves it near zero; sliding does not.
+    """
+
+    def __init__(self, params: dict, ctx):
+        self.world = _world(ctx, ctx.role)
+        self.noise_deg = params["noise_deg"]
+        self.latency_s = params["latency_s"]
+        self.rng = np.random.default_rng([ctx.seed, 11])
+        self._queue: deque = deque()
+        self._latest = None
+
+    def open(self) -> None:
+        pos_h, R_GH = self.world.hand_pose()
+        pos_o, R_GK = self.world.object_pose()
+        self.grasp_K = R_GK.T @ (pos_h - pos_o)
+        self.world.add_sampler(self._sample)
+        self._sample(self.world.time_s)
+
+    def close(self) -> None:
+        pass
+
+    def _measure(self, t: float) -> PoseSample:
+        pos_h, R_GH = self.world.hand_pose()
+        pos_o, R_GK = self.world.object_pose()
+        R_HO = R_GH.T @ R_GK
+        if self.noise_deg > 0:
+            R_HO = matrix_from_rotvec(self.rng.normal(0, math.radians(self.noise_deg), 3)) @ R_HO
+        gap = R_GH.T @ (pos_o + R_GK @ self.grasp_K - pos_h)
+        slip_mm = 1000.0 * math.hypot(gap[0], gap[2])
+        return PoseSample(R_HO, t, slip_mm)
+
+    def _sample(self, t: float) -> None:
+        self._queue.append((t + self.latency_s, self._measure(t)))
+
+    def read(self) -> PoseSample | None:
+        t = self.world.time_s
+        while self._queue and self._queue[0][0] <= t + 1e-12:
+            self._latest = self._queue.popleft()[1]
+        return self._latest

@@ -1,0 +1,172 @@
+"""The built-in objects, each modelled for the property its class stands for, and URDF objects.
+
+Every object is laid out in its own frame O with its longest dimension along x, its smallest along
+y (the fingers close across it) and the middle one along z. ``docs/objects.md`` has the table.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pybullet as pb
+import pybullet_data
+
+from tacframe.errors import ConfigError
+
+
+@dataclass(frozen=True)
+class ObjectSpec:
+    name: str
+    size_m: tuple[float, float, float]      # bounding box, x (long) > z (middle) > y (grasped)
+    mass_kg: float
+    friction: float
+    property: str                           # the class property it stands for
+    shape: str = "box"                      # box, cylinder_x, ellipsoid, stapler, bottle
+    com_offset_m: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    contact_stiffness_n_m: float | None = None   # compliant contact (soft objects)
+    contact_damping: float | None = None
+    anisotropic_friction: tuple[float, float, float] | None = None
+    inner_mass_kg: float = 0.0              # the bottle's liquid, on a damped prismatic joint
+    inner_travel_m: float = 0.0
+    extra: dict = field(default_factory=dict)
+
+
+SPIN_M = 0.003
+
+BUILTIN = {
+    "board_eraser": ObjectSpec(
+        "board_eraser", (0.140, 0.030, 0.050), 0.060, 0.9, "soft: compliant felt and foam",
+        contact_stiffness_n_m=1500.0, contact_damping=40.0),
+    "glue_bottle": ObjectSpec(
+        "glue_bottle", (0.120, 0.032, 0.032), 0.045, 0.6,
+        "shifting centre of mass: liquid on a damped prismatic joint along the bottle",
+        shape="cylinder_x", inner_mass_kg=0.045, inner_travel_m=0.035),
+    "glue_stick": ObjectSpec(
+        "glue_stick", (0.100, 0.022, 0.022), 0.030, 0.7,
+        "textured: ridges make friction anisotropic (lower along the stick)",
+        shape="cylinder_x"),
+    "mouse": ObjectSpec(
+        "mouse", (0.110, 0.060, 0.040), 0.090, 0.6,
+        "curved: an ellipsoidal convex hull, the normal varies over the patch", shape="ellipsoid"),
+    "stapler": ObjectSpec(
+        "stapler", (0.150, 0.034, 0.050), 0.140, 0.7,
+        "asymmetric: a compound body whose centre of mass is off its middle", shape="stapler"),
+    "charger": ObjectSpec(
+        "charger", (0.060, 0.024, 0.040), 0.050, 0.7,
+        "a charger whose cable pulls on it (a spring-damper to an anchor on the table)"),
+}
+
+
+def _ellipsoid_vertices(a: float, b: float, c: float, n: int = 10) -> list[list[float]]:
+    pts = []
+    for i in range(n + 1):
+        t = math.pi * i / n
+        for j in range(2 * n):
+            u = 2 * math.pi * j / (2 * n)
+            pts.append([a * math.sin(t) * math.cos(u), b * math.sin(t) * math.sin(u), c * math.cos(t)])
+    return pts
+
+
+@dataclass
+class Body:
+    """A spawned object: its id, the link that carries it and its geometry for the grasp."""
+
+    body: int
+    size_m: np.ndarray
+    spec: ObjectSpec | None
+    inner_joint: int | None = None
+
+
+def spawn_builtin(client: int, spec: ObjectSpec, position, orientation) -> Body:
+    L, W, H = spec.size_m
+    cs = lambda **kw: pb.createCollisionShape(physicsClientId=client, **kw)
+    vs = lambda **kw: pb.createVisualShape(physicsClientId=client, **kw)
+    color = [0.8, 0.5, 0.2, 1]
+    if spec.shape == "box":
+        col = cs(shapeType=pb.GEOM_BOX, halfExtents=[L / 2, W / 2, H / 2])
+        vis = vs(shapeType=pb.GEOM_BOX, halfExtents=[L / 2, W / 2, H / 2], rgbaColor=color)
+    elif spec.shape == "cylinder_x":
+        # A 16-sided prism: Bullet's cylinder meets a flat pad at one or two points with almost no
+        # torsional grip; a real cylinder on a gel makes a strip along its length. Each face of the
+        # prism is a 6 mm strip (for a 32 mm diameter), which the gel model then widens.
+        verts = [[sx * L / 2, W / 2 * math.cos(2 * math.pi * (k + 0.5) / 16),
+                  W / 2 * math.sin(2 * math.pi * (k + 0.5) / 16)] for k in range(16) for sx in (-1, 1)]
+        col = cs(shapeType=pb.GEOM_MESH, vertices=verts)
+        q = pb.getQuaternionFromEuler([0, math.pi / 2, 0])
+        vis = vs(shapeType=pb.GEOM_CYLINDER, radius=W / 2, length=L, visualFrameOrientation=q,
+                 rgbaColor=color)
+    elif spec.shape == "ellipsoid":
+        verts = _ellipsoid_vertices(L / 2, W / 2, H / 2)
+        col = cs(shapeType=pb.GEOM_MESH, vertices=verts)
+        sphere = str(Path(pybullet_data.getDataPath()) / "sphere_smooth.obj")   # radius 1
+        vis = vs(shapeType=pb.GEOM_MESH, fileName=sphere, meshScale=[L / 2, W / 2, H / 2],
+                 rgbaColor=color)
+    elif spec.shape == "stapler":
+        # base plate, the upper arm and a heavy head: the centre of mass is off the middle
+        base_h, arm_h = 0.018, 0.026
+        col = pb.createCollisionShapeArray(
+            [pb.GEOM_BOX, pb.GEOM_BOX],
+            halfExtents=[[L / 2, W / 2, base_h / 2], [0.42 * L, 0.45 * W, arm_h / 2]],
+            collisionFramePositions=[[0, 0, -H / 2 + base_h / 2], [0.06 * L, 0, H / 2 - arm_h / 2]],
+            physicsClientId=client)
+        vis = pb.createVisualShapeArray(
+            [pb.GEOM_BOX, pb.GEOM_BOX],
+            halfExtents=[[L / 2, W / 2, base_h / 2], [0.42 * L, 0.45 * W, arm_h / 2]],
+            visualFramePositions=[[0, 0, -H / 2 + base_h / 2], [0.06 * L, 0, H / 2 - arm_h / 2]],
+            rgbaColors=[[0.2, 0.2, 0.25, 1], [0.6, 0.1, 0.1, 1]], physicsClientId=client)
+    else:
+        raise ConfigError(f"unknown shape {spec.shape!r}", key="world.object")
+    inner = None
+    if spec.inner_mass_kg > 0:
+        # The liquid: a small sphere on a prismatic joint along x, damped, within the travel.
+        lcol = cs(shapeType=pb.GEOM_SPHERE, radius=0.004)
+        body = pb.createMultiBody(
+            spec.mass_kg, col, vis, position, orientation,
+            baseInertialFramePosition=list(spec.com_offset_m),
+            linkMasses=[spec.inner_mass_kg], linkCollisionShapeIndices=[lcol],
+            linkVisualShapeIndices=[-1], linkPositions=[[0, 0, 0]],
+            linkOrientations=[[0, 0, 0, 1]], linkInertialFramePositions=[[0, 0, 0]],
+            linkInertialFrameOrientations=[[0, 0, 0, 1]], linkParentIndices=[0],
+            linkJointTypes=[pb.JOINT_PRISMATIC], linkJointAxis=[[1, 0, 0]],
+            physicsClientId=client)
+        inner = 0
+        travel = spec.inner_travel_m
+        pb.changeDynamics(body, 0, jointLowerLimit=-travel, jointUpperLimit=travel,
+                          jointDamping=0.05, physicsClientId=client)
+        pb.setCollisionFilterGroupMask(body, 0, 0, 0, physicsClientId=client)
+        pb.setJointMotorControl2(body, 0, pb.VELOCITY_CONTROL, force=0.002, physicsClientId=client)
+    else:
+        com = list(spec.com_offset_m)
+        if spec.shape == "stapler":
+            com = [0.18 * L, 0.0, 0.004]
+        body = pb.createMultiBody(spec.mass_kg, col, vis, position, orientation,
+                                  baseInertialFramePosition=com, physicsClientId=client)
+    kw = {"lateralFriction": spec.friction, "spinningFriction": SPIN_M, "rollingFriction": 0.0}
+    if spec.contact_stiffness_n_m is not None:
+        kw.update(contactStiffness=spec.contact_stiffness_n_m, contactDamping=spec.contact_damping)
+    if spec.anisotropic_friction is not None:
+        kw["anisotropicFriction"] = list(spec.anisotropic_friction)
+    pb.changeDynamics(body, -1, physicsClientId=client, **kw)
+    return Body(body, np.array(spec.size_m), spec, inner)
+
+
+def spawn_urdf(client: int, path: str, position, orientation) -> Body:
+    p = Path(path)
+    if not p.is_file():
+        raise ConfigError(f"no URDF file at {path}", key="world.object")
+    try:
+        body = pb.loadURDF(str(p), position, orientation, physicsClientId=client)
+    except pb.error as exc:
+        raise ConfigError(f"PyBullet could not load {path}: {exc}", key="world.object") from None
+    lo, hi = pb.getAABB(body, -1, physicsClientId=client)
+    size = np.array(hi) - np.array(lo)
+    if pb.getNumJoints(body, physicsClientId=client) > 0 or np.any(size <= 1e-4):
+        for j in range(pb.getNumJoints(body, physicsClientId=client)):
+            l2, h2 = pb.getAABB(body, j, physicsClientId=client)
+            lo, hi = np.minimum(lo, l2), np.maximum(hi, h2)
+        size = np.array(hi) - np.array(lo)
+    if np.any(size <= 1e-4):
+        raise ConfigError(f"{path}: the object has no extent to grasp", key="world.object")
+    return Body(body, size, None)

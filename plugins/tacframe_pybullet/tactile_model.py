@@ -1,0 +1,158 @@
+"""The emulated Tac3D-like gel: from PyBullet's contact wrench to a marker displacement field.
+
+Pure numpy; the PyBullet driver feeds it. The equations and their limits are in
+``docs/tactile-model.md``. In short, per frame and per pad (pad frame C: x, y in the face, +z the
+normal toward the object; lengths in mm, forces in N):
+
+1. **Contact region.** PyBullet's contact manifold on the pad (<= 4 points) spans a polygon P.
+   The gel spreads it by a contact radius a = a0 (F_N / 1 N)^(1/3) (Hertz-like growth).
+   For marker i, e_i = a - dist(x_i, P) is its depth inside the patch (dist = 0 inside P).
+2. **Normal pressure.** A thin, bonded, nearly incompressible layer carries no pressure at a free
+   edge: the profile rises parabolically over a rim of width a, w_i = e_i (2a - e_i) / a^2 for
+   e_i < a, else 1, and is scaled so that Σ p_i = F_N (PyBullet's normal force).
+   Indentation δ_i = p_i / k_n, so d_z,i = -δ_i.
+3. **Tangential traction, stick.** The bristle tips move as a rigid field u + θ ẑ × r_i (r_i from
+   the pressure centroid), with marker stiffness k_t: u = F_t / (k_t N_c) from PyBullet's lateral
+   friction force, θ = M_n / (k_t Σ r_i^2) from the moment of the per-point friction forces about
+   the centroid. PyBullet gives no torsional term for a single point, so the **relative rotation
+   of object and pad about the normal** since contact began, φ_rel, adds to θ (the missing term,
+   derived from relative motion as a bristle state, capped where every bristle has saturated).
+4. **Partial slip.** Each marker's traction is limited to μ p_i. Saturated markers carry μ p_i;
+   the stuck ones take up the rest (a few fixed-point passes re-solve u and θ on the stuck set).
+   Slip starts where μ p_i is smallest, at the rim, and spreads inward; at gross slip
+   (F_t = μ F_N in PyBullet's Coulomb law) every marker is saturated and the field stops growing
+   while the object keeps moving.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class GelParams:
+    rows: int = 20
+    cols: int = 20
+    pitch_mm: float = 1.2
+    normal_stiffness_n_per_mm: float = 0.1     # k_n per marker
+    shear_stiffness_n_per_mm: float = 0.05     # k_t per marker
+    contact_radius_mm: float = 2.0             # a0: patch growth at 1 N
+    friction: float = 0.8                      # μ between gel and object
+
+
+def marker_grid(g: GelParams) -> np.ndarray:
+    """(rows*cols, 2) rest positions in mm, row i = cell (i // cols, i % cols), x fastest."""
+    xs = (np.arange(g.cols) - (g.cols - 1) / 2.0) * g.pitch_mm
+    ys = (np.arange(g.rows) - (g.rows - 1) / 2.0) * g.pitch_mm
+    xx, yy = np.meshgrid(xs, ys)
+    return np.stack([xx.ravel(), yy.ravel()], axis=1)
+
+
+def _cross2(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+
+
+def polygon_distance(points: np.ndarray, poly: np.ndarray) -> np.ndarray:
+    """Distance from each point to a convex polygon (0 inside). ``poly``: (K, 2), K >= 1."""
+    if len(poly) == 1:
+        return np.hypot(points[:, 0] - poly[0, 0], points[:, 1] - poly[0, 1])
+    if len(poly) > 2:  # order the vertices around their mean
+        c = poly.mean(axis=0)
+        poly = poly[np.argsort(np.arctan2(poly[:, 1] - c[1], poly[:, 0] - c[0]))]
+    best = np.full(len(points), np.inf)
+    inside = np.ones(len(points), bool) if len(poly) > 2 else np.zeros(len(points), bool)
+    k = len(poly)
+    edges = range(k) if k > 2 else range(1)
+    for j in edges:
+        a, b = poly[j], poly[(j + 1) % k]
+        ab = b - a
+        L2 = float(ab @ ab)
+        ap = points - a
+        t = np.clip((ap @ ab) / L2, 0.0, 1.0) if L2 > 0 else np.zeros(len(points))
+        dx = ap[:, 0] - t * ab[0]
+        dy = ap[:, 1] - t * ab[1]
+        np.minimum(best, np.hypot(dx, dy), out=best)
+        if k > 2:
+            inside &= _cross2(ab, ap) >= -1e-12
+    best[inside] = 0.0
+    return best
+
+
+def pressure(grid_mm: np.ndarray, contact_xy_mm: np.ndarray, normal_force_n: float,
+             g: GelParams) -> np.ndarray:
+    """Per-marker normal force p_i (N), Σ p_i = F_N (steps 1-2)."""
+    if normal_force_n <= 0.0 or len(contact_xy_mm) == 0:
+        return np.zeros(len(grid_mm))
+    a = g.contact_radius_mm * normal_force_n ** (1.0 / 3.0)
+    e = a - polygon_distance(grid_mm, contact_xy_mm)
+    w = np.where(e >= a, 1.0, np.clip(e, 0.0, None) * (2.0 * a - e) / (a * a))
+    w[e <= 0] = 0.0
+    total = w.sum()
+    if total <= 0.0:  # the patch fell between markers: give it to the nearest one
+        w[np.argmax(e)] = 1.0
+        total = 1.0
+    return w * (normal_force_n / total)
+
+
+@dataclass
+class TangentialState:
+    """The bristle state that persists between frames: the relative twist since contact began."""
+
+    twist_rad: float = 0.0
+    in_contact: bool = False
+
+
+def tangential_field(grid_mm: np.ndarray, p_n: np.ndarray, force_t_n: np.ndarray,
+                     moment_n_nmm: float, state: TangentialState, d_twist_rad: float,
+                     g: GelParams, passes: int = 4) -> tuple[np.ndarray, dict]:
+    """Per-marker tangential displacement (N, 2) in mm (steps 3-4), and diagnostics.
+
+    ``force_t_n``: the tangential force the object applies to the pad (2,), N.
+    ``moment_n_nmm``: the moment of the per-point friction forces about the pressure centroid, N·mm.
+    ``d_twist_rad``: the object's rotation relative to the pad about +z since the last frame.
+    """
+    out = np.zeros((len(grid_mm), 2))
+    contact = p_n > 0.0
+    if not contact.any():
+        state.twist_rad, state.in_contact = 0.0, False
+        return out, {"stuck_fraction": 0.0, "centroid_mm": np.zeros(2)}
+    if not state.in_contact:
+        state.twist_rad, state.in_contact = 0.0, True
+    else:
+        state.twist_rad += d_twist_rad
+    kt = g.shear_stiffness_n_per_mm
+    idx = np.flatnonzero(contact)
+    p = p_n[idx]
+    c = (p @ grid_mm[idx]) / p.sum()
+    r = grid_mm[idx] - c
+    r2 = np.einsum("ij,ij->i", r, r)
+    limit = g.friction * p                       # μ p_i, the most a marker can carry (N)
+    # Cap the bristle twist where every bristle has saturated: beyond it nothing changes.
+    rmax = np.sqrt(r2.max()) if len(r2) else 0.0
+    if rmax > 0:
+        sat = float(np.max(limit / (kt * np.maximum(np.sqrt(r2), 1e-9))))
+        state.twist_rad = float(np.clip(state.twist_rad, -sat, sat))
+    n = len(idx)
+    u = force_t_n / (kt * n)
+    polar = max(float(r2.sum()), 1e-12)
+    moment = moment_n_nmm + kt * polar * state.twist_rad   # the bristle twist carries a moment too
+    theta = moment / (kt * polar)
+    stuck = np.ones(n, bool)
+    for _ in range(passes):
+        d = u + theta * np.stack([-r[:, 1], r[:, 0]], axis=1)
+        mag = np.hypot(d[:, 0], d[:, 1])
+        over = kt * mag > limit
+        scale = np.where(over, limit / np.maximum(kt * mag, 1e-15), 1.0)
+        d = d * scale[:, None]
+        stuck = ~over
+        if not over.any() or not stuck.any():
+            break
+        # Re-solve u and θ on the stuck markers so the total force and moment are carried.
+        carried_f = kt * d.sum(axis=0)
+        carried_m = kt * float(_cross2(r, d).sum())
+        ns = int(stuck.sum())
+        u = u + (force_t_n - carried_f) / (kt * ns)
+        theta = theta + (moment - carried_m) / (kt * max(float(r2[stuck].sum()), 1e-12))
+    out[idx] = d
+    return out, {"stuck_fraction": float(stuck.mean()), "centroid_mm": c}

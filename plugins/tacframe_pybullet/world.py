@@ -1,0 +1,403 @@
+"""The simulated world: PyBullet in DIRECT mode (GUI on request), a table, an object, a hand.
+
+Physics parameters and why (``docs/simulation.md`` has the full table):
+
+- **time step 1/240 s**: PyBullet's default, at which its contact solver is tuned; 8 steps per
+  30 Hz control cycle.
+- **solver iterations 60**: a grasp is a stiff, redundant contact set (two pads, a table); fewer
+  iterations let the pads creep through the object under a few newtons.
+- **gel pads**: lateral friction μ_pad = 1.0 (silicone on dry surfaces is grippy); the contact
+  uses PyBullet's default stiff contact so the rigid-body slip law stays Coulomb; the gel's
+  compliance lives in the tactile model, which does not feed back into the physics.
+- **spinning friction 0** on objects and pads: torsion at the pads comes from the per-point lateral
+  friction over the contact manifold, as a real patch would; a separate spinning coefficient would
+  double-count it.
+- **table**: PyBullet's plane, μ = 0.6 (laminate).
+
+The hand frame H has its origin at the grasp centre between the pads; the fingers close along
+H's y axis (the pivot axis), x is along the object's long axis at the start and z is "up" at the
+start. The palm carries no collision shape: it is not an obstacle in these scenes.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import pybullet as pb
+import pybullet_data
+
+from tacframe.errors import ConfigError, DriverError
+from tacframe.geometry import rot_y
+from tacframe_pybullet import objects
+
+PAD_HALF_M = (0.012, 0.004, 0.012)     # x (along the object), y (thickness), z
+PAD_FRICTION = 1.0
+# Torsional friction of the gel patch around each contact point, as a length: (2/3) a for a
+# uniformly loaded patch of radius a = 4.5 mm (the soft gel conforming to a curved surface at a
+# few newtons; the tactile model's contact_radius_mm grows the patch to the same size). Bullet
+# scales it by the object's friction.
+PAD_SPIN_M = 0.003
+LEFT, RIGHT = 0, 1                      # link indices of the pads (left at +y, right at -y)
+
+# Sensor frame C of each pad in the hand frame: x_C = x_H, z_C toward the object, y_C = z_C × x_C.
+R_HC = {LEFT: np.array([[1.0, 0, 0], [0, 0, -1], [0, 1, 0]]),
+        RIGHT: np.array([[1.0, 0, 0], [0, 0, 1], [0, -1, 0]])}
+
+
+def quat(R: np.ndarray) -> list[float]:
+    """Rotation matrix -> PyBullet quaternion [x, y, z, w]."""
+    m = R
+    w = math.sqrt(max(0.0, 1.0 + m[0, 0] + m[1, 1] + m[2, 2])) / 2.0
+    if w > 1e-6:
+        return [(m[2, 1] - m[1, 2]) / (4 * w), (m[0, 2] - m[2, 0]) / (4 * w),
+                (m[1, 0] - m[0, 1]) / (4 * w), w]
+    i = int(np.argmax(np.diag(m)))
+    j, k = (i + 1) % 3, (i + 2) % 3
+    s = math.sqrt(max(0.0, 1.0 + m[i, i] - m[j, j] - m[k, k])) * 2.0
+    q = [0.0, 0.0, 0.0, 0.0]
+    q[i] = s / 4.0
+    q[j] = (m[j, i] + m[i, j]) / s
+    q[k] = (m[k, i] + m[i, k]) / s
+    q[3] = (m[k, j] - m[j, k]) / s
+    return q
+
+
+def matrix(q) -> np.ndarray:
+    return np.array(pb.getMatrixFromQuaternion(q)).reshape(3, 3)
+
+
+@dataclass
+class Disturbance:
+    kind: str
+    force_n: np.ndarray
+    torque_nm: np.ndarray
+    start_s: float
+    duration_s: float
+    frequency_hz: float
+    std_n: float
+    anchor_m: np.ndarray | None = None
+    stiffness_n_m: float = 0.0
+    damping_n_s_m: float = 0.0
+    rest_length_m: float = 0.0
+    attach_m: np.ndarray | None = None
+
+
+class PyBulletWorld:
+    """The shared resource of the PyBullet plugin (kind ``world``, name ``pybullet``)."""
+
+    def __init__(self, params: dict, ctx) -> None:
+        self.p = params
+        self.seed = int(ctx.seed)
+        self.rng = np.random.default_rng(self.seed)
+        self.time_s = 0.0
+        self.dt = float(params["time_step_s"])
+        task = (ctx.config or {}).get("task") or {}
+        first = (task.get("phases") or [task])[0] if isinstance(task, dict) else {}
+        scenario = params["scenario"]
+        if scenario == "auto":
+            scenario = (first or {}).get("scenario") or task.get("scenario") or "air"
+        self.scenario = scenario
+        self.client: int | None = None
+        self._step_hooks: list = []       # called before every physics step
+        self._samplers: list = []         # called after every physics step, sample when due
+        self.last_picture: str | None = None
+        self.steps = 0
+
+    # -- lifecycle -------------------------------------------------------------------------
+    def open(self) -> None:
+        mode = pb.GUI if self.p["gui"] else pb.DIRECT
+        self.client = pb.connect(mode)
+        if self.client < 0:
+            raise DriverError("pybullet: could not connect (GUI needs a display)")
+        c = self.client
+        pb.resetSimulation(physicsClientId=c)
+        pb.setAdditionalSearchPath(pybullet_data.getDataPath(), physicsClientId=c)
+        pb.setPhysicsEngineParameter(fixedTimeStep=self.dt, numSolverIterations=self.p["solver_iterations"],
+                                     deterministicOverlappingPairs=1, physicsClientId=c)
+        pb.setGravity(0, 0, -9.81, physicsClientId=c)
+        self.plane = pb.loadURDF("plane.urdf", physicsClientId=c)
+        pb.changeDynamics(self.plane, -1, lateralFriction=self.p["table_friction"], physicsClientId=c)
+        self._obstacles()
+        self._build_hand()
+        self._spawn_object()
+        self._disturbances()
+        self._grasp()
+
+    def close(self) -> None:
+        if self.client is None:
+            return
+        if self.p["picture_path"]:
+            try:
+                self.last_picture = self.render_png(self.p["picture_path"])
+            except Exception as exc:  # a picture must never fail a run
+                print(f"tacframe_pybullet: could not render the picture: {exc}")
+        pb.disconnect(physicsClientId=self.client)
+        self.client = None
+
+    # -- time ------------------------------------------------------------------------------
+    def advance(self, dt_s: float) -> None:
+        n = max(1, int(round(dt_s / self.dt)))
+        c = self.client
+        for _ in range(n):
+            for hook in self._step_hooks:
+                hook(self.dt)
+            self._apply_disturbances()
+            pb.stepSimulation(physicsClientId=c)
+            self.steps += 1
+            self.time_s = self.steps * self.dt
+            for sampler in self._samplers:
+                sampler(self.time_s)
+
+    def add_step_hook(self, fn) -> None:
+        self._step_hooks.append(fn)
+
+    def add_sampler(self, fn) -> None:
+        self._samplers.append(fn)
+
+    # -- building ----------------------------------------------------------------------------
+    def _obstacles(self) -> None:
+        self.obstacles = []
+        for i, ob in enumerate(self.p["obstacles"] or []):
+            key = f"world.obstacles.{i}"
+            try:
+                size = [float(x) / 2 for x in ob["size_m"]]
+                pos = [float(x) for x in ob["position_m"]]
+                rpy = [math.radians(float(x)) for x in ob.get("rpy_deg", [0, 0, 0])]
+                mu = float(ob.get("friction", 0.6))
+            except (KeyError, TypeError, ValueError) as exc:
+                raise ConfigError(f"an obstacle needs size_m [3], position_m [3], optional rpy_deg "
+                                  f"[3] and friction ({exc})", key=key) from None
+            if ob.get("shape", "box") != "box":
+                raise ConfigError("only box obstacles are supported", key=f"{key}.shape")
+            col = pb.createCollisionShape(pb.GEOM_BOX, halfExtents=size, physicsClientId=self.client)
+            vis = pb.createVisualShape(pb.GEOM_BOX, halfExtents=size, rgbaColor=[0.5, 0.5, 0.55, 1],
+                                       physicsClientId=self.client)
+            body = pb.createMultiBody(0, col, vis, pos, pb.getQuaternionFromEuler(rpy),
+                                      physicsClientId=self.client)
+            pb.changeDynamics(body, -1, lateralFriction=mu, physicsClientId=self.client)
+            self.obstacles.append(body)
+
+    def _build_hand(self) -> None:
+        c = self.client
+        palm_col = pb.createCollisionShape(pb.GEOM_BOX, halfExtents=[0.03, 0.05, 0.01],
+                                           collisionFramePosition=[0, 0, 0.10], physicsClientId=c)
+        palm_vis = pb.createVisualShape(pb.GEOM_BOX, halfExtents=[0.03, 0.05, 0.01],
+                                        visualFramePosition=[0, 0, 0.10],
+                                        rgbaColor=[0.3, 0.3, 0.3, 1], physicsClientId=c)
+        pads = []
+        for side in (LEFT, RIGHT):
+            sgn = 1.0 if side == LEFT else -1.0
+            col = pb.createCollisionShape(pb.GEOM_BOX, halfExtents=list(PAD_HALF_M),
+                                          collisionFramePosition=[0, sgn * PAD_HALF_M[1], 0],
+                                          physicsClientId=c)
+            vis = pb.createVisualShapeArray(
+                [pb.GEOM_BOX, pb.GEOM_BOX],
+                halfExtents=[list(PAD_HALF_M), [0.006, 0.003, 0.05]],
+                visualFramePositions=[[0, sgn * PAD_HALF_M[1], 0], [0, sgn * 0.011, 0.055]],
+                rgbaColors=[[0.1, 0.6, 0.9, 1], [0.4, 0.4, 0.4, 1]], physicsClientId=c)
+            pads.append((col, vis, [0, 1.0 * sgn, 0]))
+        self.hand = pb.createMultiBody(
+            1.0, palm_col, palm_vis, [0, 0, 0.3], [0, 0, 0, 1],
+            linkMasses=[0.05, 0.05], linkCollisionShapeIndices=[p[0] for p in pads],
+            linkVisualShapeIndices=[p[1] for p in pads], linkPositions=[[0, 0, 0], [0, 0, 0]],
+            linkOrientations=[[0, 0, 0, 1]] * 2, linkInertialFramePositions=[[0, 0, 0]] * 2,
+            linkInertialFrameOrientations=[[0, 0, 0, 1]] * 2, linkParentIndices=[0, 0],
+            linkJointTypes=[pb.JOINT_PRISMATIC] * 2, linkJointAxis=[p[2] for p in pads],
+            physicsClientId=c)
+        pb.setCollisionFilterGroupMask(self.hand, -1, 0, 0, physicsClientId=c)
+        half_open = self.p["max_opening_mm"] / 2000.0
+        for j in (LEFT, RIGHT):
+            pb.changeDynamics(self.hand, j, lateralFriction=PAD_FRICTION, spinningFriction=PAD_SPIN_M,
+                              rollingFriction=0.0, jointLowerLimit=0.0, jointUpperLimit=half_open,
+                              linearDamping=0.0, angularDamping=0.0, physicsClientId=c)
+            pb.setJointMotorControl2(self.hand, j, pb.VELOCITY_CONTROL, force=0, physicsClientId=c)
+        self.hand_constraint = pb.createConstraint(self.hand, -1, -1, -1, pb.JOINT_FIXED, [0, 0, 0],
+                                                   [0, 0, 0], [0, 0, 0.3], physicsClientId=c)
+        pb.changeConstraint(self.hand_constraint, maxForce=self.p["arm_max_force_n"],
+                            physicsClientId=c)
+
+    def _spawn_object(self) -> None:
+        name = self.p["object"]
+        c = self.client
+        if name in objects.BUILTIN:
+            self.obj = objects.spawn_builtin(c, objects.BUILTIN[name], [0, 0, 1.0], [0, 0, 0, 1])
+            self.R_OK = np.eye(3)              # object frame -> canonical (long x, small y)
+        elif name.endswith(".urdf"):
+            self.obj = objects.spawn_urdf(c, name, [0, 0, 1.0], [0, 0, 0, 1])
+            order = np.argsort(-self.obj.size_m)          # long, middle, small
+            long_, mid, small = order
+            P = np.zeros((3, 3))
+            P[0, long_], P[1, small], P[2, mid] = 1.0, 1.0, 1.0
+            if np.linalg.det(P) < 0:
+                P[2] *= -1
+            self.R_OK = P
+            self.obj.size_m = self.obj.size_m[[long_, small, mid]]
+        else:
+            known = ", ".join(sorted(objects.BUILTIN))
+            from tacframe.params import did_you_mean
+            raise ConfigError(f"{name!r} is neither a built-in object nor a .urdf path"
+                              f"{did_you_mean(name, objects.BUILTIN)}; built-ins: {known}",
+                              key="world.object")
+        L, W, H = self.obj.size_m
+        if W * 1000.0 > self.p["max_opening_mm"] - 2.0:
+            raise ConfigError(f"the object is {W * 1000:.0f} mm across its smallest dimension; "
+                              f"the gripper opens {self.p['max_opening_mm']:.0f} mm",
+                              key="world.object")
+        if self.obj.spec is not None and self.obj.spec.name == "stapler":
+            self.com_geom_m = np.array([0.18 * L, 0.0, 0.004])   # see objects.spawn_builtin
+        else:
+            self.com_geom_m = np.zeros(3)
+        self.object_body = self.obj.body
+
+    def _disturbances(self) -> None:
+        self.disturbances = []
+        items = list(self.p["disturbances"] or [])
+        if self.obj.spec is not None and self.obj.spec.name == "charger" and self.p["charger_cable"]:
+            items.append({"type": "cable", "anchor_m": [-0.25, 0.0, 0.0], "attach_m": [-0.03, 0, 0],
+                          "stiffness_n_m": 8.0, "damping_n_s_m": 0.5, "rest_length_m": 0.15})
+        for i, d in enumerate(items):
+            key = f"world.disturbances.{i}"
+            kind = d.get("type")
+            if kind not in ("constant", "sine", "impulse", "random", "cable"):
+                raise ConfigError("type must be constant, sine, impulse, random or cable",
+                                  key=f"{key}.type")
+            try:
+                self.disturbances.append(Disturbance(
+                    kind, np.array(d.get("force_n", [0, 0, 0]), float),
+                    np.array(d.get("torque_nm", [0, 0, 0]), float), float(d.get("start_s", 0.0)),
+                    float(d.get("duration_s", math.inf)), float(d.get("frequency_hz", 1.0)),
+                    float(d.get("std_n", 0.0)),
+                    np.array(d["anchor_m"], float) if "anchor_m" in d else None,
+                    float(d.get("stiffness_n_m", 0.0)), float(d.get("damping_n_s_m", 0.0)),
+                    float(d.get("rest_length_m", 0.0)),
+                    np.array(d.get("attach_m", [0, 0, 0]), float)))
+            except (TypeError, ValueError, KeyError) as exc:
+                raise ConfigError(f"bad disturbance: {exc}", key=key) from None
+
+    # -- the initial grasp -------------------------------------------------------------------
+    def initial_layout(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(hand position, R_GH, R_HO) at the start, for the scenario. The grasp point is offset
+        from the centre of mass along the long axis by ``grasp_offset_fraction`` of the length,
+        so the longer, heavier side is toward +x_H; gravity then turns the object about +y_H."""
+        L = self.obj.size_m[0]
+        tilt = self.p["contact_tilt_deg"] if self.scenario == "contact" else self.p["air_tilt_deg"]
+        R_HO = rot_y(math.radians(-tilt)) @ self.R_OK.T
+        return np.array([0.0, 0.0, 0.3]), np.eye(3), R_HO
+
+    def _grasp(self) -> None:
+        c = self.client
+        hand_pos, R_GH, R_HO = self.initial_layout()
+        L, W, H = self.obj.size_m
+        offset = self.p["grasp_offset_fraction"] * L
+        # The grasp point in the object's canonical frame, relative to the centre of mass.
+        grasp_K = np.array([-offset, 0.0, 0.0])
+        R_GO = R_GH @ R_HO
+        obj_pos = hand_pos - R_GO @ (self.R_OK.T @ grasp_K)
+        pb.resetBasePositionAndOrientation(self.obj.body, obj_pos.tolist(), quat(R_GO),
+                                           physicsClientId=c)
+        if self.scenario == "contact":
+            lo, _ = self._object_aabb()
+            drop = lo[2] - self.p["contact_depth_m"]
+            hand_pos = hand_pos - np.array([0, 0, drop])
+            obj_pos = obj_pos - np.array([0, 0, drop])
+            pb.resetBasePositionAndOrientation(self.obj.body, obj_pos.tolist(), quat(R_GO),
+                                               physicsClientId=c)
+        pb.resetBasePositionAndOrientation(self.hand, hand_pos.tolist(), quat(R_GH),
+                                           physicsClientId=c)
+        pb.changeConstraint(self.hand_constraint, hand_pos.tolist(), quat(R_GH),
+                            maxForce=self.p["arm_max_force_n"], physicsClientId=c)
+        half = W / 2 + 0.002
+        for j in (LEFT, RIGHT):
+            pb.resetJointState(self.hand, j, half, physicsClientId=c)
+        # Hold the object where it is while the pads close, then let go of it.
+        hold = pb.createConstraint(self.hand, -1, self.obj.body, -1, pb.JOINT_FIXED, [0, 0, 0],
+                                   (R_GH.T @ (obj_pos - hand_pos)).tolist(), [0, 0, 0],
+                                   parentFrameOrientation=quat(R_GH.T @ R_GO),
+                                   physicsClientId=c)
+        self.grasp_force_n = float(self.p["grasp_force_n"])
+        self.hand_pose0 = (hand_pos, R_GH)
+        self._closing = True
+        for _ in range(int(0.25 / self.dt)):
+            for hook in self._step_hooks:
+                hook(self.dt)
+            self._close_pads(self.grasp_force_n)
+            pb.stepSimulation(physicsClientId=c)
+        pb.removeConstraint(hold, physicsClientId=c)
+        self._closing = False
+
+    def _close_pads(self, force_n: float) -> None:
+        for j in (LEFT, RIGHT):
+            pb.setJointMotorControl2(self.hand, j, pb.TORQUE_CONTROL, force=-force_n,
+                                     physicsClientId=self.client)
+
+    def _object_aabb(self):
+        lo, hi = pb.getAABB(self.obj.body, -1, physicsClientId=self.client)
+        return np.array(lo), np.array(hi)
+
+    # -- per-step physics --------------------------------------------------------------------
+    def _apply_disturbances(self) -> None:
+        if not self.disturbances:
+            return
+        c, t = self.client, self.time_s
+        pos, q = pb.getBasePositionAndOrientation(self.obj.body, physicsClientId=c)
+        pos = np.array(pos)
+        for d in self.disturbances:
+            if t < d.start_s or t > d.start_s + d.duration_s:
+                continue
+            f = np.zeros(3)
+            tq = np.zeros(3)
+            at = pos
+            if d.kind == "constant" or d.kind == "impulse":
+                f, tq = d.force_n, d.torque_nm
+            elif d.kind == "sine":
+                s = math.sin(2 * math.pi * d.frequency_hz * (t - d.start_s))
+                f, tq = d.force_n * s, d.torque_nm * s
+            elif d.kind == "random":
+                f = d.force_n + self.rng.normal(0.0, d.std_n, 3)
+            elif d.kind == "cable":
+                R = matrix(q)
+                at = pos + R @ (self.R_OK.T @ d.attach_m)
+                v, w = pb.getBaseVelocity(self.obj.body, physicsClientId=c)
+                vel = np.array(v) + np.cross(np.array(w), at - pos)
+                span = d.anchor_m - at
+                dist = float(np.linalg.norm(span))
+                if dist > d.rest_length_m:
+                    u = span / dist
+                    f = u * (d.stiffness_n_m * (dist - d.rest_length_m) - d.damping_n_s_m * (vel @ u))
+            if np.any(f):
+                pb.applyExternalForce(self.obj.body, -1, f.tolist(), at.tolist(), pb.WORLD_FRAME,
+                                      physicsClientId=c)
+            if np.any(tq):
+                pb.applyExternalTorque(self.obj.body, -1, tq.tolist(), pb.WORLD_FRAME,
+                                       physicsClientId=c)
+
+    # -- reading -----------------------------------------------------------------------------
+    def hand_pose(self) -> tuple[np.ndarray, np.ndarray]:
+        pos, q = pb.getBasePositionAndOrientation(self.hand, physicsClientId=self.client)
+        return np.array(pos), matrix(q)
+
+    def object_pose(self) -> tuple[np.ndarray, np.ndarray]:
+        """Centre-of-mass position and R_GK (canonical object frame) in the world."""
+        pos, q = pb.getBasePositionAndOrientation(self.obj.body, physicsClientId=self.client)
+        return np.array(pos), matrix(q) @ self.R_OK.T
+
+    def pad_pose(self, side: int) -> tuple[np.ndarray, np.ndarray]:
+        st = pb.getLinkState(self.hand, side, computeForwardKinematics=1, physicsClientId=self.client)
+        return np.array(st[4]), matrix(st[5])
+
+    def render_png(self, path: str, width: int = 640, height: int = 480) -> str:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+        from pathlib import Path
+        pos, _ = self.hand_pose()
+        view = pb.computeViewMatrixFromYawPitchRoll(pos.tolist(), 0.45, 35, -25, 0, 2,
+                                                    physicsClientId=self.client)
+        proj = pb.computeProjectionMatrixFOV(50, width / height, 0.01, 5.0, physicsClientId=self.client)
+        img = pb.getCameraImage(width, height, view, proj, renderer=pb.ER_TINY_RENDERER,
+                                physicsClientId=self.client)
+        rgb = np.reshape(np.array(img[2], dtype=np.uint8), (height, width, 4))[:, :, :3]
+        Path(path).parent.mkdir(parents=True, exist_ok=True)
+        plt.imsave(path, rgb)
+        return str(path)
