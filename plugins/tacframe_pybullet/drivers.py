@@ -201,10 +201,9 @@ class SimTactileSensor:
             if n_force <= 0:
                 continue
             x = R_GC.T @ (np.array(cp[6]) - o_C) * 1000.0          # positionOnB, mm in C
-            # Friction on the object (A) is +f1 d1 + f2 d2 in PyBullet's sign convention; the
-            # object pushes the gel with the opposite force.
-            f_obj = cp[10] * np.array(cp[11]) + cp[12] * np.array(cp[13])
-            f = -(R_GC.T @ f_obj)
+            # PyBullet's lateral friction f1 d1 + f2 d2 is the force on B, the pad: the drag the
+            # object puts on the gel (checked by pushing a held object: tests/plugins/pybullet).
+            f = R_GC.T @ (cp[10] * np.array(cp[11]) + cp[12] * np.array(cp[13]))
             fn += n_force
             pts.append(x[:2])
             per_point.append((x[:2], f[:2]))
