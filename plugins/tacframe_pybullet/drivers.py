@@ -197,17 +197,22 @@ class SimTactileSensor:
         f_pad = np.zeros(3)
         per_point = []
         for cp in cps:
-            n_force = cp[9]
-            if n_force <= 0:
+            if cp[9] <= 0:
                 continue
             x = R_GC.T @ (np.array(cp[6]) - o_C) * 1000.0          # positionOnB, mm in C
-            # PyBullet's lateral friction f1 d1 + f2 d2 is the force on B, the pad: the drag the
-            # object puts on the gel (checked by pushing a held object: tests/plugins/pybullet).
-            f = R_GC.T @ (cp[10] * np.array(cp[11]) + cp[12] * np.array(cp[13]))
-            fn += n_force
+            # The whole contact force on the pad, in C: the normal force along -n (n points from
+            # the pad to the object; on a curved object it tilts off the pad's normal) plus the
+            # lateral friction, which PyBullet reports as the force on B, the pad (checked by
+            # pushing a held object: tests/plugins/pybullet). The flat gel is pressed by the
+            # part along -z_C and sheared by the part in its plane.
+            force = R_GC.T @ (-cp[9] * np.array(cp[7]) + cp[10] * np.array(cp[11])
+                              + cp[12] * np.array(cp[13]))
+            if force[2] >= 0:
+                continue
+            fn += -force[2]
             pts.append(x[:2])
-            per_point.append((x[:2], f[:2]))
-            f_pad += f
+            per_point.append((x[:2], force[:2]))
+            f_pad += force
         contact_xy = np.array(pts) if pts else np.zeros((0, 2))
         p = tm.pressure(self.grid, contact_xy, fn, self.g)
         # Relative rotation of the object about the pad normal since the last frame.
