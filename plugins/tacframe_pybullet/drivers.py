@@ -160,6 +160,7 @@ class SimTactileSensor:
         self._index = 0
         self._next_t = 0.0
         self._R_CO_prev = None
+        self._p_CO_prev = None
         self.compute_s: list[float] = []
 
     def open(self) -> None:
@@ -215,20 +216,23 @@ class SimTactileSensor:
             f_pad += force
         contact_xy = np.array(pts) if pts else np.zeros((0, 2))
         p = tm.pressure(self.grid, contact_xy, fn, self.g)
-        # Relative rotation of the object about the pad normal since the last frame.
-        _, R_GK = w.object_pose()
+        # The object's rigid motion relative to the pad since the last frame, in C (mm).
+        pos_K, R_GK = w.object_pose()
         R_CO = R_GC.T @ R_GK
-        d_twist = 0.0
-        if self._R_CO_prev is not None:
-            d_twist = float(rotvec_from_matrix(R_CO @ self._R_CO_prev.T)[2])
-        self._R_CO_prev = R_CO
+        p_CO = R_GC.T @ (pos_K - o_C) * 1000.0
+        if self._R_CO_prev is None or not fn:
+            motion = np.zeros((len(self.grid), 2))
+        else:
+            R_d = R_CO @ self._R_CO_prev.T
+            motion = tm.relative_surface_motion(self.grid, R_d, p_CO - R_d @ self._p_CO_prev)
+        self._R_CO_prev, self._p_CO_prev = R_CO, p_CO
         moment = 0.0
         if per_point and fn > 0:
             c = (p @ self.grid) / p.sum() if p.sum() > 0 else np.zeros(2)
             for x, f in per_point:
                 r = x - c
                 moment += r[0] * f[1] - r[1] * f[0]
-        dt_xy, diag = tm.tangential_field(self.grid, p, f_pad[:2], moment, self.state, d_twist, self.g)
+        dt_xy, diag = tm.tangential_field(self.grid, p, f_pad[:2], moment, self.state, motion, self.g)
         d = np.empty((len(self.grid), 3))
         d[:, :2] = dt_xy
         d[:, 2] = -p / self.g.normal_stiffness_n_per_mm

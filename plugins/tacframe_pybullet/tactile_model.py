@@ -11,12 +11,14 @@ normal toward the object; lengths in mm, forces in N):
    edge: the profile rises parabolically over a rim of width a, w_i = e_i (2a - e_i) / a^2 for
    e_i < a, else 1, and is scaled so that Σ p_i = F_N (PyBullet's normal force).
    Indentation δ_i = p_i / k_n, so d_z,i = -δ_i.
-3. **Tangential traction, stick.** The bristle tips move as a rigid field u + θ ẑ × r_i (r_i from
-   the pressure centroid), with marker stiffness k_t: u = F_t / (k_t N_c) from PyBullet's lateral
-   friction force, θ = M_n / (k_t Σ r_i^2) from the moment of the per-point friction forces about
-   the centroid. PyBullet gives no torsional term for a single point, so the **relative rotation
-   of object and pad about the normal** since contact began, φ_rel, adds to θ (the missing term,
-   derived from relative motion as a bristle state, capped where every bristle has saturated).
+3. **Tangential traction.** Each marker is a bristle of stiffness k_t. Its deflection is a slip
+   state b_i plus a rigid stick field u + θ ẑ × r_i (r_i from the pressure centroid).
+   b_i accumulates the object's surface motion over the marker relative to the pad (from the
+   object's pose in the pad frame, frame to frame), capped at saturation: this is what PyBullet's
+   rigid contact cannot report, the torsion of a point contact and the direction of sliding.
+   u and θ carry the rest of the contact force F_t and of its moment M_n about the centroid
+   (PyBullet's per-point contact forces in the pad plane): u = F_t' / (k_t N_c),
+   θ = M_n' / (k_t Σ r_i^2).
 4. **Partial slip.** Each marker's traction is limited to μ p_i. Saturated markers carry μ p_i;
    the stuck ones take up the rest (a few fixed-point passes re-solve u and θ on the stuck set).
    Slip starts where μ p_i is smallest, at the rim, and spreads inward; at gross slip
@@ -97,54 +99,68 @@ def pressure(grid_mm: np.ndarray, contact_xy_mm: np.ndarray, normal_force_n: flo
 
 @dataclass
 class TangentialState:
-    """The bristle state that persists between frames: the relative twist since contact began."""
+    """The bristle slip state that persists between frames: per marker, the object's accumulated
+    surface motion relative to the pad since the marker came into contact (mm), each capped at
+    the marker's saturation μ p_i / k_t."""
 
-    twist_rad: float = 0.0
-    in_contact: bool = False
+    slip_mm: np.ndarray | None = None
+
+
+def relative_surface_motion(grid_mm: np.ndarray, R_delta: np.ndarray, t_delta_mm: np.ndarray
+                            ) -> np.ndarray:
+    """In-plane motion of the object's surface points at the markers, for a rigid relative motion
+    x -> R_delta x + t_delta of the object in the pad frame since the last frame (mm)."""
+    x = np.column_stack([grid_mm, np.zeros(len(grid_mm))])
+    moved = x @ R_delta.T + t_delta_mm
+    return moved[:, :2] - grid_mm
 
 
 def tangential_field(grid_mm: np.ndarray, p_n: np.ndarray, force_t_n: np.ndarray,
-                     moment_n_nmm: float, state: TangentialState, d_twist_rad: float,
+                     moment_n_nmm: float, state: TangentialState, motion_mm: np.ndarray,
                      g: GelParams, passes: int = 4) -> tuple[np.ndarray, dict]:
     """Per-marker tangential displacement (N, 2) in mm (steps 3-4), and diagnostics.
 
     ``force_t_n``: the tangential force the object applies to the pad (2,), N.
-    ``moment_n_nmm``: the moment of the per-point friction forces about the pressure centroid, N·mm.
-    ``d_twist_rad``: the object's rotation relative to the pad about +z since the last frame.
+    ``moment_n_nmm``: the moment of the per-point contact forces about the pressure centroid, N·mm.
+    ``motion_mm``: (N, 2) the object's surface motion over each marker since the last frame
+    (:func:`relative_surface_motion`): it loads the bristles where PyBullet's rigid contact
+    reports no force for it (the torsion of a point contact, the sliding direction).
     """
-    out = np.zeros((len(grid_mm), 2))
-    contact = p_n > 0.0
-    if not contact.any():
-        state.twist_rad, state.in_contact = 0.0, False
-        return out, {"stuck_fraction": 0.0, "centroid_mm": np.zeros(2)}
-    if not state.in_contact:
-        state.twist_rad, state.in_contact = 0.0, True
-    else:
-        state.twist_rad += d_twist_rad
+    n_all = len(grid_mm)
+    out = np.zeros((n_all, 2))
     kt = g.shear_stiffness_n_per_mm
+    contact = p_n > 0.0
+    if state.slip_mm is None or state.slip_mm.shape != (n_all, 2):
+        state.slip_mm = np.zeros((n_all, 2))
+    b = state.slip_mm
+    b[~contact] = 0.0                           # a bristle that leaves the contact relaxes
+    if not contact.any():
+        return out, {"stuck_fraction": 0.0, "centroid_mm": np.zeros(2)}
     idx = np.flatnonzero(contact)
     p = p_n[idx]
+    limit = g.friction * p                       # μ p_i, the most a marker can carry (N)
+    cap = limit / kt
+    bi = b[idx] + motion_mm[idx]
+    mag_b = np.hypot(bi[:, 0], bi[:, 1])
+    bi *= np.minimum(1.0, cap / np.maximum(mag_b, 1e-15))[:, None]
+    b[idx] = bi
     c = (p @ grid_mm[idx]) / p.sum()
     r = grid_mm[idx] - c
     r2 = np.einsum("ij,ij->i", r, r)
-    limit = g.friction * p                       # μ p_i, the most a marker can carry (N)
-    # Cap the bristle twist where every bristle has saturated: beyond it nothing changes.
-    rmax = np.sqrt(r2.max()) if len(r2) else 0.0
-    if rmax > 0:
-        sat = float(np.max(limit / (kt * np.maximum(np.sqrt(r2), 1e-9))))
-        state.twist_rad = float(np.clip(state.twist_rad, -sat, sat))
     n = len(idx)
-    u = force_t_n / (kt * n)
     polar = max(float(r2.sum()), 1e-12)
-    moment = moment_n_nmm + kt * polar * state.twist_rad   # the bristle twist carries a moment too
+    # The rigid stick field that carries PyBullet's force and moment, on top of the bristle state.
+    force = force_t_n - kt * bi.sum(axis=0)
+    moment = moment_n_nmm - kt * float(_cross2(r, bi).sum())
+    u = force / (kt * n)
     theta = moment / (kt * polar)
     stuck = np.ones(n, bool)
+    perp = np.stack([-r[:, 1], r[:, 0]], axis=1)
     for _ in range(passes):
-        d = u + theta * np.stack([-r[:, 1], r[:, 0]], axis=1)
+        d = bi + u + theta * perp
         mag = np.hypot(d[:, 0], d[:, 1])
-        over = kt * mag > limit
-        scale = np.where(over, limit / np.maximum(kt * mag, 1e-15), 1.0)
-        d = d * scale[:, None]
+        over = mag > cap
+        d = d * np.where(over, cap / np.maximum(mag, 1e-15), 1.0)[:, None]
         stuck = ~over
         if not over.any() or not stuck.any():
             break
@@ -153,6 +169,6 @@ def tangential_field(grid_mm: np.ndarray, p_n: np.ndarray, force_t_n: np.ndarray
         carried_m = kt * float(_cross2(r, d).sum())
         ns = int(stuck.sum())
         u = u + (force_t_n - carried_f) / (kt * ns)
-        theta = theta + (moment - carried_m) / (kt * max(float(r2[stuck].sum()), 1e-12))
+        theta = theta + (moment_n_nmm - carried_m) / (kt * max(float(r2[stuck].sum()), 1e-12))
     out[idx] = d
     return out, {"stuck_fraction": float(stuck.mean()), "centroid_mm": c}
