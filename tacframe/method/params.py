@@ -31,8 +31,10 @@ TASK_PARAMS: tuple[Param, ...] = (
           min=0.0),
     Param("force_step_n", float, 0.05, "ΔF: the grip-force step per cycle", "N", min=0.0),
     Param("slip_threshold_mm", float, 0.12, "d_lim: the slip threshold on |S1|", "mm", min=0.0),
-    Param("coordinating_deadband_mm", float, 0.03,
-          "below this |S1| the slip direction e_tan is sensor noise and v2 is zero", "mm", min=0.0),
+    Param("coordinating_deadband_mm", float, 0.12,
+          "v2 acts only while |S1| exceeds this (default: d_lim): the conflict it resolves exists "
+          "only once the constraint-based action is needed, and below it e_tan is noise", "mm",
+          min=0.0),
     Param("n_task_initial", list, [0.0, 0.0, -1.0],
           "initial task direction n_task, world frame (contact)", shape=(3,), check=_unit_vector),
     Param("n_coor_initial_deg", list, [0.0, 0.0, 0.0],
