@@ -17,7 +17,9 @@ $(STAMP): pyproject.toml
 venv: $(STAMP)
 
 run: $(STAMP)
-	$(BIN)/tacframe run examples/sim-air.yaml --set world.object=glue_bottle --picture out/sim-air.png
+	$(BIN)/tacframe run examples/sim-air.yaml --set world.object=glue_bottle \
+		--set world.picture_path=out/sim-air.png
+	@echo "picture of the final state: out/sim-air.png"
 
 test: $(STAMP)
 	$(BIN)/python -m pytest -x -q -n auto

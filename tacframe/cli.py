@@ -35,8 +35,6 @@ def build_parser(manager) -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=0, help="seed for simulation and noise (default 0)")
     p.add_argument("--json", action="store_true", help="print exactly one JSON object on stdout")
     p.add_argument("--record", metavar="PATH", help="record the episode (needs a recorder plugin)")
-    p.add_argument("--picture", metavar="PNG", help="write a picture of the final state, where the "
-                   "world can render one")
     p.add_argument("--quiet", action="store_true", help="no progress on stderr")
     p.set_defaults(func=cmd_run)
 
@@ -96,14 +94,15 @@ def cmd_plugins(args, manager) -> int:
 def cmd_run(args, manager) -> int:
     from tacframe.host import Host
     cfg = _load(args, manager, RUN_REQUIRES)
-    options = {"record": args.record, "picture": args.picture, "config": cfg}
+    options = {"record": args.record, "config": cfg}
     observers = manager.observers_for(options)
     if args.record and not observers:
         raise UsageError("--record needs a recorder plugin; none is installed")
     host = Host(cfg, manager, seed=args.seed, observers=observers, quiet=args.quiet or False)
     result = host.run()
-    if args.picture and host.rig.world is not None and hasattr(host.rig.world, "last_picture"):
-        result["picture"] = host.rig.world.last_picture
+    picture = getattr(host.rig.world, "last_picture", None)
+    if picture:
+        result["picture"] = picture
     if args.json:
         print(json.dumps(result, default=_jsonable))
     else:
