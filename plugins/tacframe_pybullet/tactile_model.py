@@ -6,19 +6,21 @@ normal toward the object; lengths in mm, forces in N):
 
 1. **Contact region.** PyBullet's contact manifold on the pad (<= 4 points) spans a polygon P.
    The gel spreads it by a contact radius a = a0 (F_N / 1 N)^(1/3) (Hertz-like growth).
-   For marker i, e_i = a - dist(x_i, P) is its depth inside the patch (dist = 0 inside P).
+   For marker i, e_i = a - s(x_i, P) is its depth inside the widened patch, s the signed
+   distance to P's boundary (negative inside).
 2. **Normal pressure.** A thin, bonded, nearly incompressible layer carries no pressure at a free
-   edge: the profile rises parabolically over a rim of width a, w_i = e_i (2a - e_i) / a^2 for
-   e_i < a, else 1, and is scaled so that Σ p_i = F_N (PyBullet's normal force).
+   edge: the profile rises parabolically over a rim 2a wide, w_i = x (2 - x) with
+   x = min(1, e_i / 2a), and is scaled so that Σ p_i = F_N (PyBullet's normal force).
    Indentation δ_i = p_i / k_n, so d_z,i = -δ_i.
 3. **Tangential traction.** Each marker is a bristle of stiffness k_t. Its deflection is a slip
    state b_i plus a rigid stick field u + θ ẑ × r_i (r_i from the pressure centroid).
    b_i accumulates the object's surface motion over the marker relative to the pad (from the
    object's pose in the pad frame, frame to frame), capped at saturation: this is what PyBullet's
    rigid contact cannot report, the torsion of a point contact and the direction of sliding.
-   u and θ carry the rest of the contact force F_t and of its moment M_n about the centroid
-   (PyBullet's per-point contact forces in the pad plane): u = F_t' / (k_t N_c),
-   θ = M_n' / (k_t Σ r_i^2).
+   u and θ carry the rest: the field's total force is PyBullet's tangential contact force F_t
+   (u = (F_t - k_t Σ b_i) / (k_t N_c)), and its moment about the centroid is the moment M_n of
+   PyBullet's per-point forces *plus* the bristles' own (θ = M_n / (k_t Σ r_i^2)), since
+   PyBullet's reported forces omit a point contact's torsion.
 4. **Partial slip.** Each marker's traction is limited to μ p_i. Saturated markers carry μ p_i;
    the stuck ones take up the rest (a few fixed-point passes re-solve u and θ on the stuck set).
    Slip starts where μ p_i is smallest, at the rim, and spreads inward; at gross slip
@@ -56,29 +58,26 @@ def _cross2(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 
 def polygon_distance(points: np.ndarray, poly: np.ndarray) -> np.ndarray:
-    """Distance from each point to a convex polygon (0 inside). ``poly``: (K, 2), K >= 1."""
+    """Signed distance from each point to a convex polygon's boundary: negative inside.
+    ``poly``: (K, 2), K >= 1 (a point or a segment has no inside)."""
     if len(poly) == 1:
         return np.hypot(points[:, 0] - poly[0, 0], points[:, 1] - poly[0, 1])
     if len(poly) > 2:  # order the vertices around their mean
         c = poly.mean(axis=0)
         poly = poly[np.argsort(np.arctan2(poly[:, 1] - c[1], poly[:, 0] - c[0]))]
     best = np.full(len(points), np.inf)
-    inside = np.ones(len(points), bool) if len(poly) > 2 else np.zeros(len(points), bool)
     k = len(poly)
-    edges = range(k) if k > 2 else range(1)
-    for j in edges:
+    inside = np.ones(len(points), bool) if k > 2 else np.zeros(len(points), bool)
+    for j in range(k if k > 2 else 1):
         a, b = poly[j], poly[(j + 1) % k]
         ab = b - a
         L2 = float(ab @ ab)
         ap = points - a
         t = np.clip((ap @ ab) / L2, 0.0, 1.0) if L2 > 0 else np.zeros(len(points))
-        dx = ap[:, 0] - t * ab[0]
-        dy = ap[:, 1] - t * ab[1]
-        np.minimum(best, np.hypot(dx, dy), out=best)
+        np.minimum(best, np.hypot(ap[:, 0] - t * ab[0], ap[:, 1] - t * ab[1]), out=best)
         if k > 2:
             inside &= _cross2(ab, ap) >= -1e-12
-    best[inside] = 0.0
-    return best
+    return np.where(inside, -best, best)
 
 
 def pressure(grid_mm: np.ndarray, contact_xy_mm: np.ndarray, normal_force_n: float,
@@ -87,9 +86,9 @@ def pressure(grid_mm: np.ndarray, contact_xy_mm: np.ndarray, normal_force_n: flo
     if normal_force_n <= 0.0 or len(contact_xy_mm) == 0:
         return np.zeros(len(grid_mm))
     a = g.contact_radius_mm * normal_force_n ** (1.0 / 3.0)
-    e = a - polygon_distance(grid_mm, contact_xy_mm)
-    w = np.where(e >= a, 1.0, np.clip(e, 0.0, None) * (2.0 * a - e) / (a * a))
-    w[e <= 0] = 0.0
+    e = a - polygon_distance(grid_mm, contact_xy_mm)      # depth inside the widened patch
+    x = np.clip(e / (2.0 * a), 0.0, 1.0)
+    w = x * (2.0 - x)                                     # parabolic over a rim 2a wide
     total = w.sum()
     if total <= 0.0:  # the patch fell between markers: give it to the nearest one
         w[np.argmax(e)] = 1.0
@@ -117,7 +116,7 @@ def relative_surface_motion(grid_mm: np.ndarray, R_delta: np.ndarray, t_delta_mm
 
 def tangential_field(grid_mm: np.ndarray, p_n: np.ndarray, force_t_n: np.ndarray,
                      moment_n_nmm: float, state: TangentialState, motion_mm: np.ndarray,
-                     g: GelParams, passes: int = 4) -> tuple[np.ndarray, dict]:
+                     g: GelParams, passes: int = 8) -> tuple[np.ndarray, dict]:
     """Per-marker tangential displacement (N, 2) in mm (steps 3-4), and diagnostics.
 
     ``force_t_n``: the tangential force the object applies to the pad (2,), N.
@@ -149,11 +148,14 @@ def tangential_field(grid_mm: np.ndarray, p_n: np.ndarray, force_t_n: np.ndarray
     r2 = np.einsum("ij,ij->i", r, r)
     n = len(idx)
     polar = max(float(r2.sum()), 1e-12)
-    # The rigid stick field that carries PyBullet's force and moment, on top of the bristle state.
-    force = force_t_n - kt * bi.sum(axis=0)
-    moment = moment_n_nmm - kt * float(_cross2(r, bi).sum())
-    u = force / (kt * n)
-    theta = moment / (kt * polar)
+    # The rigid stick field on top of the bristle state. Force: PyBullet reports the whole
+    # tangential force, sliding included, so the field must carry exactly F_t. Moment: PyBullet
+    # omits the torsion of a point contact, which the bristle twist supplies, so the reported
+    # moment comes on top of the bristles' own.
+    force = force_t_n
+    moment = moment_n_nmm + kt * float(_cross2(r, bi).sum())
+    u = (force - kt * bi.sum(axis=0)) / (kt * n)
+    theta = moment_n_nmm / (kt * polar)
     stuck = np.ones(n, bool)
     perp = np.stack([-r[:, 1], r[:, 0]], axis=1)
     for _ in range(passes):

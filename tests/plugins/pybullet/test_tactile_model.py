@@ -1,0 +1,98 @@
+"""The gel model's signatures: pure shear, pure twist, slip onset at the rim, saturation at μN."""
+import numpy as np
+import pytest
+
+from tacframe import TactileFrame
+from tacframe.method.features import sensor_features
+from tacframe_pybullet import tactile_model as tm
+
+G = tm.GelParams()
+GRID = tm.marker_grid(G)
+SQUARE = np.array([[-11.0, -11.0], [11.0, -11.0], [11.0, 11.0], [-11.0, 11.0]])
+
+
+def frame(p, dt):
+    d = np.column_stack([dt, -p / G.normal_stiffness_n_per_mm])
+    return TactileFrame("s", 0, 0.0, np.column_stack([GRID, np.zeros(len(GRID))]) + d, d,
+                        np.ones(len(GRID), bool))
+
+
+def field(force_t, moment=0.0, motion=None, fn=10.0, poly=SQUARE, state=None):
+    p = tm.pressure(GRID, poly, fn, G)
+    st = state or tm.TangentialState()
+    m = np.zeros((len(GRID), 2)) if motion is None else motion
+    d, diag = tm.tangential_field(GRID, p, np.asarray(force_t, float), moment, st, m, G)
+    return p, d, diag
+
+
+def test_pressure_sums_to_the_normal_force_and_is_lowest_at_the_rim():
+    p = tm.pressure(GRID, SQUARE, 8.0, G)
+    assert p.sum() == pytest.approx(8.0)
+    r = np.max(np.abs(GRID), axis=1)
+    assert p[r < 4].min() > p[(r > 10) & (p > 0)].max()
+    point = tm.pressure(GRID, np.array([[0.0, 0.0]]), 2.0, G)
+    assert (point > 0).sum() < 100 and point.argmax() in np.flatnonzero(np.hypot(*GRID.T) < 1.0)
+
+
+def test_pure_shear_is_uniform_with_S1_equal_to_the_force_over_the_stiffness():
+    p, d, diag = field([0.8, -0.4])
+    inside = p > 0
+    assert diag["stuck_fraction"] == 1.0
+    assert np.allclose(d[inside], d[inside][0])
+    f = sensor_features(frame(p, d))
+    assert np.allclose(f.s1_mm[:2], np.array([0.8, -0.4]) / (G.shear_stiffness_n_per_mm * inside.sum()))
+    assert abs(f.s2_mm) < 1e-9
+
+
+def test_pure_twist_gives_S2_and_no_S1():
+    _, d_pos, _ = field([0.0, 0.0], moment=20.0)
+    p, d_neg, _ = field([0.0, 0.0], moment=-20.0)
+    fp, fn_ = sensor_features(frame(p, d_pos)), sensor_features(frame(p, d_neg))
+    assert np.linalg.norm(fp.s1_mm[:2]) < 1e-9
+    # +moment about +z drags the gel counter-clockwise: r~ points inward, so S2 < 0 (features.py).
+    assert fp.s2_mm < -1e-3 and fn_.s2_mm == pytest.approx(-fp.s2_mm)
+    # The relative rotation of the object, with no reported moment (a point contact), loads it too.
+    R = np.array([[np.cos(0.01), -np.sin(0.01), 0], [np.sin(0.01), np.cos(0.01), 0], [0, 0, 1]])
+    motion = tm.relative_surface_motion(GRID, R, np.zeros(3))
+    p, d, _ = field([0.0, 0.0], motion=motion)
+    assert sensor_features(frame(p, d)).s2_mm < -1e-3
+
+
+def test_slip_starts_at_the_rim_and_spreads_inward():
+    r = np.max(np.abs(GRID), axis=1)
+    fractions, rim_first = [], []
+    for load in (2.0, 5.0, 7.0, 9.0):
+        p, d, diag = field([load, 0.0], fn=10.0)
+        cap = G.friction * p / G.shear_stiffness_n_per_mm
+        sat = (p > 0) & (np.hypot(*d.T) >= cap - 1e-12)
+        fractions.append(diag["stuck_fraction"])
+        if sat.any():
+            if (~sat & (p > 0)).any():
+                rim_first.append(r[sat].min() >= r[~sat & (p > 0)].max())
+    assert fractions[0] == 1.0                         # light load: all stuck
+    assert fractions == sorted(fractions, reverse=True) and fractions[-1] < fractions[1]
+    assert all(rim_first)                              # saturated markers are outside stuck ones
+
+
+def test_the_field_saturates_at_mu_N():
+    p, d_at, diag = field([G.friction * 10.0, 0.0], fn=10.0)
+    _, d_over, _ = field([3 * G.friction * 10.0, 0.0], fn=10.0)
+    total = G.shear_stiffness_n_per_mm * d_at.sum(axis=0)
+    assert np.linalg.norm(total) == pytest.approx(G.friction * 10.0, rel=1e-6)
+    assert np.allclose(d_at, d_over)                   # more load, no more field: it is sliding
+    assert diag["stuck_fraction"] < 0.05
+
+
+def test_the_field_stays_saturated_while_the_object_keeps_sliding_and_twisting():
+    """Sliding at μN while also turning: the twist, which PyBullet's forces do not carry, comes
+    from the bristles; frame after frame the field stops growing while the motion goes on."""
+    st = tm.TangentialState()
+    R = np.array([[np.cos(0.02), -np.sin(0.02), 0], [np.sin(0.02), np.cos(0.02), 0], [0, 0, 1]])
+    motion = tm.relative_surface_motion(GRID, R, np.array([0.3, 0.0, 0.0]))
+    s2 = []
+    for _ in range(12):
+        p, d, _ = field([G.friction * 10.0, 0.0], motion=motion, state=st)
+        s2.append(sensor_features(frame(p, d)).s2_mm)
+    total = G.shear_stiffness_n_per_mm * d.sum(axis=0)
+    assert np.linalg.norm(total) <= G.friction * 10.0 + 1e-9
+    assert s2[-1] < 0 and abs(s2[-1] - s2[-2]) < 1e-9 and abs(s2[-1]) >= abs(s2[0])
