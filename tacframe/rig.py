@@ -9,7 +9,7 @@ import sys
 from typing import Any
 
 from tacframe.config import Config
-from tacframe.errors import ConfigError, DriverError, PluginError
+from tacframe.errors import ConfigError, DriverError, PluginError, TacframeError
 from tacframe.interfaces import PROTOCOL_BY_KIND
 from tacframe.registry import DriverContext, Registry
 
@@ -31,7 +31,7 @@ class Rig:
                                     config=self.cfg.raw)
                 try:
                     driver = spec.factory(dict(rc.params), ctx)
-                except (ConfigError, DriverError):
+                except TacframeError:
                     raise
                 except Exception as exc:
                     raise DriverError(f"{rc.role}: driver {rc.driver!r} (plugin {spec.plugin}) "
@@ -48,11 +48,21 @@ class Rig:
         for role in self.drivers:            # insertion order is OPEN_ORDER
             try:
                 self.drivers[role].open()
-            except DriverError:
-                raise
             except Exception as exc:
+                self._close_failed(role)
+                if isinstance(exc, ConfigError):
+                    raise exc.located(file=self.cfg.source) from None
+                if isinstance(exc, TacframeError):
+                    raise
                 raise DriverError(f"{role}: failed to open: {type(exc).__name__}: {exc}") from exc
             self.opened.append(role)
+
+    def _close_failed(self, role: str) -> None:
+        """A driver whose open failed half-way may hold resources (a socket, a physics client)."""
+        try:
+            self.drivers[role].close()
+        except Exception:
+            pass
 
     def close(self, log=sys.stderr) -> list[str]:
         """Close in reverse order; an error in one close does not skip the others."""

@@ -46,7 +46,7 @@ BUILTIN = {
     "glue_stick": ObjectSpec(
         "glue_stick", (0.100, 0.022, 0.022), 0.030, 0.7,
         "textured: ridges make friction anisotropic (lower along the stick)",
-        shape="cylinder_x"),
+        shape="cylinder_x", anisotropic_friction=(0.6, 1.0, 1.0)),
     "mouse": ObjectSpec(
         "mouse", (0.110, 0.060, 0.040), 0.090, 0.6,
         "curved: an ellipsoidal convex hull, the normal varies over the patch", shape="ellipsoid"),

@@ -34,7 +34,7 @@ WORLD_PARAMS = (
     Param("grasp_offset_fraction", float, 0.25,
           "grasp point offset from the centre of mass along the long axis, as a fraction of the "
           "length", min=0.0, max=0.45),
-    Param("air_tilt_deg", float, 0.0, "initial tilt of the long axis below horizontal (air)",
+    Param("air_tilt_deg", float, 0.0, "initial tilt of the long axis, its longer +x side raised (air)",
           "deg", min=-80, max=80),
     Param("contact_tilt_deg", float, 45.0, "initial tilt of the long axis (contact): the short "
           "end rests on the table", "deg", min=5, max=85),

@@ -1,0 +1,199 @@
+"""The PyBullet drivers on real physics: force tracking, arm motion, tactile signs, objects,
+determinism, URDF objects, and whole episodes through the same interfaces as hardware."""
+import dataclasses
+import json
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pybullet as pb
+import pytest
+
+from tacframe.errors import ConfigError
+from tacframe.geometry import rotvec_from_matrix
+from tacframe.method.features import hand_features, sensor_features
+from tacframe_pybullet.world import Disturbance, R_HC
+
+OBJECTS = ["board_eraser", "glue_bottle", "glue_stick", "mouse", "stapler"]
+
+
+@pytest.mark.parametrize("force_n", [3.0, 6.0, 12.0])
+def test_the_gripper_applies_the_commanded_force(rig, force_n):
+    r = rig("air", "world.object=board_eraser")
+    g, w = r.get("gripper"), r.world
+    g.set_force(force_n)
+    w.advance(0.3)
+    measured = np.mean([g.state().force_n for _ in range(1) if w.advance(1 / 30) is None])
+    assert measured == pytest.approx(force_n, rel=0.03)
+    assert 20.0 < g.state().opening_mm < 31.0          # across the 30 mm eraser, pads pressed in
+
+
+def test_the_gripper_opens_wide_enough():
+    from tacframe_pybullet.plugin import WORLD_PARAMS
+    assert next(p for p in WORLD_PARAMS if p.name == "max_opening_mm").default >= 100.0
+
+
+def test_floating_arm_translates_and_rotates_accurately(rig):
+    r = rig("air", "world.object=board_eraser")
+    arm, w = r.get("arm"), r.world
+    p0 = arm.pose()
+    arm.translate(np.array([0.005, 0.0, 0.0]), 0.02)
+    w.advance(0.5)
+    p1 = arm.pose()
+    assert np.linalg.norm(p1.position_m - p0.position_m - [0.005, 0, 0]) < 3e-4
+    for axis in range(3):
+        before = arm.pose().rotation
+        rpy = np.zeros(3)
+        rpy[2 - axis] = math.radians(3.0)       # [θ1 about Z, θ2 about Y, θ3 about X]
+        arm.rotate(rpy)
+        w.advance(0.3)
+        turned = rotvec_from_matrix(arm.pose().rotation @ before.T)
+        expect = np.zeros(3)
+        expect[axis] = math.radians(3.0)
+        assert np.degrees(np.abs(turned - expect)).max() < 0.3
+    arm.translate(np.array([0.0, 0.0, 0.05]), 0.01)
+    w.advance(0.2)
+    arm.stop()
+    held = arm.pose().position_m
+    w.advance(0.5)
+    assert np.linalg.norm(arm.pose().position_m - held) < 5e-4
+
+
+def test_pushing_a_held_object_shears_both_gels_along_the_push(rig):
+    r = rig("air", "world.object=board_eraser", "tactile.left.noise_mm=0",
+            "tactile.right.noise_mm=0")
+    w = r.world
+    pb.setGravity(0, 0, 0, physicsClientId=w.client)
+    w.disturbances.append(Disturbance("constant", np.array([0, 0, 2.0]), np.zeros(3), 0, 1e9, 1, 0))
+    w.advance(0.3)
+    feats = [sensor_features(s.read()) for _, s in r.tactile()]
+    for (role, s), f in zip(r.tactile(), feats):
+        s1_hand = R_HC[s.side] @ f.s1_mm
+        assert s1_hand[2] > 0.01, role         # markers dragged up, with the object
+    h = hand_features(feats, [R_HC[s.side] for _, s in r.tactile()], np.array([0, 1.0, 0]), 1.0)
+    assert h.s1_tangential_mm[2] == pytest.approx(h.slip_mm, rel=0.1)
+
+
+def test_gravity_torque_on_a_loosened_grasp_raises_S2_before_it_turns(rig):
+    r = rig("air", "world.object=glue_bottle", "tactile.left.noise_mm=0",
+            "tactile.right.noise_mm=0")
+    g, w, pose = r.get("gripper"), r.world, r.get("pose")
+    R0 = pose.read().rotation
+    sensors = [s for _, s in r.tactile()]
+    s2, angle = [], []
+    force = 10.0
+    while force > 2.0:
+        force -= 0.1
+        g.set_force(force)
+        w.advance(1 / 30)
+        f = [sensor_features(s.read()) for s in sensors]
+        s2.append(hand_features(f, [R_HC[s.side] for s in sensors], np.array([0, 1.0, 0]), 1.0).s2_mm)
+        angle.append(math.degrees(rotvec_from_matrix(pose.read().rotation @ R0.T)[1]))
+        if angle[-1] > 10:
+            break
+    assert angle[-1] > 10, "the bottle never turned"
+    onset = next(i for i, a in enumerate(angle) if a > 1.0)
+    assert max(s2[:onset + 1]) > 0.02          # twist built up by the time it starts turning
+    assert s2[onset] > 5 * abs(s2[0])
+
+
+def test_the_bottle_centre_of_mass_really_moves(rig):
+    r = rig("air", "world.object=glue_bottle", "world.air_tilt_deg=30")
+    w = r.world
+    j = w.obj.inner_joint
+    w.advance(1.0)
+    q = pb.getJointState(w.object_body, j, physicsClientId=w.client)[0]
+    # Tilted 30° with the +x end raised: the liquid runs down toward -x, to its end stop.
+    assert q < -0.02
+
+
+def _lengthwise_slide(spec) -> float:
+    """Push a stick lying on a μ = 1 floor along its axis with 80 % of its isotropic friction."""
+    from tacframe_pybullet.objects import spawn_builtin
+    c = pb.connect(pb.DIRECT)
+    try:
+        pb.setGravity(0, 0, -9.81, physicsClientId=c)
+        floor = pb.createMultiBody(0, pb.createCollisionShape(pb.GEOM_BOX, halfExtents=[1, 1, 0.01],
+                                                              physicsClientId=c), -1, [0, 0, -0.01],
+                                   physicsClientId=c)
+        pb.changeDynamics(floor, -1, lateralFriction=1.0, physicsClientId=c)
+        body = spawn_builtin(c, spec, [0, 0, spec.size_m[1] / 2], [0, 0, 0, 1]).body
+        for _ in range(60):
+            pb.stepSimulation(physicsClientId=c)
+        x0 = pb.getBasePositionAndOrientation(body, physicsClientId=c)[0][0]
+        push = 0.8 * spec.friction * spec.mass_kg * 9.81
+        for _ in range(120):
+            pos = pb.getBasePositionAndOrientation(body, physicsClientId=c)[0]
+            pb.applyExternalForce(body, -1, [push, 0, 0], pos, pb.WORLD_FRAME, physicsClientId=c)
+            pb.stepSimulation(physicsClientId=c)
+        return abs(pb.getBasePositionAndOrientation(body, physicsClientId=c)[0][0] - x0)
+    finally:
+        pb.disconnect(c)
+
+
+def test_each_object_has_its_defining_property(rig):
+    from tacframe_pybullet.objects import BUILTIN
+    eraser = rig("air", "world.object=board_eraser").world
+    info = pb.getDynamicsInfo(eraser.object_body, -1, physicsClientId=eraser.client)
+    assert info[9] == pytest.approx(BUILTIN["board_eraser"].contact_stiffness_n_m)  # compliant
+    assert _lengthwise_slide(BUILTIN["glue_stick"]) > 1e-3    # textured: ridges slip lengthwise
+    assert _lengthwise_slide(dataclasses.replace(BUILTIN["glue_stick"],
+                                                 anisotropic_friction=None)) < 1e-4
+    mouse = rig("air", "world.object=mouse").world
+    mouse.advance(0.2)
+    cps = pb.getContactPoints(bodyA=mouse.object_body, bodyB=mouse.hand, linkIndexB=0,
+                              physicsClientId=mouse.client)
+    normals = np.array([c[7] for c in cps])
+    assert len(cps) <= 2 and abs(normals[0][0]) > 0.02      # curved: the normal tilts off the pad
+    stapler = rig("air", "world.object=stapler").world
+    com = np.array(pb.getDynamicsInfo(stapler.object_body, -1, physicsClientId=stapler.client)[3])
+    assert abs(com[0]) > 0.01                                # the mass sits off the middle
+
+
+def test_urdf_objects_load_with_a_derived_grasp(rig):
+    import pybullet_data
+    path = f"{pybullet_data.getDataPath()}/lego/lego.urdf"
+    r = rig("air", f"world.object={path}")
+    assert r.world.obj.size_m[0] >= r.world.obj.size_m[2] >= r.world.obj.size_m[1]
+    r.world.advance(0.2)
+    assert r.get("gripper").state().force_n > 1.0
+
+
+def test_a_bad_object_is_a_clear_error(rig, tmp_path):
+    with pytest.raises(ConfigError, match="did you mean 'stapler'"):
+        rig("air", "world.object=stapeler")
+    with pytest.raises(ConfigError, match="no URDF file"):
+        rig("air", f"world.object={tmp_path}/missing.urdf")
+    bad = tmp_path / "bad.urdf"
+    bad.write_text("<robot name='x'><link name='a'></robot>")
+    with pytest.raises(ConfigError, match="could not load"):
+        rig("air", f"world.object={bad}")
+
+
+def _run(*args):
+    out = subprocess.run([sys.executable, "-m", "tacframe", "run", *args, "--json", "--quiet"],
+                         capture_output=True, text=True, timeout=300)
+    assert out.returncode in (0, 1), out.stderr
+    return json.loads(out.stdout)
+
+
+def test_episodes_are_deterministic_for_a_seed():
+    a = _run("examples/sim-contact.yaml", "--seed", "3", "--set", "world.object=glue_stick")
+    b = _run("examples/sim-contact.yaml", "--seed", "3", "--set", "world.object=glue_stick")
+    for k in ("outcome", "final_error_deg", "max_slip_mm", "cycles", "duration_s", "final_force_n"):
+        assert a[k] == b[k], k
+
+
+def test_the_controller_runs_through_the_hardware_interfaces():
+    """The method package imports nothing from the simulation, and a whole episode runs through
+    the same driver interfaces as a rig: tactile frames, gripper state and arm pose only."""
+    code = ("import sys, tacframe.method, tacframe.host; "
+            "print(sorted(m for m in sys.modules if 'pybullet' in m))")
+    mods = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert mods.stdout.strip() == "[]", mods.stdout
+    import inspect
+    from tacframe.method.controller import Observation
+    assert list(inspect.signature(Observation).parameters) == ["t_s", "frames", "grip", "arm"]
+    result = _run("examples/sim-air.yaml", "--set", "world.object=glue_bottle")
+    assert result["outcome"] == "success", result
