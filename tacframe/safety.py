@@ -6,7 +6,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from tacframe.geometry import norm
 
 
 @dataclass(frozen=True)
@@ -27,6 +26,7 @@ class SafetyLimits:
         self.max_rot_rad = math.radians(safety["max_rotation_deg_per_cycle"])
         self.ws_min = np.asarray(safety["workspace_m"]["min"], dtype=float)
         self.ws_max = np.asarray(safety["workspace_m"]["max"], dtype=float)
+        self._ws_min, self._ws_max = self.ws_min.tolist(), self.ws_max.tolist()
         self.period_s = float(period_s)
         self.max_step_m = self.max_speed_m_s * self.period_s
 
@@ -37,24 +37,31 @@ class SafetyLimits:
 
     def apply(self, force_n: float, translate_m: np.ndarray, rotate_rpy_rad: np.ndarray,
               position_m: np.ndarray) -> Applied:
-        """Grip-force range, speed limit, per-axis rotation limit and the workspace box."""
+        """Grip-force range, speed limit, per-axis rotation limit and the workspace box.
+
+        Scalar Python on the 3-vectors: on the hot path this is several times cheaper than
+        numpy's per-call overhead for arrays of three.
+        """
         clamped = []
         f = self.clamp_force(force_n)
         if f != force_n:
             clamped.append("force")
-        t = np.where(np.isfinite(translate_m), translate_m, 0.0)
-        step = norm(t)
+        t = [x if math.isfinite(x) else 0.0 for x in translate_m.tolist()]
+        step = math.sqrt(t[0] * t[0] + t[1] * t[1] + t[2] * t[2])
         if step > self.max_step_m:
-            t = t * (self.max_step_m / step)
+            k = self.max_step_m / step
+            t = [x * k for x in t]
             clamped.append("speed")
-        target = position_m + t
-        inside = np.clip(target, self.ws_min, self.ws_max)
-        if not np.array_equal(inside, target):
-            t = inside - position_m
+        pos = position_m.tolist()
+        lo, hi = self._ws_min, self._ws_max
+        inside = [min(hi[i], max(lo[i], pos[i] + t[i])) for i in range(3)]
+        if any(inside[i] != pos[i] + t[i] for i in range(3)):
+            t = [inside[i] - pos[i] for i in range(3)]
             clamped.append("workspace")
-        r = np.where(np.isfinite(rotate_rpy_rad), rotate_rpy_rad, 0.0)
-        if np.any(np.abs(r) > self.max_rot_rad):
-            r = np.clip(r, -self.max_rot_rad, self.max_rot_rad)
+        lim = self.max_rot_rad
+        r = [x if math.isfinite(x) else 0.0 for x in rotate_rpy_rad.tolist()]
+        if any(abs(x) > lim for x in r):
+            r = [min(lim, max(-lim, x)) for x in r]
             clamped.append("rotation")
-        speed = norm(t) / self.period_s
-        return Applied(f, t, r, speed, tuple(clamped))
+        speed = math.sqrt(t[0] * t[0] + t[1] * t[1] + t[2] * t[2]) / self.period_s
+        return Applied(f, np.array(t), np.array(r), speed, tuple(clamped))

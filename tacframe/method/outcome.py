@@ -39,7 +39,10 @@ class OutcomeTracker:
         self.failure_modes: list[str] = []
 
     def _error(self, R_HO: np.ndarray) -> float:
-        return math.degrees(norm(rotvec_from_matrix(R_HO @ self.target.T)))
+        """The angle of R_HO R_HO*^T: acos((trace - 1) / 2), the trace of a product of two
+        rotations being the sum of their elementwise product."""
+        c = (float(np.einsum("ij,ij->", R_HO, self.target)) - 1.0) / 2.0
+        return math.degrees(math.acos(min(1.0, max(-1.0, c))))
 
     def rotation_deg(self, R_HO: np.ndarray) -> float:
         """The signed in-hand rotation about the pivot axis since the phase started."""
