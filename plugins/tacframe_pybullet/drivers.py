@@ -56,11 +56,11 @@ class SimGripper:
         a = 1.0 if self.tau <= 0 else min(1.0, dt / self.tau)
         self.applied_n += a * (self.target_n - self.applied_n)
         w = self.world
-        for side in (LEFT, RIGHT):
-            q = pb.getJointState(w.hand, side, physicsClientId=w.client)[0]
-            # Fingers closed on nothing: the drive stops at its travel end rather than push on.
-            force = 0.0 if (q <= 0.0005 and self.applied_n > 0) else self.applied_n
-            pb.setJointMotorControl2(w.hand, side, pb.TORQUE_CONTROL, force=-force,
+        states = pb.getJointStates(w.hand, (LEFT, RIGHT), physicsClientId=w.client)
+        # Fingers closed on nothing: the drive stops at its travel end rather than push on.
+        forces = [0.0 if (st[0] <= 0.0005 and self.applied_n > 0) else -self.applied_n
+                  for st in states]
+        pb.setJointMotorControlArray(w.hand, (LEFT, RIGHT), pb.TORQUE_CONTROL, forces=forces,
                                      physicsClientId=w.client)
 
     def close(self) -> None:
@@ -91,12 +91,15 @@ class FloatingArm:
         pos, R = self.world.hand_pose0
         self.pos, self.R = pos.copy(), R.copy()             # the constraint's current target
         self.goal_pos, self.goal_R = pos.copy(), R.copy()
+        self._at_goal = True
         self.world.add_step_hook(self._step)
 
     def close(self) -> None:
         pass
 
     def _step(self, dt: float) -> None:
+        if self._at_goal:
+            return
         w = self.world
         moved = False
         step = self.goal_pos - self.pos
@@ -114,6 +117,8 @@ class FloatingArm:
         if moved:
             pb.changeConstraint(w.hand_constraint, self.pos.tolist(), quat(self.R),
                                 maxForce=w.p["arm_max_force_n"], physicsClientId=w.client)
+        else:
+            self._at_goal = True
 
     def pose(self) -> ArmPose:
         pos, R = self.world.hand_pose()
@@ -122,12 +127,15 @@ class FloatingArm:
     def translate(self, delta_m: np.ndarray, speed_m_s: float) -> None:
         self.goal_pos = self.goal_pos + np.asarray(delta_m, dtype=float)
         self.speed_m_s = float(speed_m_s)
+        self._at_goal = False
 
     def rotate(self, rpy_rad: np.ndarray) -> None:
         self.goal_R = rpy_world(np.asarray(rpy_rad, dtype=float)) @ self.goal_R
+        self._at_goal = False
 
     def stop(self) -> None:
         self.goal_pos, self.goal_R = self.pos.copy(), self.R.copy()
+        self._at_goal = True
 
 
 class SimTactileSensor:
@@ -261,6 +269,7 @@ class SimPoseSource:
         self.world = _world(ctx, ctx.role)
         self.noise_deg = params["noise_deg"]
         self.latency_s = params["latency_s"]
+        self.period_s = 1.0 / params["rate_hz"]
         self.rng = np.random.default_rng([ctx.seed, 11])
         self._queue: deque = deque()
         self._latest = None
@@ -269,6 +278,7 @@ class SimPoseSource:
         pos_h, R_GH = self.world.hand_pose()
         pos_o, R_GK = self.world.object_pose()
         self.grasp_K = R_GK.T @ (pos_h - pos_o)
+        self._next_t = self.world.time_s
         self.world.add_sampler(self._sample)
         self._sample(self.world.time_s)
 
@@ -286,6 +296,9 @@ class SimPoseSource:
         return PoseSample(R_HO, t, slip_mm)
 
     def _sample(self, t: float) -> None:
+        if t + 1e-12 < self._next_t:
+            return
+        self._next_t += self.period_s
         self._queue.append((t + self.latency_s, self._measure(t)))
 
     def read(self) -> PoseSample | None:

@@ -82,6 +82,7 @@ def tacframe_drivers():
         DriverSpec("tactile", "pybullet", _factory("SimTactileSensor"), TACTILE_PARAMS,
                    "a Tac3D-like 20 x 20 marker gel on one pad"),
         DriverSpec("pose", "pybullet", _factory("SimPoseSource"), (
+            Param("rate_hz", float, 30.0, "sample rate (a camera tracking fiducials)", "Hz", min=1.0),
             Param("noise_deg", float, 0.0, "orientation noise", "deg", min=0.0),
             Param("latency_s", float, 0.0, "delay", "s", min=0.0),), "ground-truth R_HO and slip"),
     ]

@@ -59,25 +59,26 @@ def _cross2(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 def polygon_distance(points: np.ndarray, poly: np.ndarray) -> np.ndarray:
     """Signed distance from each point to a convex polygon's boundary: negative inside.
-    ``poly``: (K, 2), K >= 1 (a point or a segment has no inside)."""
-    if len(poly) == 1:
+    ``poly``: (K, 2), K >= 1 (a point or a segment has no inside). All edges at once."""
+    k = len(poly)
+    if k == 1:
         return np.hypot(points[:, 0] - poly[0, 0], points[:, 1] - poly[0, 1])
-    if len(poly) > 2:  # order the vertices around their mean
+    if k > 2:  # order the vertices around their mean
         c = poly.mean(axis=0)
         poly = poly[np.argsort(np.arctan2(poly[:, 1] - c[1], poly[:, 0] - c[0]))]
-    best = np.full(len(points), np.inf)
-    k = len(poly)
-    inside = np.ones(len(points), bool) if k > 2 else np.zeros(len(points), bool)
-    for j in range(k if k > 2 else 1):
-        a, b = poly[j], poly[(j + 1) % k]
-        ab = b - a
-        L2 = float(ab @ ab)
-        ap = points - a
-        t = np.clip((ap @ ab) / L2, 0.0, 1.0) if L2 > 0 else np.zeros(len(points))
-        np.minimum(best, np.hypot(ap[:, 0] - t * ab[0], ap[:, 1] - t * ab[1]), out=best)
-        if k > 2:
-            inside &= _cross2(ab, ap) >= -1e-12
-    return np.where(inside, -best, best)
+        a, b = poly, np.roll(poly, -1, axis=0)
+    else:
+        a, b = poly[:1], poly[1:2]
+    ab = b - a                                            # (E, 2)
+    L2 = np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-18)
+    apx = points[:, 0:1] - a[:, 0]                        # (N, E)
+    apy = points[:, 1:2] - a[:, 1]
+    t = np.clip((apx * ab[:, 0] + apy * ab[:, 1]) / L2, 0.0, 1.0)
+    dist = np.hypot(apx - t * ab[:, 0], apy - t * ab[:, 1]).min(axis=1)
+    if k > 2:
+        inside = ((ab[:, 0] * apy - ab[:, 1] * apx) >= -1e-12).all(axis=1)
+        return np.where(inside, -dist, dist)
+    return dist
 
 
 def pressure(grid_mm: np.ndarray, contact_xy_mm: np.ndarray, normal_force_n: float,
