@@ -66,7 +66,7 @@ def polygon_distance(points: np.ndarray, poly: np.ndarray) -> np.ndarray:
     if k > 2:  # order the vertices around their mean
         c = poly.mean(axis=0)
         poly = poly[np.argsort(np.arctan2(poly[:, 1] - c[1], poly[:, 0] - c[0]))]
-        a, b = poly, np.roll(poly, -1, axis=0)
+        a, b = poly, np.concatenate([poly[1:], poly[:1]])
     else:
         a, b = poly[:1], poly[1:2]
     ab = b - a                                            # (E, 2)
@@ -109,10 +109,9 @@ class TangentialState:
 def relative_surface_motion(grid_mm: np.ndarray, R_delta: np.ndarray, t_delta_mm: np.ndarray
                             ) -> np.ndarray:
     """In-plane motion of the object's surface points at the markers, for a rigid relative motion
-    x -> R_delta x + t_delta of the object in the pad frame since the last frame (mm)."""
-    x = np.column_stack([grid_mm, np.zeros(len(grid_mm))])
-    moved = x @ R_delta.T + t_delta_mm
-    return moved[:, :2] - grid_mm
+    x -> R_delta x + t_delta of the object in the pad frame since the last frame (mm). The markers
+    lie in the plane z = 0, so only R_delta's upper-left block acts on them."""
+    return grid_mm @ (R_delta[:2, :2].T - np.eye(2)) + t_delta_mm[:2]
 
 
 def tangential_field(grid_mm: np.ndarray, p_n: np.ndarray, force_t_n: np.ndarray,
