@@ -192,3 +192,21 @@ def test_lockstep_is_deterministic(manager, rig_config):
     b = host_for(manager, rig_config(), ["tactile.left.shear_mm=0.3"]).run()
     for k in ("outcome", "final_error_deg", "cycles", "duration_s", "final_force_n"):
         assert a[k] == b[k]
+
+
+def test_probe_reports_each_driver_and_accepts_a_partial_config(run_cli, rig_config):
+    r = run_cli("probe", rig_config(), "--frames", "3", "--json")
+    assert r.returncode == 0, r.stderr
+    rep = json.loads(r.stdout)["drivers"]
+    left = rep["tactile.left"]["samples"]
+    assert len(left) == 3 and [s["index"] for s in left] == sorted({s["index"] for s in left})
+    assert {"index", "timestamp_s", "markers", "valid", "mean_displacement_mm", "S1_mm",
+            "S2_mm"} <= set(left[0])
+    assert left[0]["markers"] == 400 and len(left[0]["mean_displacement_mm"]) == 3
+    assert set(rep["gripper"]["samples"][0]) >= {"force_n", "opening_mm"}
+    assert "position_m" in rep["arm"]["samples"][0] and "rotation" in rep["pose"]["samples"][0]
+    partial = rig_config("world: {driver: clock}\ntactile:\n  left: {driver: pattern, "
+                         "R_HC: [[1,0,0],[0,1,0],[0,0,1]], shear_mm: 0.2}\n", name="partial.yaml")
+    r = run_cli("probe", partial, "--frames", "2")
+    assert r.returncode == 0, r.stderr
+    assert "tactile.left (pattern):" in r.stdout and "S1_mm=[0.2" in r.stdout
