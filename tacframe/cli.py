@@ -53,6 +53,11 @@ def build_parser(manager) -> argparse.ArgumentParser:
     p.add_argument("--timeout", type=float, default=2.0, help="seconds to wait for each sample")
     p.set_defaults(func=cmd_probe)
 
+    from tacframe import bench
+    p = sub.add_parser("bench", help="ablation bench in simulation (see `tacframe bench -h`)")
+    bench.configure(p)
+    p.set_defaults(func=bench.run)
+
     for spec in manager.commands:
         p = sub.add_parser(spec.name, help=spec.help)
         spec.configure(p)

@@ -1,0 +1,76 @@
+"""Simulation speed, side by side in one run (one core):
+
+- bare physics: the same scene (table, object, hand) stepped with no drivers attached;
+- tactile emulation: cost per frame for the two 400-marker pads;
+- whole episodes: physics + tactile + controller + host, as a real-time factor.
+
+Usage: python benchmarks/bench_sim.py [--objects glue_bottle,glue_stick]
+"""
+import argparse
+import os
+import time
+
+import numpy as np
+import pybullet as pb
+
+from tacframe import config
+from tacframe.host import Host
+from tacframe.method.params import PHASE_PARAMS, TASK_PARAMS
+from tacframe.plugins import default_manager
+from tacframe.rig import Rig
+
+
+def load(m, scenario, obj, *extra):
+    return config.load(f"examples/sim-{scenario}.yaml", m.registry, [f"world.object={obj}", *extra],
+                       task_params=TASK_PARAMS, phase_params=PHASE_PARAMS)
+
+
+def bare_physics(m, obj, seconds=5.0):
+    rig = Rig(load(m, "air", obj), m.registry)
+    rig.build()
+    rig.world.open()           # the world alone: no gripper, arm or sensor hooks
+    w = rig.world
+    w._close_pads(10.0)
+    n = int(seconds / w.dt)
+    t0 = time.perf_counter()
+    for _ in range(n):
+        pb.stepSimulation(physicsClientId=w.client)
+    wall = time.perf_counter() - t0
+    w.close()
+    return n * w.dt / wall, wall / n * 1e6
+
+
+def episode(m, scenario, obj):
+    cfg = load(m, scenario, obj, "task.budget_s=20")
+    host = Host(cfg, m, quiet=True)
+    result = host.run()
+    tactile = [s.compute_s for _, s in host.rig.tactile()]
+    per_frame = (np.array(tactile[0]) + np.array(tactile[1])) * 1e3
+    return result, per_frame
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--objects", default="glue_bottle,glue_stick,board_eraser")
+    args = ap.parse_args()
+    if hasattr(os, "sched_setaffinity"):
+        os.sched_setaffinity(0, {0})
+    m = default_manager()
+    objs = args.objects.split(",")
+    rate, step_us = bare_physics(m, objs[0])
+    print(f"bare physics ({objs[0]} scene, 240 Hz): {rate:6.1f}x real time, {step_us:.0f} us/step")
+    tact = []
+    for scenario in ("air", "contact"):
+        for obj in objs:
+            r, per_frame = episode(m, scenario, obj)
+            tact.append(per_frame)
+            print(f"episode {scenario:7s} {obj:13s}: {r['duration_s'] / r['wall_s']:6.1f}x real time "
+                  f"({r['duration_s']:.1f} s simulated in {r['wall_s']:.2f} s wall, {r['outcome']}); "
+                  f"controller p50 {r['timing']['controller_us_p50']:.0f} us")
+    t = np.concatenate(tact)
+    print(f"tactile emulation, two 400-marker pads: p50 {np.percentile(t, 50):.3f} ms, "
+          f"p99 {np.percentile(t, 99):.3f} ms per frame ({len(t)} frames)")
+
+
+if __name__ == "__main__":
+    main()
