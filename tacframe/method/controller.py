@@ -165,10 +165,10 @@ class Controller:
         # 3. Coordinating rotation R(n_coor) (Eqs. (A3)-(A4)).
         rpy = _ZERO3
         if self.coordinating_on:
-            nominal = actions.coordinating_rotation(self.opt.q)
             if plan.kind == NOMINAL:
                 rpy = self.opt.q.copy()
             else:
+                nominal = actions.coordinating_rotation(self.opt.q)
                 if plan.first:
                     self._C, self._N = np.eye(3), np.eye(3)
                 if plan.kind == PROBE:

@@ -28,6 +28,7 @@ from tacframe.geometry import norm
 from tacframe.interfaces import TactileFrame
 
 _Z = np.array([0.0, 0.0, 1.0])
+_K_Z = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 0.0]])   # [+z]_x
 
 
 @dataclass
@@ -101,13 +102,15 @@ def rotational_slip(ref_mm: np.ndarray, d_mm: np.ndarray, centroid_mm: np.ndarra
     Uses (r × d)·n = r · (d × n) = r · (d K) with K = [n]_x, which avoids a per-row cross product.
     """
     r = centroid_mm - ref_mm
-    nx, ny, nz = normal
-    K = np.array([[0.0, -nz, ny], [nz, 0.0, -nx], [-ny, nx, 0.0]])
+    if normal is _Z:
+        K = _K_Z
+    else:
+        nx, ny, nz = normal
+        K = np.array([[0.0, -nz, ny], [nz, 0.0, -nx], [-ny, nx, 0.0]])
     num = np.einsum("ij,ij->i", r, d_mm @ K)
+    # A marker at the centroid has no direction; its numerator is 0, so flooring |r| is enough.
     r2 = np.einsum("ij,ij->i", r, r)
-    inv = 1.0 / np.sqrt(np.maximum(r2, 1e-18))
-    inv[r2 < 1e-18] = 0.0                    # a marker at the centroid has no direction
-    return float(num @ inv) / num.shape[0]
+    return float(num @ (1.0 / np.sqrt(np.maximum(r2, 1e-18)))) / num.shape[0]
 
 
 def sensor_features(frame: TactileFrame, contact_threshold_mm: float = 0.02,
