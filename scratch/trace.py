@@ -8,7 +8,7 @@ from tacframe.geometry import rotvec_from_matrix
 m = default_manager()
 scen, obj = sys.argv[1], sys.argv[2]
 every = int(sys.argv[3]) if len(sys.argv) > 3 else 5
-cfg = config.load(f"examples/sim-{scen}.yaml", m.registry, [f"world.object={obj}"] + sys.argv[4:], task_params=TASK_PARAMS, phase_params=PHASE_PARAMS)
+cfg = config.load(scen if scen.endswith(".yaml") else f"examples/sim-{scen}.yaml", m.registry, [f"world.object={obj}"] + sys.argv[4:], task_params=TASK_PARAMS, phase_params=PHASE_PARAMS)
 class Obs:
     R0 = None
     @tacframe.hookimpl

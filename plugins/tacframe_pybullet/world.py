@@ -254,8 +254,10 @@ class PyBulletWorld:
         self.disturbances = []
         items = list(self.p["disturbances"] or [])
         if self.obj.spec is not None and self.obj.spec.name == "charger" and self.p["charger_cable"]:
+            # About the pull of 30 cm of USB cable hanging from the plug (~0.1-0.2 N), plus
+            # damping, to an anchor on the table behind the plug.
             items.append({"type": "cable", "anchor_m": [-0.25, 0.0, 0.0], "attach_m": [-0.03, 0, 0],
-                          "stiffness_n_m": 8.0, "damping_n_s_m": 0.5, "rest_length_m": 0.15})
+                          "stiffness_n_m": 2.0, "damping_n_s_m": 0.2, "rest_length_m": 0.30})
         for i, d in enumerate(items):
             key = f"world.disturbances.{i}"
             kind = d.get("type")

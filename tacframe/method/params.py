@@ -59,7 +59,7 @@ TASK_PARAMS: tuple[Param, ...] = (
           min=0.0),
     Param("slip_limit_mm", float, 20.0, "SL above this accumulated macroscopic slip", "mm",
           min=0.0),
-    Param("stall_window_s", float, 6.0, "ST when the error improves less than "
+    Param("stall_window_s", float, 10.0, "ST when the error improves less than "
           "stall_min_progress_deg over this window", "s", min=0.0),
     Param("stall_min_progress_deg", float, 1.0, "progress that counts within the window", "deg",
           min=0.0),

@@ -1,0 +1,22 @@
+# The paper's demonstration, as far as tacframe goes today: a charger whose cable pulls on it is
+# reoriented in the air until it is parallel to the fingers, then further against an obstacle of
+# unknown shape and position (the controller is not told where it is). The insertion into a
+# charging pad is not modelled yet.
+world:
+  driver: pybullet
+  object: charger          # its cable: a spring-damper to an anchor on the table
+  obstacles:
+    - {size_m: [0.06, 0.10, 0.04], position_m: [0.03, 0.0, 0.02], friction: 0.8}
+tactile:
+  left:  {driver: pybullet, pad: left,  R_HC: [[1, 0, 0], [0, 0, -1], [0, 1, 0]]}
+  right: {driver: pybullet, pad: right, R_HC: [[1, 0, 0], [0, 0, 1], [0, -1, 0]]}
+gripper: {driver: pybullet}
+arm: {driver: pybullet_floating}
+pose: {driver: pybullet}
+task:
+  ablation: CG
+  phases:
+    - {name: swing, scenario: air, target_deg: 30}
+    - {name: press, scenario: contact, target_deg: 20}
+safety:
+  grip_force_n: [0.5, 20.0]
