@@ -210,3 +210,15 @@ def test_probe_reports_each_driver_and_accepts_a_partial_config(run_cli, rig_con
     r = run_cli("probe", partial, "--frames", "2")
     assert r.returncode == 0, r.stderr
     assert "tactile.left (pattern):" in r.stdout and "S1_mm=[0.2" in r.stdout
+
+
+def test_paced_mode_follows_the_sensors_in_real_time(manager, rig_config):
+    import time as _time
+    h = host_for(manager, rig_config(), ["world.driver=wall", "pose.rate_deg_s=40"])
+    t0 = _time.monotonic()
+    result = h.run()
+    wall = _time.monotonic() - t0
+    assert not h.lockstep and result["outcome"] == "success"
+    # 20° at 40°/s is 0.5 s of real time; at 30 Hz that is about 15 cycles, one per new frame.
+    assert 0.4 < wall < 3.0 and 10 <= result["cycles"] <= 20
+    assert result["duration_s"] == pytest.approx(0.5, abs=0.1)

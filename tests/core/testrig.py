@@ -53,6 +53,25 @@ class ClockWorld:
             raise RuntimeError("injected exception in world.advance")
 
 
+class WallWorld:
+    """A world without a simulated clock: the host runs paced by the sensors, in real time."""
+
+    def __init__(self, params, ctx):
+        import time
+        self._t0 = time.monotonic()
+
+    @property
+    def time_s(self):
+        import time
+        return time.monotonic() - self._t0
+
+    def open(self):
+        JOURNAL.append("open world")
+
+    def close(self):
+        JOURNAL.append("close world")
+
+
 class PatternSensor:
     def __init__(self, params, ctx):
         self.world, self.p, self.role = ctx.world, params, ctx.role
@@ -163,6 +182,7 @@ def tacframe_drivers():
         DriverSpec("world", "clock", ClockWorld, (
             Param("fault_at_s", opt, None), Param("raise_at_s", opt, None),
             Param("sleep_per_advance_s", float, 0.0))),
+        DriverSpec("world", "wall", WallWorld, ()),
         DriverSpec("tactile", "pattern", PatternSensor, (
             Param("shear_mm", float, 0.0, unit="mm"), Param("stale_after_s", opt, None),
             Param("invalid_after_s", opt, None))),
