@@ -4,7 +4,7 @@ PYTHON ?= python3.11
 VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
-EXTRAS := test,can,camera,record
+EXTRAS := test,can,camera
 
 .PHONY: run test venv clean
 

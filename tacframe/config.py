@@ -255,7 +255,7 @@ def validate(data: dict, registry: Registry, *, source: str = "<config>",
     _check_safety(cfg.safety)
     cfg.host = validate_params(HOST_PARAMS, _mapping(data.get("host") or {}, "host"), "host")
     if data.get("task") is not None or "task" in require:
-        cfg.task = _task(_mapping(data.get("task") or {}, "task"), task_params, phase_params)
+        cfg.task = validate_task(_mapping(data.get("task") or {}, "task"), task_params, phase_params)
     for need in require:
         if need == "task":
             continue
@@ -285,7 +285,7 @@ def _check_safety(safety: dict) -> None:
         raise ConfigError("min must be below max on every axis", key="safety.workspace_m")
 
 
-def _task(section: dict, task_params: tuple[Param, ...], phase_params: tuple[Param, ...]) -> dict:
+def validate_task(section: dict, task_params: tuple[Param, ...], phase_params: tuple[Param, ...]) -> dict:
     phases_raw = section.get("phases")
     base = {k: v for k, v in section.items() if k != "phases"}
     if phases_raw is None:

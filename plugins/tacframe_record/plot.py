@@ -1,0 +1,74 @@
+"""``tacframe plot PATH.mcap -o FIG.png``: a figure like the paper's Fig. 4 (matplotlib, Agg).
+
+Top: the orientation error with the success tolerance, the grip force on a second axis, arrows
+for the task-oriented (red) and coordinating (green) actions, a marker per probe and per update,
+and the outcome. Bottom: |S1| with d_lim, and S2.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from tacframe_record.reader import read
+
+
+def plot(path: str, out: str) -> dict:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    topics, complete = read(path)
+    meta = (topics.get("/meta") or [{}])[0]
+    task = ((meta.get("config") or {}).get("task") or {})
+    tol = float(task.get("success_tolerance_deg", 5.0))
+    d_lim = float(task.get("slip_threshold_mm", 0.12))
+    pose = topics.get("/pose", [])
+    cmd = [c for c in topics.get("/command", []) if "force_n" in c]
+    feats = topics.get("/features", [])
+    acts = topics.get("/actions", [])
+    events = topics.get("/events", [])
+    fig, (ax, bx) = plt.subplots(2, 1, figsize=(9, 6.5), sharex=True,
+                                 gridspec_kw={"height_ratios": [3, 2]})
+    t = np.array([p["t_s"] for p in pose])
+    err = np.array([p["error_deg"] for p in pose])
+    ax.plot(t, err, "k-", lw=1.6, label="orientation error")
+    ax.axhline(tol, color="k", ls=":", lw=1, label=f"success < {tol:g}°")
+    ax.set_ylabel("error to target (deg)")
+    fx = ax.twinx()
+    fx.plot([c["t_s"] for c in cmd], [c["applied"]["force_n"] for c in cmd], "b-", lw=1.2,
+            label="grip force")
+    fx.set_ylabel("grip force (N)", color="b")
+    top = float(np.nanmax(err)) if len(err) else 1.0
+    for a in acts[::3]:
+        task_m = np.asarray(a.get("task_m", [0, 0, 0]))
+        coor_m = np.asarray(a.get("coordinating_m", [0, 0, 0]))
+        rot = np.asarray(a.get("rotation_rpy_rad", [0, 0, 0]))
+        if np.linalg.norm(task_m) > 0:
+            ax.annotate("", (a["t_s"], top * 1.02), (a["t_s"], top * 0.92),
+                        arrowprops={"arrowstyle": "->", "color": "r", "lw": 0.8})
+        if np.linalg.norm(coor_m) > 0 or np.linalg.norm(rot) > 0:
+            ax.annotate("", (a["t_s"], top * 0.88), (a["t_s"], top * 0.78),
+                        arrowprops={"arrowstyle": "->", "color": "g", "lw": 0.8})
+    probes = [e["t_s"] for e in events if e["kind"] == "probe"]
+    updates = [e["t_s"] for e in events if e["kind"] == "update"]
+    ax.plot(probes, [top * 0.7] * len(probes), "|", color="0.5", ms=6, label="probe")
+    ax.plot(updates, [top * 0.7] * len(updates), "v", color="m", ms=6, label="update")
+    outcome = (topics.get("/outcome") or [{}])[0]
+    title = f"{outcome.get('outcome', 'cut short' if not complete else '?')}: {outcome.get('reason', '')}"
+    ax.set_title(title, fontsize=10)
+    lines = ax.get_legend_handles_labels()
+    lines2 = fx.get_legend_handles_labels()
+    ax.legend(lines[0] + lines2[0] + [plt.Line2D([], [], color="r"), plt.Line2D([], [], color="g")],
+              lines[1] + lines2[1] + ["task-oriented action", "coordinating action"],
+              fontsize=7, loc="upper right")
+    tf = [f["t_s"] for f in feats]
+    bx.plot(tf, [f["slip_mm"] for f in feats], "c-", lw=1.2, label="|S1| (mm)")
+    bx.axhline(d_lim, color="c", ls=":", lw=1, label=f"d_lim {d_lim:g} mm")
+    bx.plot(tf, [f["s2_mm"] for f in feats], "m-", lw=1.2, label="S2 (mm)")
+    bx.set_xlabel("time (s)")
+    bx.set_ylabel("tactile features")
+    bx.legend(fontsize=7, loc="upper right")
+    fig.tight_layout()
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+    series = {"error": len(err), "force": len(cmd), "S1": len(feats), "S2": len(feats),
+              "probes": len(probes), "updates": len(updates)}
+    return {"cycles": len(cmd), "complete": complete, "out": out, "series": series}

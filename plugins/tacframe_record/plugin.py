@@ -1,0 +1,59 @@
+"""Entry point of the recording plugin (group ``tacframe``, name ``record``)."""
+from __future__ import annotations
+
+import json
+import sys
+
+import tacframe
+from tacframe.registry import CommandSpec
+
+TACFRAME_PLUGIN_API = 1
+
+
+@tacframe.hookimpl
+def tacframe_observers(options):
+    path = options.get("record")
+    if not path:
+        return []
+    from tacframe_record.recorder import McapRecorder
+    return [McapRecorder(path)]
+
+
+def _plot_args(p):
+    p.add_argument("recording", help="a tacframe .mcap recording")
+    p.add_argument("-o", "--out", required=True, help="the PNG to write")
+
+
+def _plot(args) -> int:
+    from tacframe_record.plot import plot
+    info = plot(args.recording, args.out)
+    print(f"{args.out}: {info['cycles']} cycles{'' if info['complete'] else ' (recording cut short)'}",
+          file=sys.stderr)
+    return 0
+
+
+def _replay_args(p):
+    p.add_argument("recording", help="a tacframe .mcap recording")
+    p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
+                   help="change the recorded config before replaying (dotted key)")
+    p.add_argument("--json", action="store_true")
+
+
+def _replay(args) -> int:
+    from tacframe_record.replay import replay
+    r = replay(args.recording, args.overrides)
+    if args.json:
+        print(json.dumps(r))
+    elif r["mismatches"] == 0:
+        print(f"replay: {r['compared']} commands, all identical to the recording")
+    else:
+        print(f"replay: {r['mismatches']} of {r['compared']} commands differ; first at cycle "
+              f"{r['first_divergence']['cycle']}: {r['first_divergence']}")
+    return 0 if r["mismatches"] == 0 else 1
+
+
+@tacframe.hookimpl
+def tacframe_commands():
+    return [CommandSpec("plot", "plot a recording like the paper's Fig. 4", _plot_args, _plot),
+            CommandSpec("replay", "re-run the controller on a recording and compare", _replay_args,
+                        _replay)]

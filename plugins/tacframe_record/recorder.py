@@ -1,0 +1,127 @@
+"""The MCAP recorder: an observer registered for one run by ``tacframe run --record PATH``.
+
+Crash safety: messages go into LZ4 chunks of ``CHUNK_BYTES``; the file object is flushed every
+``FLUSH_CYCLES`` cycles, so a process killed with SIGKILL leaves every finished chunk on disk,
+readable with the ``mcap`` stream reader (the summary at the end is what a kill loses).
+"""
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import tacframe
+from mcap.writer import CompressionType, IndexType, Writer
+from tacframe_record import codec
+
+CHUNK_BYTES = 256 * 1024
+FLUSH_CYCLES = 15
+
+_OBJ = {"type": "object"}
+SCHEMAS = {
+    "/meta": _OBJ,
+    "/tactile": {"type": "object", "properties": {
+        "t_s": {"type": "number"}, "sensor_id": {"type": "string"},
+        "frame_index": {"type": "integer"}, "timestamp_s": {"type": "number"},
+        "positions_mm": codec.ARRAY_SCHEMA, "displacements_mm": codec.ARRAY_SCHEMA,
+        "valid": codec.ARRAY_SCHEMA}},
+    "/features": {"type": "object", "properties": {
+        "t_s": {"type": "number"}, "s1_mm": {"type": "array"}, "slip_mm": {"type": "number"},
+        "s2_mm": {"type": "number"}, "loss": {"type": "number"}, "contact_count": {"type": "integer"}}},
+    "/actions": _OBJ, "/command": _OBJ, "/state/gripper": _OBJ, "/state/arm": _OBJ,
+    "/pose": _OBJ, "/events": _OBJ, "/outcome": _OBJ,
+}
+
+
+class McapRecorder:
+    def __init__(self, path: str):
+        self.path = Path(path)
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self._f = open(self.path, "wb")
+        # No compression: marker floats barely compress and LZ4 cost more than it saved. Chunk
+        # indexes let readers seek; per-message indexes are left out (a reader scans a chunk).
+        self._w = Writer(self._f, chunk_size=CHUNK_BYTES, compression=CompressionType.NONE,
+                         index_types=IndexType.CHUNK | IndexType.METADATA | IndexType.ATTACHMENT)
+        self._w.start(profile="tacframe", library=f"tacframe-record {tacframe.__version__}")
+        self._schemas: dict[str, int] = {}
+        self._channels: dict[str, int] = {}
+        self._cycles = 0
+        self.encode_s = 0.0
+        self._closed = False
+
+    def _channel(self, topic: str) -> int:
+        cid = self._channels.get(topic)
+        if cid is None:
+            family = "/tactile" if topic.startswith("/tactile/") else topic
+            sid = self._schemas.get(family)
+            if sid is None:
+                sid = self._w.register_schema(family.strip("/").replace("/", "."), "jsonschema",
+                                              codec.dumps(SCHEMAS[family]))
+                self._schemas[family] = sid
+            cid = self._w.register_channel(topic, "json", sid)
+            self._channels[topic] = cid
+        return cid
+
+    def _write(self, topic: str, t_s: float, payload: dict) -> None:
+        ns = int(round(t_s * 1e9))
+        self._w.add_message(self._channel(topic), ns, codec.dumps(payload), ns)
+
+    @tacframe.hookimpl
+    def tacframe_episode_start(self, info: dict) -> None:
+        self._write("/meta", 0.0, info)
+
+    @tacframe.hookimpl
+    def tacframe_cycle(self, record) -> None:
+        t0 = time.perf_counter()
+        t = record.t_s
+        ns = int(round(t * 1e9))
+        for f in record.frames:
+            if f is None:
+                continue
+            self._w.add_message(self._channel(f"/tactile/{f.sensor_id}"), ns,
+                                codec.tactile_json(t, f), ns)
+        g, a = record.grip, record.arm
+        self._write("/state/gripper", t, {"t_s": t, "opening_mm": g.opening_mm, "force_n": g.force_n,
+                                          "timestamp_s": g.timestamp_s, "fault": g.fault})
+        self._write("/state/arm", t, {"t_s": t, "position_m": codec.vec(a.position_m),
+                                      "rotation": codec.vec(a.rotation), "timestamp_s": a.timestamp_s,
+                                      "fault": a.fault})
+        p = record.pose
+        self._write("/pose", t, {"t_s": t, "rotation": codec.vec(p.rotation), "slip_mm": p.slip_mm,
+                                 "error_deg": record.error_deg, "timestamp_s": p.timestamp_s})
+        c, ap = record.command, record.applied
+        cmd = {"t_s": t, "cycle": record.cycle, "phase": record.phase, "hold": record.hold,
+               "compute_us": record.compute_us}
+        if c is not None:
+            f = c.features
+            self._write("/features", t, {"t_s": t, "s1_mm": codec.vec(f.s1_mm),
+                                         "s1_tangential_mm": codec.vec(f.s1_tangential_mm),
+                                         "slip_mm": f.slip_mm, "s2_mm": f.s2_mm, "loss": c.loss,
+                                         "contact_count": f.contact_count})
+            parts = {k: (codec.vec(v) if hasattr(v, "__len__") else v) for k, v in c.parts.items()}
+            self._write("/actions", t, {"t_s": t, "plan": c.plan, **parts})
+            cmd.update({"force_n": c.grip_force_n, "translate_m": codec.vec(c.translate_m),
+                        "rotate_rpy_rad": codec.vec(c.rotate_rpy_rad), "speed_m_s": c.speed_m_s,
+                        "applied": {"force_n": ap.grip_force_n,
+                                    "translate_m": codec.vec(ap.translate_m),
+                                    "rotate_rpy_rad": codec.vec(ap.rotate_rpy_rad),
+                                    "speed_m_s": ap.speed_m_s, "clamped": list(ap.clamped)}})
+        self._write("/command", t, cmd)
+        self._cycles += 1
+        if self._cycles % FLUSH_CYCLES == 0:
+            self._f.flush()
+        self.encode_s += time.perf_counter() - t0
+
+    @tacframe.hookimpl
+    def tacframe_event(self, event: dict) -> None:
+        self._write("/events", event["t_s"], event)
+
+    @tacframe.hookimpl
+    def tacframe_episode_end(self, result: dict) -> None:
+        self._write("/outcome", result.get("duration_s", 0.0), result)
+        self.close()
+
+    def close(self) -> None:
+        if not self._closed:
+            self._closed = True
+            self._w.finish()
+            self._f.close()
