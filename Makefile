@@ -18,8 +18,9 @@ venv: $(STAMP)
 
 run: $(STAMP)
 	$(BIN)/tacframe run examples/sim-air.yaml --set world.object=glue_bottle \
-		--set world.picture_path=out/sim-air.png
-	@echo "picture of the final state: out/sim-air.png"
+		--set world.picture_path=out/sim-air.png --record out/sim-air.mcap
+	$(BIN)/tacframe plot out/sim-air.mcap -o out/sim-air-plot.png
+	@echo "final state: out/sim-air.png; the episode: out/sim-air-plot.png; the data: out/sim-air.mcap"
 
 test: $(STAMP)
 	$(BIN)/python -m pytest -x -q -n auto
