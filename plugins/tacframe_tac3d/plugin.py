@@ -1,0 +1,61 @@
+"""Entry point of the Tac3D plugin (group ``tacframe``, name ``tac3d``)."""
+from __future__ import annotations
+
+import sys
+
+import tacframe
+from tacframe import DriverSpec, Param
+from tacframe.registry import CommandSpec
+
+TACFRAME_PLUGIN_API = 1
+
+
+def _sensor(params, ctx):
+    from tacframe_tac3d.driver import Tac3DSensor
+    return Tac3DSensor(params, ctx)
+
+
+PARAMS = (
+    Param("address", str, "127.0.0.1", "address to bind; 0.0.0.0 only if you mean every interface"),
+    Param("port", int, 9988, "UDP port (the SDK's default)", min=0, max=65535),
+    Param("sn", (str, type(None)), None, "take only this sensor's frames (e.g. AD2-0065L)"),
+    Param("max_pending_frames", int, 64, "incomplete frames kept at most", min=1),
+    Param("max_frame_age_s", float, 1.0, "an incomplete frame older than this is dropped", "s",
+          min=0.0),
+)
+
+
+@tacframe.hookimpl
+def tacframe_drivers():
+    return [DriverSpec("tactile", "tac3d", _sensor, PARAMS, "Tac3D over its UDP stream")]
+
+
+def _configure(p):
+    sub = p.add_subparsers(dest="tac3d", metavar="ACTION", required=True)
+    s = sub.add_parser("send", help="stream Tac3D frames to an address, from a synthetic pattern")
+    s.add_argument("--to", default="127.0.0.1:9988", help="HOST:PORT (default 127.0.0.1:9988)")
+    s.add_argument("--sn", default="AD2-0065L", help="the serial number to send as")
+    s.add_argument("--pattern", default="shear", choices=("shear", "twist", "press", "still"))
+    s.add_argument("--rate", type=float, default=30.0, help="frames per second")
+    s.add_argument("--seconds", type=float, default=10.0)
+
+
+def _run(args) -> int:
+    from tacframe.errors import UsageError
+    from tacframe_tac3d.sender import Sender
+    host, _, port = args.to.rpartition(":")
+    if not host or not port.isdigit():
+        raise UsageError(f"--to {args.to!r}: expected HOST:PORT")
+    s = Sender((host, int(port)), args.sn)
+    try:
+        n = s.run(args.pattern, args.rate, args.seconds)
+    finally:
+        s.close()
+    print(f"tac3d send: {n} frames of {args.pattern} as {args.sn} to {args.to}; commands heard: "
+          f"{[c.decode(errors='replace') for c in s.commands]}", file=sys.stderr)
+    return 0
+
+
+@tacframe.hookimpl
+def tacframe_commands():
+    return [CommandSpec("tac3d", "Tac3D tools: `tacframe tac3d send`", _configure, _run)]
