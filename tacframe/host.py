@@ -81,6 +81,7 @@ class Host:
         self.cycles = 0
         self._t0_s = 0.0
         self.closed_order: list[str] = []
+        self.counters: dict = {}
 
     # -- helpers ---------------------------------------------------------------------------
     def say(self, msg: str) -> None:
@@ -152,6 +153,8 @@ class Host:
                        "wall_s": round(time.perf_counter() - wall0, 4),
                        "scenario": "+".join(scen), "ablation": "+".join(dict.fromkeys(abl)),
                        "seed": self.seed, "timing": self.timing.summary()})
+        if self.counters:
+            result["counters"] = self.counters
         self._notify("tacframe_episode_end", result=result)
         for obs in self.observers:
             if self.manager.pm.is_registered(obs):
@@ -322,6 +325,14 @@ class Host:
 
     def _shutdown(self) -> None:
         """Stop the arm, keep the grip, close in reverse order, flush observers."""
+        self.counters = {}
+        for role, driver in self.rig.drivers.items():   # e.g. a receiver's datagram counts
+            fn = getattr(driver, "counters", None)
+            if callable(fn) and role in self.rig.opened:
+                try:
+                    self.counters[role] = fn()
+                except Exception as exc:
+                    self.counters[role] = {"error": str(exc)}
         arm = self.rig.drivers.get("arm")
         if arm is not None and "arm" in self.rig.opened:
             try:

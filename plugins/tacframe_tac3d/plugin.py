@@ -38,6 +38,10 @@ def _configure(p):
     s.add_argument("--pattern", default="shear", choices=("shear", "twist", "press", "still"))
     s.add_argument("--rate", type=float, default=30.0, help="frames per second")
     s.add_argument("--seconds", type=float, default=10.0)
+    s.add_argument("--from-recording", metavar="MCAP", help="stream a tacframe recording's frames "
+                   "instead of a pattern (needs the record plugin)")
+    s.add_argument("--sensor", default=None, help="with --from-recording: which sensor's frames, "
+                   "e.g. tactile.left (default: the first)")
 
 
 def _run(args) -> int:
@@ -48,12 +52,37 @@ def _run(args) -> int:
         raise UsageError(f"--to {args.to!r}: expected HOST:PORT")
     s = Sender((host, int(port)), args.sn)
     try:
-        n = s.run(args.pattern, args.rate, args.seconds)
+        if args.from_recording:
+            frames, source = _recorded_frames(args.from_recording, args.sensor)
+            n = s.replay(frames, args.rate)
+            what = f"{source} from {args.from_recording}"
+        else:
+            n = s.run(args.pattern, args.rate, args.seconds)
+            what = args.pattern
     finally:
         s.close()
-    print(f"tac3d send: {n} frames of {args.pattern} as {args.sn} to {args.to}; commands heard: "
+    print(f"tac3d send: {n} frames of {what} as {args.sn} to {args.to}; commands heard: "
           f"{[c.decode(errors='replace') for c in s.commands]}", file=sys.stderr)
     return 0
+
+
+def _recorded_frames(path: str, sensor: str | None):
+    from tacframe.errors import UsageError
+    try:
+        from tacframe_record import codec
+        from tacframe_record.reader import read
+    except ImportError:
+        raise UsageError("--from-recording needs the record plugin") from None
+    topics, _ = read(path)
+    names = sorted(t for t in topics if t.startswith("/tactile/"))
+    if not names:
+        raise UsageError(f"{path} holds no tactile frames")
+    topic = f"/tactile/{sensor}" if sensor else names[0]
+    if topic not in topics:
+        raise UsageError(f"{path} has no {topic}; it has {', '.join(names)}")
+    frames = [(codec.unpack(m["positions_mm"]), codec.unpack(m["displacements_mm"]))
+              for m in topics[topic]]
+    return frames, topic
 
 
 @tacframe.hookimpl

@@ -103,5 +103,17 @@ class Sender:
             time.sleep(max(0.0, t0 + sent * period - time.monotonic()))
         return sent
 
+    def replay(self, frames: list, rate_hz: float) -> int:
+        """Stream recorded frames (positions and displacements per frame) at a rate."""
+        t0 = time.monotonic()
+        for k, (pos, disp) in enumerate(frames):
+            self.poll_commands(disp)
+            if self.stopped:
+                return k
+            self.ref = pos - disp
+            self.send_frame(disp, time.monotonic() - t0)
+            time.sleep(max(0.0, t0 + (k + 1) / rate_hz - time.monotonic()))
+        return len(frames)
+
     def close(self) -> None:
         self.sock.close()

@@ -163,3 +163,30 @@ def test_probe_shows_frames_from_the_sender_command(tmp_path, port):
     finally:
         tx.kill()
         tx.wait()
+
+
+def test_the_sender_streams_a_recording(tmp_path, port):
+    rec = tmp_path / "air.mcap"
+    r = subprocess.run([sys.executable, "-m", "tacframe", "run", "examples/sim-air.yaml",
+                        "--record", str(rec), "--quiet", "--set", "task.budget_s=1"],
+                       capture_output=True, text=True, timeout=120)
+    assert r.returncode in (0, 1), r.stderr
+    from tacframe_record import codec
+    from tacframe_record.reader import read
+    recorded = [codec.unpack(m["displacements_mm"]) for m in read(str(rec))[0]["/tactile/tactile.left"]]
+    s = sensor(port, "REC-1")
+    tx = subprocess.Popen([sys.executable, "-m", "tacframe", "tac3d", "send", "--to",
+                           f"127.0.0.1:{port}", "--sn", "REC-1", "--from-recording", str(rec),
+                           "--sensor", "tactile.left", "--rate", "200"], stderr=subprocess.PIPE)
+    try:
+        got = []
+        deadline = time.time() + 30
+        while time.time() < deadline and len(got) < len(recorded):
+            f = s.read()
+            if f is not None and (not got or f.frame_index != got[-1][0]):
+                got.append((f.frame_index, f.displacements_mm.copy()))
+            time.sleep(0.001)
+        assert got and any(np.array_equal(d, recorded[i]) for i, d in got[:20])
+    finally:
+        tx.wait(timeout=30)
+        s.close()
