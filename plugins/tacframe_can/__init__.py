@@ -1,0 +1,1 @@
+"""A force-controlled gripper over CANopen CiA 402 (profile torque), and a simulated device."""

@@ -1,0 +1,199 @@
+"""The CiA 402 gripper driver against the simulated device, on python-can's virtual bus."""
+import itertools
+import time
+
+import canopen
+import pytest
+
+from tacframe import DeviceFault, DriverError
+from tacframe.registry import DriverContext
+from tacframe_can import od as O
+from tacframe_can.device import SimGripperDevice
+from tacframe_can.driver import CanGripper
+from tacframe_can.plugin import GRIPPER_PARAMS
+from tacframe.params import validate_params
+
+_channels = itertools.count()
+
+
+@pytest.fixture
+def bus():
+    """A fresh virtual channel with the simulated device on its own Network."""
+    channel = f"test-{next(_channels)}"
+    net = canopen.Network()
+    net.connect(interface="virtual", channel=channel, receive_own_messages=False)
+    made = []
+
+    def device(**kw):
+        d = SimGripperDevice(net, 1, **kw).start()
+        made.append(d)
+        return d
+    yield channel, device
+    for d in made:
+        d.stop()
+    net.disconnect()
+
+
+def gripper(channel, **over):
+    params = validate_params(GRIPPER_PARAMS, {"channel": channel, **over}, "gripper")
+    g = CanGripper(params, DriverContext(role="gripper"))
+    return g
+
+
+def wait(fn, timeout=2.0):
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if fn():
+            return True
+        time.sleep(0.005)
+    return False
+
+
+@pytest.mark.parametrize("start", ["switch-on disabled", "ready to switch on", "switched on",
+                                   "operation enabled"])
+def test_bring_up_from_each_starting_state(bus, start):
+    channel, device = bus
+    dev = device()
+    dev._set(0x6061, O.PROFILE_TORQUE)
+    dev._status(O.STATUS[start])
+    g = gripper(channel)
+    try:
+        g.open()
+        assert dev.state == "operation enabled" and dev.get(0x6061) == 4
+        assert dev.get(0x1017) == 50 and dev.get(0x1016, 1) == (100 << 16) | 150
+    finally:
+        g.close()
+
+
+def test_a_faulted_device_is_reported_not_reset(bus):
+    channel, device = bus
+    dev = device()
+    dev.inject("overcurrent")
+    g = gripper(channel)
+    with pytest.raises(DeviceFault, match="0x2310 .*overcurrent.*reset it explicitly"):
+        g.open()
+    g.close()
+    assert dev.state == "fault"
+
+
+def test_refusing_to_enable_names_the_stuck_state(bus):
+    channel, device = bus
+    dev = device()
+    dev.inject("refuse_enable")
+    g = gripper(channel, state_timeout_s=0.1)
+    with pytest.raises(DriverError, match="stuck in 'switched on' after controlword 0x0F"):
+        g.open()
+    g.close()
+
+
+def test_force_tracks_the_command_through_the_calibration(bus):
+    channel, device = bus
+    dev = device(tau_s=0.02)
+    g = gripper(channel)
+    try:
+        g.open()
+        g.set_force(6.0)
+        assert dev.get(0x6071) == 300                   # 6 N / 0.02 N per per mille
+        assert wait(lambda: abs(g.state().force_n - 6.0) < 0.05)
+        s = g.state()
+        assert s.opening_mm == pytest.approx(40.0) and s.fault is None
+    finally:
+        g.close()
+
+
+def test_force_is_clamped_before_encoding_and_checked_on_the_bus(bus):
+    channel, device = bus
+    dev = device(max_torque_permille=800)
+    g = gripper(channel, force_range_n=[0.5, 30.0])
+    try:
+        g.open()
+        g.set_force(100.0)                  # 30 N -> 1500 per mille -> the drive's 800 max
+        assert dev.get(0x6071) == 800
+        g.set_force(-5.0)                   # below the range: 0.5 N
+        assert dev.get(0x6071) == 25
+    finally:
+        g.close()
+
+
+def test_device_fault_then_report_then_explicit_reset(bus):
+    channel, device = bus
+    dev = device()
+    g = gripper(channel)
+    try:
+        g.open()
+        g.set_force(5.0)
+        assert wait(lambda: g.state().force_n > 4.9)
+        dev.inject("overcurrent")
+        s = g.state()
+        assert "overcurrent" in s.fault
+        assert s.force_n > 4.9                             # the grip is kept through the fault
+        dev.clear("overcurrent")
+        g.fault_reset()
+        assert dev.state == "operation enabled" and g.state().fault is None
+    finally:
+        g.close()
+
+
+def test_heartbeat_loss_in_both_directions(bus):
+    channel, device = bus
+    dev = device()
+    g = gripper(channel, heartbeat_ms=20, host_heartbeat_ms=20)
+    try:
+        g.open()
+        g.set_force(4.0)
+        assert wait(lambda: g.device_heartbeat_t is not None)
+        dev.inject("lost_heartbeat")                        # the device goes quiet
+        assert wait(lambda: "heartbeat lost" in (g.state().fault or ""), 1.0)
+    finally:
+        g.close()                                          # and we go quiet
+    assert wait(lambda: dev.get(0x603F) == 0x8130, 1.0)    # the device saw host loss
+    time.sleep(0.1)
+    assert dev.torque > 150                                # and kept holding 4 N (200 per mille)
+
+
+def test_a_device_that_never_answers_times_out_naming_node_and_object(bus):
+    channel, _ = bus                                       # no device on the bus
+    g = gripper(channel, sdo_timeout_s=0.05)
+    with pytest.raises(DriverError, match=r"no answer from node 1, object 0x1017"):
+        g.open()
+    g.close()
+
+
+def test_sdo_aborts_are_surfaced_with_their_meaning(bus):
+    channel, device = bus
+    device(with_max_torque=False)                # a drive without the optional 0x6072
+    g = gripper(channel)
+    try:
+        g.open()                                 # open copes: the limit defaults to 1000
+        assert g.max_torque == 1000
+        with pytest.raises(DriverError, match=r"0x06020000 \(object does not exist\) at node 1, "
+                                              r"object 0x6072"):
+            g._sdo(0x6072)
+    finally:
+        g.close()
+
+
+def test_the_grip_is_held_on_close(bus):
+    channel, device = bus
+    dev = device()
+    g = gripper(channel)
+    g.open()
+    g.set_force(8.0)
+    assert wait(lambda: dev.torque > 395)
+    g.close()
+    time.sleep(0.2)
+    # Our heartbeat stopped with close: the device flags host loss and keeps holding.
+    assert dev.torque > 395 and dev.get(0x6071) == 400 and dev.get(0x603F) == 0x8130
+
+
+def test_release_is_the_only_way_to_open(bus):
+    channel, device = bus
+    dev = device()
+    g = gripper(channel)
+    try:
+        g.open()
+        g.set_force(3.0)
+        g.release()
+        assert wait(lambda: g.state().opening_mm > 45.0)
+    finally:
+        g.close()
