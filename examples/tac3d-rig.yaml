@@ -2,8 +2,9 @@
 #   tacframe tac3d send --sn AD2-0065L --pattern shear &
 #   tacframe tac3d send --sn AD2-0066R --pattern twist &
 #   tacframe probe examples/tac3d-rig.yaml --frames 5
-# The gripper and arm sections (the CAN gripper, a UR arm) join this file as those drivers land;
-# until then this config is for `tacframe probe`.
+#   tacframe can sim-gripper --interface udp_multicast --channel 239.74.163.2 &
+# The arm section (a UR arm) joins this file when that driver lands; until then this config is
+# for `tacframe probe`.
 tactile:
   left:
     driver: tac3d
@@ -17,5 +18,13 @@ tactile:
     sn: AD2-0066R
     port: 9988
     R_HC: [[1, 0, 0], [0, 0, 1], [0, -1, 0]]
+world:
+  driver: can_bus
+  interface: udp_multicast
+  channel: 239.74.163.2
+gripper:
+  driver: can_cia402
+  node_id: 1
+  calibration: calibration/can-gripper-sim.yaml
 host:
   rate_hz: 30
