@@ -150,13 +150,15 @@ class CanGripper:
         if st == "operation enabled":
             self._sdo(0x6040, O.SWITCH_ON)                       # from any state, walk it in order
             self._expect("switched on", "controlword 0x07")
-        self._sdo(0x6040, O.SHUTDOWN)
-        self._expect("ready to switch on", "controlword 0x06")
-        self._sdo(0x6040, O.SWITCH_ON)
-        self._expect("switched on", "controlword 0x07")
-        self._sdo(0x6040, O.ENABLE)
-        self._expect("operation enabled", "controlword 0x0F")
+        self._enable()
         self.node.nmt.state = "OPERATIONAL"
+
+    def _enable(self) -> None:
+        """Controlword 0x06, 0x07, 0x0F, with the state checked after each (spec, step 3)."""
+        for word, state in ((O.SHUTDOWN, "ready to switch on"), (O.SWITCH_ON, "switched on"),
+                            (O.ENABLE, "operation enabled")):
+            self._sdo(0x6040, word)
+            self._expect(state, f"controlword 0x{word:02X}")
 
     def close(self) -> None:
         """Keeps the grip: the torque stays commanded and the drive enabled. Our heartbeat stops,
@@ -191,12 +193,7 @@ class CanGripper:
         """Clear a fault (controlword 0x80) and walk back to operation enabled; only on request."""
         self._sdo(0x6040, O.FAULT_RESET)
         self._expect("switch-on disabled", "fault reset")
-        self._sdo(0x6040, O.SHUTDOWN)
-        self._expect("ready to switch on", "controlword 0x06")
-        self._sdo(0x6040, O.SWITCH_ON)
-        self._expect("switched on", "controlword 0x07")
-        self._sdo(0x6040, O.ENABLE)
-        self._expect("operation enabled", "controlword 0x0F")
+        self._enable()
 
     def _on_heartbeat(self, state) -> None:
         self.device_heartbeat_t = time.monotonic()
