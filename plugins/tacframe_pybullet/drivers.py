@@ -253,7 +253,7 @@ class SimTactileSensor:
         self._index += 1
         frame = TactileFrame(self.role, self._index, t, self.grid3 + d, d, valid, forces_n=forces,
                              extras={"stuck_fraction": diag["stuck_fraction"],
-                                     "normal_force_n": fn})
+                                     "normal_force_n": fn, "reference_mm": self.grid3})
         self.compute_s.append(time.perf_counter() - t0)
         return frame
 

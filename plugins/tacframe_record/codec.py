@@ -53,9 +53,13 @@ def _default(o):
     return str(o)
 
 
-def tactile_json(t_s: float, frame) -> bytes:
+def tactile_json(t_s: float, frame, reference=None) -> bytes:
     """The /tactile message, assembled directly: base64 needs no JSON escaping, and letting
-    json.dumps scan 50 kB of it per cycle was most of the recorder's cost."""
+    json.dumps scan 50 kB of it per cycle was most of the recorder's cost.
+
+    When ``reference`` is given and the positions are exactly reference + displacements (bit for
+    bit, checked here), positions are left out and ``"positions_mm": "reference"`` stands in: the
+    reader rebuilds them exactly from the sensor's ``/tactile_reference`` message."""
     def arr(a, dtype):
         b = np.packbits(a).tobytes() if dtype == "bool" else \
             np.ascontiguousarray(a, dtype="<f8").tobytes()
@@ -63,6 +67,7 @@ def tactile_json(t_s: float, frame) -> bytes:
         return f'{{"dtype":"{dtype}","shape":[{shape}],"b64":"{base64.b64encode(b).decode()}"}}'
     head = json.dumps({"t_s": t_s, "sensor_id": frame.sensor_id, "frame_index": frame.frame_index,
                        "timestamp_s": frame.timestamp_s})[:-1]
-    return (f'{head},"positions_mm":{arr(frame.positions_mm, "f64")},'
+    pos = '"reference"' if reference is not None else arr(frame.positions_mm, "f64")
+    return (f'{head},"positions_mm":{pos},'
             f'"displacements_mm":{arr(frame.displacements_mm, "f64")},'
             f'"valid":{arr(frame.valid, "bool")}}}').encode()

@@ -31,4 +31,19 @@ def read(path: str) -> tuple[dict[str, list[dict]], bool]:
                     raise ConfigError(f"not an MCAP file: {exc}", file=path) from None
     except FileNotFoundError:
         raise ConfigError("no such file", file=path) from None
+    _rebuild_positions(out)
     return dict(out), complete
+
+
+def _rebuild_positions(topics: dict) -> None:
+    """Frames recorded as ``"positions_mm": "reference"`` get reference + displacements back, as
+    the same packed array the recorder would have written (exact: checked when recording)."""
+    from tacframe_record import codec
+    for topic, msgs in topics.items():
+        if not topic.startswith("/tactile/"):
+            continue
+        ref_msgs = topics.get("/tactile_reference/" + topic[len("/tactile/"):])
+        ref = codec.unpack(ref_msgs[0]["reference_mm"]) if ref_msgs else None
+        for m in msgs:
+            if m.get("positions_mm") == "reference" and ref is not None:
+                m["positions_mm"] = codec.pack(ref + codec.unpack(m["displacements_mm"]))

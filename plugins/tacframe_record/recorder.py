@@ -9,6 +9,8 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
+import numpy as np
+
 import tacframe
 from mcap.writer import CompressionType, IndexType, Writer
 from tacframe_record import codec
@@ -28,7 +30,7 @@ SCHEMAS = {
         "t_s": {"type": "number"}, "s1_mm": {"type": "array"}, "slip_mm": {"type": "number"},
         "s2_mm": {"type": "number"}, "loss": {"type": "number"}, "contact_count": {"type": "integer"}}},
     "/actions": _OBJ, "/command": _OBJ, "/state/gripper": _OBJ, "/state/arm": _OBJ,
-    "/pose": _OBJ, "/events": _OBJ, "/outcome": _OBJ,
+    "/pose": _OBJ, "/events": _OBJ, "/outcome": _OBJ, "/tactile_reference": _OBJ,
 }
 
 
@@ -47,11 +49,13 @@ class McapRecorder:
         self._cycles = 0
         self.encode_s = 0.0
         self._closed = False
+        self._refs: dict = {}
 
     def _channel(self, topic: str) -> int:
         cid = self._channels.get(topic)
         if cid is None:
-            family = "/tactile" if topic.startswith("/tactile/") else topic
+            family = "/tactile" if topic.startswith("/tactile/") else \
+                "/tactile_reference" if topic.startswith("/tactile_reference/") else topic
             sid = self._schemas.get(family)
             if sid is None:
                 sid = self._w.register_schema(family.strip("/").replace("/", "."), "jsonschema",
@@ -77,8 +81,9 @@ class McapRecorder:
         for f in record.frames:
             if f is None:
                 continue
+            ref = self._reference(t, f)
             self._w.add_message(self._channel(f"/tactile/{f.sensor_id}"), ns,
-                                codec.tactile_json(t, f), ns)
+                                codec.tactile_json(t, f, ref), ns)
         g, a = record.grip, record.arm
         self._write("/state/gripper", t, {"t_s": t, "opening_mm": g.opening_mm, "force_n": g.force_n,
                                           "timestamp_s": g.timestamp_s, "fault": g.fault})
@@ -110,6 +115,24 @@ class McapRecorder:
         if self._cycles % FLUSH_CYCLES == 0:
             self._f.flush()
         self.encode_s += time.perf_counter() - t0
+
+    def _reference(self, t: float, frame):
+        """The sensor's reference positions when this frame's positions are exactly
+        reference + displacements (a simulated gel), else None (a sensor that measures them)."""
+        ref = self._refs.get(frame.sensor_id)
+        if ref is None:
+            ref = frame.extras.get("reference_mm")       # a driver that knows its reference
+            if ref is None:
+                ref = frame.positions_mm - frame.displacements_mm
+            if not np.array_equal(ref + frame.displacements_mm, frame.positions_mm):
+                self._refs[frame.sensor_id] = False
+                return None
+            self._refs[frame.sensor_id] = ref
+            self._write(f"/tactile_reference/{frame.sensor_id}", t,
+                        {"sensor_id": frame.sensor_id, "reference_mm": codec.pack(ref)})
+        elif ref is False:
+            return None
+        return ref if np.array_equal(ref + frame.displacements_mm, frame.positions_mm) else None
 
     @tacframe.hookimpl
     def tacframe_event(self, event: dict) -> None:
