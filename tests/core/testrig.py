@@ -31,6 +31,15 @@ class _Journal(list):
 JOURNAL = _Journal()
 
 
+def now(world) -> float:
+    """The world's clock, or wall time when the world is only a shared bus (paced mode)."""
+    t = getattr(world, "time_s", None)
+    if t is None:
+        import time
+        return time.monotonic()
+    return t
+
+
 class ClockWorld:
     def __init__(self, params, ctx):
         self.time_s = 0.0
@@ -90,7 +99,7 @@ class PatternSensor:
         pass
 
     def read(self):
-        t = self.world.time_s
+        t = now(self.world)
         stale = self.p["stale_after_s"]
         if stale is not None and t >= stale:
             t = stale
@@ -100,7 +109,7 @@ class PatternSensor:
         d[:, 0] = self.p["shear_mm"]
         valid = np.ones(400, bool)
         inv = self.p["invalid_after_s"]
-        if inv is not None and self.world.time_s >= inv:
+        if inv is not None and now(self.world) >= inv:
             valid[:] = False
         return TactileFrame(self.role, self.index, self.index / 30.0, self.ref + d, d, valid)
 
@@ -126,9 +135,9 @@ class IdealGripper:
 
     def state(self):
         fault = None
-        if self.p["fault_at_s"] is not None and self.world.time_s >= self.p["fault_at_s"]:
+        if self.p["fault_at_s"] is not None and now(self.world) >= self.p["fault_at_s"]:
             fault = "injected overcurrent"
-        return GripperState(30.0, self.force, self.world.time_s, fault)
+        return GripperState(30.0, self.force, now(self.world), fault)
 
 
 class IdealArm:
@@ -145,7 +154,7 @@ class IdealArm:
         JOURNAL.append("close arm")
 
     def pose(self):
-        return ArmPose(self.position.copy(), self.R.copy(), self.world.time_s)
+        return ArmPose(self.position.copy(), self.R.copy(), now(self.world))
 
     def translate(self, delta_m, speed_m_s):
         self.moves.append((np.array(delta_m), speed_m_s))
@@ -171,8 +180,8 @@ class RampPose:
         JOURNAL.append("close pose")
 
     def read(self):
-        angle = self.rate * self.world.time_s
-        return PoseSample(matrix_from_rotvec(np.array([0.0, angle, 0.0])), self.world.time_s, 0.0)
+        angle = self.rate * now(self.world)
+        return PoseSample(matrix_from_rotvec(np.array([0.0, angle, 0.0])), now(self.world), 0.0)
 
 
 @tacframe.hookimpl

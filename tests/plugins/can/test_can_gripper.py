@@ -197,3 +197,46 @@ def test_release_is_the_only_way_to_open(bus):
         assert wait(lambda: g.state().opening_mm > 45.0)
     finally:
         g.close()
+
+
+def test_the_grip_is_held_when_a_run_is_interrupted(tmp_path, testrig_path):
+    """A whole `tacframe run` with the CAN gripper in a subprocess, interrupted by SIGINT: the
+    device, in this process across udp_multicast, still holds the commanded torque."""
+    import os
+    import signal
+    import subprocess
+    import sys
+    group = f"239.74.163.{100 + next(_channels) % 100}"
+    net = canopen.Network()
+    net.connect(interface="udp_multicast", channel=group)
+    dev = SimGripperDevice(net, 1).start()
+    cfg = tmp_path / "rig.yaml"
+    cfg.write_text(f"""
+world: {{driver: can_bus, interface: udp_multicast, channel: "{group}"}}
+tactile:
+  left: {{driver: pattern, R_HC: [[1, 0, 0], [0, 0, 1], [0, -1, 0]]}}
+  right: {{driver: pattern, R_HC: [[1, 0, 0], [0, 0, -1], [0, 1, 0]]}}
+gripper: {{driver: can_cia402, node_id: 1}}
+arm: {{driver: ideal}}
+pose: {{driver: ramp, rate_deg_s: 0.0}}
+task: {{scenario: contact, target_deg: 20, grip_force_n: 6.0, budget_s: 1000, stall_window_s: 1000}}
+host: {{settle_s: 0.0}}
+""")
+    env = dict(os.environ, PYTHONPATH=str(testrig_path))
+    proc = subprocess.Popen([sys.executable, "-m", "tacframe", "run", str(cfg), "--json"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+    try:
+        assert wait(lambda: dev.state == "operation enabled" and dev.torque > 250, 20.0), \
+            proc.stderr.read() if proc.poll() is not None else "device never enabled"
+        time.sleep(0.3)
+        proc.send_signal(signal.SIGINT)
+        out, err = proc.communicate(timeout=20)
+        assert proc.returncode == 130, err
+        held = dev.get(0x6071)
+        time.sleep(0.3)
+        assert held >= 295 and dev.get(0x6071) == held and dev.torque > 0.9 * held
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+        dev.stop()
+        net.disconnect()

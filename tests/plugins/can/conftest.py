@@ -1,0 +1,1 @@
+from tests.core.conftest import testrig_path  # noqa: F401
