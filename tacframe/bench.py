@@ -37,6 +37,47 @@ PAPER = {
 }
 
 
+# Default ranges of the robustness sweep: uniform draws per episode. Override with
+# `--range KEY=LO,HI` (KEY one of these names). Objects are drawn uniformly from OBJECTS.
+SWEEP_RANGES = {
+    "object_size_scale": (0.9, 1.1),       # ±10 % in every dimension
+    "object_mass_scale": (0.7, 1.3),       # ±30 % mass (the centre of mass moves with the shape)
+    "object_friction_scale": (0.8, 1.2),   # ±20 % friction
+    "grasp_offset_fraction": (0.15, 0.30), # where along the object it is held
+    "target_deg": (20.0, 40.0),            # the in-hand rotation asked for
+    "noise_mm": (0.0, 0.01),               # tactile noise per displacement component
+    "disturbance_std_n": (0.0, 0.05),      # a random force on the object, per step
+}
+
+
+def wilson(successes: int, n: int, z: float = 1.96) -> tuple[float, float]:
+    """The Wilson score interval for a binomial proportion (95 % for z = 1.96)."""
+    if n == 0:
+        return (0.0, 1.0)
+    p = successes / n
+    den = 1 + z * z / n
+    centre = (p + z * z / (2 * n)) / den
+    half = z * ((p * (1 - p) / n + z * z / (4 * n * n)) ** 0.5) / den
+    return (max(0.0, centre - half), min(1.0, centre + half))
+
+
+def sweep_overrides(i: int, seed: int, ranges: dict) -> tuple[str, dict, list[str]]:
+    """Episode i's draw: the object, the drawn values, and the --set overrides they make."""
+    import numpy as np
+    rng = np.random.default_rng([seed, i])
+    obj = OBJECTS[int(rng.integers(len(OBJECTS)))]
+    v = {k: float(rng.uniform(lo, hi)) for k, (lo, hi) in ranges.items()}
+    sets = [f"world.object_size_scale={v['object_size_scale']!r}",
+            f"world.object_mass_scale={v['object_mass_scale']!r}",
+            f"world.object_friction_scale={v['object_friction_scale']!r}",
+            f"world.grasp_offset_fraction={v['grasp_offset_fraction']!r}",
+            f"task.target_deg={v['target_deg']!r}",
+            f"tactile.left.noise_mm={v['noise_mm']!r}", f"tactile.right.noise_mm={v['noise_mm']!r}"]
+    if v["disturbance_std_n"] > 0:
+        sets.append("world.disturbances=[{type: random, std_n: %r}]" % v["disturbance_std_n"])
+    return obj, v, sets
+
+
 def cell_label(record: dict) -> str:
     """ok, ST, SL or ST&SL for one episode; an abort is its own label."""
     if record["outcome"] == "success":
@@ -54,11 +95,14 @@ def run_episode(job: dict) -> dict:
     from tacframe.method.params import PHASE_PARAMS, TASK_PARAMS
     from tacframe.plugins import default_manager
     m = default_manager()
-    overrides = [f"world.object={job['object']}", f"task.ablation={job['group']}", *job["set"]]
+    overrides = [f"world.object={job['object']}", f"task.ablation={job['group']}",
+                 *job.get("draw_set", []), *job["set"]]
     cfg = config.load(job["config"], m.registry, overrides, require=("tactile", "gripper", "arm",
                       "pose", "task"), task_params=TASK_PARAMS, phase_params=PHASE_PARAMS)
     result = Host(cfg, m, seed=job["seed"], quiet=True).run()
     result.update({k: job[k] for k in ("object", "group", "scenario", "seed")})
+    if "draw" in job:
+        result["draw"] = job["draw"]
     return result
 
 
@@ -110,53 +154,166 @@ def configure(p) -> None:
     a.add_argument("--groups", default=",".join(GROUPS), help="comma-separated subset")
     a.add_argument("--config-air", default="examples/sim-air.yaml")
     a.add_argument("--config-contact", default="examples/sim-contact.yaml")
+    a.add_argument("--ray", nargs="?", const="local", default=None, metavar="ADDRESS",
+                   help="run the episodes as Ray tasks (extra [cluster]); a local Ray by default")
+    w = sub.add_parser("sweep", help="randomised robustness: success rates with 95%% Wilson intervals")
+    w.add_argument("--episodes", type=int, default=200, help="episodes per scenario and group")
+    w.add_argument("--workers", type=int, default=os.cpu_count() or 1)
+    w.add_argument("--out", default="out/sweep")
+    w.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE")
+    w.add_argument("--groups", default="CG", help="comma-separated ablation groups (default CG)")
+    w.add_argument("--range", dest="ranges", action="append", default=[], metavar="KEY=LO,HI",
+                   help=f"override a range; keys: {', '.join(SWEEP_RANGES)}")
+    w.add_argument("--seed", type=int, default=1, help="the sweep's seed")
+    w.add_argument("--config-air", default="examples/sim-air.yaml")
+    w.add_argument("--config-contact", default="examples/sim-contact.yaml")
+    w.add_argument("--ray", nargs="?", const="local", default=None, metavar="ADDRESS")
 
 
 def run(args) -> int:
+    return run_sweep(args) if args.bench == "sweep" else run_ablation(args)
+
+
+def _execute(jobs: list[dict], workers: int, ray_address: str | None) -> tuple[list[dict], bool, float]:
+    """Run the jobs in a process pool (or as Ray tasks); keep what finished on Ctrl-C."""
+    records: list[dict] = []
+    t0 = time.perf_counter()
+    tty = sys.stderr.isatty()
+    lead = "\r" if tty else ""
+    interrupted = False
+
+    def progress(i: int, ok: int) -> None:
+        if tty or i == len(jobs) or i % max(1, len(jobs) // 10) == 0:
+            print(f"{lead}bench: {i}/{len(jobs)} episodes, {ok} ok, {i - ok} failed, "
+                  f"{time.perf_counter() - t0:.0f} s", end="" if tty else "\n", file=sys.stderr,
+                  flush=True)
+    try:
+        if ray_address is not None:
+            records = _execute_ray(jobs, workers, ray_address, progress)
+        else:
+            pool = ProcessPoolExecutor(max_workers=workers)
+            try:
+                futures = [pool.submit(run_episode, j) for j in jobs]
+                for i, fut in enumerate(as_completed(futures), 1):
+                    records.append(fut.result())
+                    progress(i, sum(r["outcome"] == "success" for r in records))
+            except KeyboardInterrupt:
+                pool.shutdown(wait=False, cancel_futures=True)
+                raise
+            pool.shutdown()
+    except KeyboardInterrupt:
+        interrupted = True
+        print("\nbench: interrupted; keeping the episodes that finished", file=sys.stderr)
+    if tty:
+        print(file=sys.stderr)
+    key = lambda r: (SCENARIOS.index(r["scenario"]), r["object"], GROUPS.index(r["group"]), r["seed"])
+    records.sort(key=key)
+    return records, interrupted, time.perf_counter() - t0
+
+
+def _execute_ray(jobs, workers, address, progress) -> list[dict]:
     from tacframe.errors import UsageError
+    try:
+        import ray
+    except ImportError:
+        raise UsageError("--ray needs the optional extra: pip install 'tacframe[cluster]'") from None
+    if address == "local":
+        ray.init(num_cpus=workers, include_dashboard=False, ignore_reinit_error=True,
+                 log_to_driver=False)
+    else:
+        ray.init(address=address, ignore_reinit_error=True, log_to_driver=False)
+    task = ray.remote(run_episode)
+    pending = [task.remote(j) for j in jobs]
+    records = []
+    while pending:
+        done, pending = ray.wait(pending, num_returns=1)
+        records.extend(ray.get(done))
+        progress(len(records), sum(r["outcome"] == "success" for r in records))
+    return records
+
+
+def _check(groups, *counts):
+    from tacframe.errors import UsageError
+    bad = [g for g in groups if g not in GROUPS]
+    if bad or any(c < 1 for c in counts):
+        raise UsageError(f"groups must be among {GROUPS}; counts and --workers must be >= 1")
+
+
+def run_ablation(args) -> int:
     objects = [o for o in args.objects.split(",") if o]
     groups = [g for g in args.groups.split(",") if g]
-    bad = [g for g in groups if g not in GROUPS]
-    if bad or args.seeds < 1 or args.workers < 1:
-        raise UsageError(f"groups must be among {GROUPS}; --seeds and --workers must be >= 1")
+    _check(groups, args.seeds, args.workers)
     configs = {"air": args.config_air, "contact": args.config_contact}
     jobs = [{"object": o, "group": g, "scenario": s, "seed": seed, "config": configs[s],
              "set": list(args.overrides)}
             for s in SCENARIOS for o in objects for g in groups for seed in range(1, args.seeds + 1)]
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    records: list[dict] = []
-    t0 = time.perf_counter()
-    interrupted = False
-    tty = sys.stderr.isatty()
-    lead = "\r" if tty else ""
-    pool = ProcessPoolExecutor(max_workers=args.workers)
-    try:
-        futures = [pool.submit(run_episode, j) for j in jobs]
-        ok = 0
-        for i, fut in enumerate(as_completed(futures), 1):
-            rec = fut.result()
-            records.append(rec)
-            ok += rec["outcome"] == "success"
-            if tty or i == len(jobs) or i % max(1, len(jobs) // 10) == 0:
-                print(f"{lead}bench: {i}/{len(jobs)} episodes, {ok} ok, "
-                      f"{i - ok} failed, {time.perf_counter() - t0:.0f} s",
-                      end="" if tty else "\n", file=sys.stderr, flush=True)
-        if tty:
-            print(file=sys.stderr)
-    except KeyboardInterrupt:
-        interrupted = True
-        print("\nbench: interrupted; keeping the episodes that finished", file=sys.stderr)
-        pool.shutdown(wait=False, cancel_futures=True)
-    else:
-        pool.shutdown()
-    wall = time.perf_counter() - t0
-    key = lambda r: (SCENARIOS.index(r["scenario"]), r["object"], GROUPS.index(r["group"]), r["seed"])
-    records.sort(key=key)
+    records, interrupted, wall = _execute(jobs, args.workers, args.ray)
     (out / "results.json").write_text(json.dumps(records, indent=1, default=str))
     tables = format_tables(summarise(records, args.seeds))
     header = (f"{len(records)} episodes, {args.seeds} seed(s) per cell, {args.workers} worker(s), "
               f"{wall:.1f} s wall{' (interrupted)' if interrupted else ''}\n\n")
     (out / "tables.md").write_text(header + tables)
     print(header + tables)
+    return 130 if interrupted else 0
+
+
+def sweep_summary(records: list[dict]) -> str:
+    lines = ["| scenario | group | success | 95 % Wilson | failures (ST / SL / ST&SL / other) |",
+             "|---|---|---|---|---|"]
+    for s in SCENARIOS:
+        for g in GROUPS:
+            rs = [r for r in records if r["scenario"] == s and r["group"] == g]
+            if not rs:
+                continue
+            labels = Counter(cell_label(r) for r in rs)
+            k, n = labels["ok"], len(rs)
+            lo, hi = wilson(k, n)
+            other = n - k - labels["ST"] - labels["SL"] - labels["ST&SL"]
+            lines.append(f"| {s} | {g} | {k}/{n} = {100 * k / n:.1f} % | [{100 * lo:.1f} %, "
+                         f"{100 * hi:.1f} %] | {labels['ST']} / {labels['SL']} / "
+                         f"{labels['ST&SL']} / {other} |")
+    by_obj = ["", "| scenario | object | success |", "|---|---|---|"]
+    for s in SCENARIOS:
+        for o in OBJECTS:
+            rs = [r for r in records if r["scenario"] == s and r["object"] == o]
+            if rs:
+                k = sum(r["outcome"] == "success" for r in rs)
+                by_obj.append(f"| {s} | {o.replace('_', ' ')} | {k}/{len(rs)} |")
+    return "\n".join(lines + by_obj) + "\n"
+
+
+def run_sweep(args) -> int:
+    from tacframe.errors import UsageError
+    groups = [g for g in args.groups.split(",") if g]
+    _check(groups, args.episodes, args.workers)
+    ranges = dict(SWEEP_RANGES)
+    for item in args.ranges:
+        key, _, span = item.partition("=")
+        try:
+            lo, hi = (float(x) for x in span.split(","))
+        except ValueError:
+            raise UsageError(f"--range {item!r}: expected KEY=LO,HI") from None
+        if key not in ranges or lo > hi:
+            raise UsageError(f"--range {item!r}: keys are {', '.join(ranges)}, and LO <= HI")
+        ranges[key] = (lo, hi)
+    configs = {"air": args.config_air, "contact": args.config_contact}
+    jobs = []
+    for s in SCENARIOS:
+        for g in groups:
+            for i in range(args.episodes):
+                obj, draw, sets = sweep_overrides(i, args.seed, ranges)
+                jobs.append({"object": obj, "group": g, "scenario": s, "seed": i,
+                             "config": configs[s], "set": list(args.overrides),
+                             "draw": draw, "draw_set": sets})
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    records, interrupted, wall = _execute(jobs, args.workers, args.ray)
+    (out / "results.json").write_text(json.dumps(records, indent=1, default=str))
+    header = (f"robustness sweep: {len(records)} episodes, seed {args.seed}, ranges {ranges}, "
+              f"{wall:.1f} s wall{' (interrupted)' if interrupted else ''}\n\n")
+    text = header + sweep_summary(records)
+    (out / "tables.md").write_text(text)
+    print(text)
     return 130 if interrupted else 0

@@ -79,6 +79,17 @@ class Body:
     inner_joint: int | None = None
 
 
+def scaled(spec: ObjectSpec, size: float = 1.0, mass: float = 1.0, friction: float = 1.0
+           ) -> ObjectSpec:
+    """The same object, resized, reweighted and with its friction scaled (robustness sweeps)."""
+    import dataclasses
+    return dataclasses.replace(
+        spec, size_m=tuple(x * size for x in spec.size_m), mass_kg=spec.mass_kg * mass,
+        inner_mass_kg=spec.inner_mass_kg * mass, inner_travel_m=spec.inner_travel_m * size,
+        friction=spec.friction * friction,
+        com_offset_m=tuple(x * size for x in spec.com_offset_m))
+
+
 def spawn_builtin(client: int, spec: ObjectSpec, position, orientation) -> Body:
     L, W, H = spec.size_m
     cs = lambda **kw: pb.createCollisionShape(physicsClientId=client, **kw)

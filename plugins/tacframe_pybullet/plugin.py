@@ -48,6 +48,10 @@ WORLD_PARAMS = (
           "impulse|random|cable, force_n, torque_nm, start_s, duration_s, frequency_hz, std_n}]"),
     Param("charger_cable", bool, True, "the charger's cable as a spring-damper to the table"),
     Param("picture_path", (str, type(None)), None, "write a PNG of the final state on close"),
+    Param("object_size_scale", float, 1.0, "scale a built-in object's dimensions", min=0.2, max=3.0),
+    Param("object_mass_scale", float, 1.0, "scale a built-in object's mass", min=0.1, max=10.0),
+    Param("object_friction_scale", float, 1.0, "scale a built-in object's friction", min=0.1,
+          max=3.0),
 )
 
 TACTILE_PARAMS = (

@@ -221,7 +221,9 @@ class PyBulletWorld:
         name = self.p["object"]
         c = self.client
         if name in objects.BUILTIN:
-            self.obj = objects.spawn_builtin(c, objects.BUILTIN[name], [0, 0, 1.0], [0, 0, 0, 1])
+            spec = objects.scaled(objects.BUILTIN[name], self.p["object_size_scale"],
+                                  self.p["object_mass_scale"], self.p["object_friction_scale"])
+            self.obj = objects.spawn_builtin(c, spec, [0, 0, 1.0], [0, 0, 0, 1])
             self.R_OK = np.eye(3)              # object frame -> canonical (long x, small y)
         elif name.endswith(".urdf"):
             self.obj = objects.spawn_urdf(c, name, [0, 0, 1.0], [0, 0, 0, 1])

@@ -45,3 +45,56 @@ def test_results_do_not_depend_on_the_worker_count(tmp_path):
         return [{k: x[k] for k in keep} for x in json.loads((out / "results.json").read_text())]
     one, two = bench(1), bench(2)
     assert len(one) == 8 and one == two
+
+
+def test_wilson_intervals_against_known_values():
+    from tacframe.bench import wilson
+    lo, hi = wilson(5, 10)
+    assert (round(lo, 4), round(hi, 4)) == (0.2366, 0.7634)
+    lo, hi = wilson(95, 100)
+    assert (round(lo, 4), round(hi, 4)) == (0.8882, 0.9785)
+    lo, hi = wilson(0, 10)
+    assert lo == 0.0 and round(hi, 4) == 0.2775
+    assert wilson(10, 10)[1] == 1.0 and wilson(0, 0) == (0.0, 1.0)
+
+
+def test_sweep_draws_are_reproducible_and_within_range():
+    from tacframe.bench import SWEEP_RANGES, sweep_overrides
+    a = [sweep_overrides(i, 7, SWEEP_RANGES) for i in range(20)]
+    assert a == [sweep_overrides(i, 7, SWEEP_RANGES) for i in range(20)]
+    for obj, draw, sets in a:
+        assert all(lo <= draw[k] <= hi for k, (lo, hi) in SWEEP_RANGES.items())
+        assert f"task.target_deg={draw['target_deg']!r}" in sets
+
+
+def test_an_interrupted_bench_keeps_what_finished(tmp_path):
+    import signal
+    import time
+    out = tmp_path / "b"
+    proc = subprocess.Popen([sys.executable, "-m", "tacframe", "bench", "ablation", "--workers", "1",
+                             "--seeds", "3", "--out", str(out)], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    deadline = time.time() + 60
+    seen = ""
+    while time.time() < deadline and "bench: 10/" not in seen:
+        seen += proc.stderr.readline()
+    proc.send_signal(signal.SIGINT)
+    out_text, _ = proc.communicate(timeout=60)
+    assert proc.returncode == 130 and "interrupted" in out_text
+    records = json.loads((out / "results.json").read_text())
+    assert 10 <= len(records) < 150
+
+
+def test_ray_backend_gives_the_same_records(tmp_path):
+    pytest = __import__("pytest")
+    pytest.importorskip("ray", reason="Ray is the optional extra [cluster]; not installed here")
+    def bench(*extra):
+        out = tmp_path / ("ray" if extra else "pool")
+        r = subprocess.run([sys.executable, "-m", "tacframe", "bench", "ablation", "--objects",
+                            "glue_bottle,stapler", "--groups", "CG,NOA", "--workers", "2",
+                            "--out", str(out), "--set", "task.budget_s=4", *extra],
+                           capture_output=True, text=True, timeout=600)
+        assert r.returncode == 0, r.stderr
+        keep = ("object", "group", "scenario", "seed", "outcome", "final_error_deg", "cycles")
+        return [{k: x[k] for k in keep} for x in json.loads((out / "results.json").read_text())]
+    assert bench() == bench("--ray")
