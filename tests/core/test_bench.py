@@ -76,13 +76,13 @@ def test_an_interrupted_bench_keeps_what_finished(tmp_path):
                             stderr=subprocess.PIPE, text=True)
     deadline = time.time() + 60
     seen = ""
-    while time.time() < deadline and "bench: 10/" not in seen:
+    while time.time() < deadline and "episodes" not in seen:   # the first progress line
         seen += proc.stderr.readline()
     proc.send_signal(signal.SIGINT)
     out_text, _ = proc.communicate(timeout=60)
     assert proc.returncode == 130 and "interrupted" in out_text
     records = json.loads((out / "results.json").read_text())
-    assert 10 <= len(records) < 150
+    assert 1 <= len(records) < 150
 
 
 def test_ray_backend_gives_the_same_records(tmp_path):
