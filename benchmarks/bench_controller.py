@@ -33,6 +33,7 @@ def frames(rng, k):
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--cycles", type=int, default=5000)
+    ap.add_argument("--repeats", type=int, default=5)
     args = ap.parse_args()
     if hasattr(os, "sched_setaffinity"):
         os.sched_setaffinity(0, {0})
@@ -41,17 +42,23 @@ def main():
     grip = GripperState(40.0, 4.0, 0.0)
     arm = ArmPose(np.zeros(3), np.eye(3), 0.0)
     for scenario in ("contact", "air"):
-        ph = validate_params(TASK_PARAMS, {"scenario": scenario, "target_deg": 30}, "task")
-        ctrl = Controller(ph, 1 / 30, [R_LEFT, R_RIGHT], (0.5, 20.0), 3.0, 0.05)
-        times = []
-        for k in range(args.cycles):
-            obs = Observation(k / 30, pool[k % len(pool)], grip, arm)
-            t0 = time.perf_counter_ns()
-            ctrl.step(obs)
-            times.append((time.perf_counter_ns() - t0) / 1e3)
-        t = np.array(times[100:])
-        print(f"controller {scenario:8s} 2x400 markers: p50 {np.percentile(t, 50):7.1f} us  "
-              f"p99 {np.percentile(t, 99):7.1f} us  ({len(t)} cycles, {ctrl.opt.updates} updates)")
+        runs = []
+        for rep in range(args.repeats):   # this VM's speed drifts; report every run and the median
+            ph = validate_params(TASK_PARAMS, {"scenario": scenario, "target_deg": 30}, "task")
+            ctrl = Controller(ph, 1 / 30, [R_LEFT, R_RIGHT], (0.5, 20.0), 3.0, 0.05)
+            times = []
+            for k in range(args.cycles):
+                obs = Observation(k / 30, pool[k % len(pool)], grip, arm)
+                t0 = time.perf_counter_ns()
+                ctrl.step(obs)
+                times.append((time.perf_counter_ns() - t0) / 1e3)
+            t = np.array(times[100:])
+            runs.append((np.percentile(t, 50), np.percentile(t, 99)))
+        p50s = ", ".join(f"{a:.1f}" for a, _ in runs)
+        p99s = ", ".join(f"{b:.1f}" for _, b in runs)
+        med = sorted(runs)[len(runs) // 2]
+        print(f"controller {scenario:8s} 2x400 markers, {args.cycles} cycles x {args.repeats} runs: "
+              f"p50 {p50s} us (median {med[0]:.1f}); p99 {p99s} us")
 
 
 if __name__ == "__main__":

@@ -20,6 +20,8 @@ Choices the paper leaves open, made here:
 """
 from __future__ import annotations
 
+import math
+
 from dataclasses import dataclass
 
 import numpy as np
@@ -64,9 +66,10 @@ def contact_mask(frame: TactileFrame, contact_threshold_mm: float,
     """Markers that count: valid, finite, in range, and indented beyond the threshold."""
     d, p = frame.displacements_mm, frame.positions_mm
     mask = frame.valid & (d[:, 2] < -contact_threshold_mm)
-    # The usual frame is all finite and in range: two scalar reductions prove it (a NaN makes the
-    # max NaN and the test False). Only a frame with bad readings pays for the per-row checks.
-    if not (np.abs(d).max(initial=0.0) <= max_displacement_mm and np.isfinite(p.sum())):
+    # The usual frame is all finite and in range: three scalar reductions prove it (a NaN makes
+    # max and min NaN and the tests False). Only a frame with bad readings pays per-row checks.
+    if not (d.max() <= max_displacement_mm and d.min() >= -max_displacement_mm
+            and math.isfinite(float(p.sum()))):
         with np.errstate(invalid="ignore"):
             mask &= (np.abs(d) <= max_displacement_mm).all(axis=1) & np.isfinite(p).all(axis=1)
     return mask
@@ -75,7 +78,20 @@ def contact_mask(frame: TactileFrame, contact_threshold_mm: float,
 def tangential_slip(d_mm: np.ndarray) -> np.ndarray:
     """S1 = (1/N) Σ_i d_i, the tendency to tangential slip (Eq. (1)). ``d_mm``: (N, 3) in contact."""
     n = d_mm.shape[0]
-    return np.full(n, 1.0 / n) @ d_mm       # a matrix product beats mean(axis=0) on (N, 3)
+    return _weights(n) @ d_mm               # a matrix product beats mean(axis=0) on (N, 3)
+
+
+_WEIGHTS: dict[int, np.ndarray] = {}
+
+
+def _weights(n: int) -> np.ndarray:
+    """1/n repeated n times, cached: marker counts repeat from frame to frame."""
+    w = _WEIGHTS.get(n)
+    if w is None:
+        if len(_WEIGHTS) > 4096:
+            _WEIGHTS.clear()
+        w = _WEIGHTS[n] = np.full(n, 1.0 / n)
+    return w
 
 
 def contact_normal(frame: TactileFrame, idx: np.ndarray) -> np.ndarray:
@@ -110,13 +126,13 @@ def rotational_slip(ref_mm: np.ndarray, d_mm: np.ndarray, centroid_mm: np.ndarra
     num = np.einsum("ij,ij->i", r, d_mm @ K)
     # A marker at the centroid has no direction; its numerator is 0, so flooring |r| is enough.
     r2 = np.einsum("ij,ij->i", r, r)
-    return float(num @ (1.0 / np.sqrt(np.maximum(r2, 1e-18)))) / num.shape[0]
+    return float(num @ (r2 + 1e-18) ** -0.5) / num.shape[0]
 
 
 def sensor_features(frame: TactileFrame, contact_threshold_mm: float = 0.02,
                     max_displacement_mm: float = 5.0) -> SensorFeatures:
     """S1, S2, n and the patch of one sensor, from the markers that count."""
-    idx = np.flatnonzero(contact_mask(frame, contact_threshold_mm, max_displacement_mm))
+    idx = contact_mask(frame, contact_threshold_mm, max_displacement_mm).nonzero()[0]
     if idx.size == 0:
         return SensorFeatures(np.zeros(3), 0.0, _Z, np.zeros(3), 0)
     d = frame.displacements_mm[idx]
