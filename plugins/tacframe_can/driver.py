@@ -12,7 +12,6 @@ enabled); only ``release()`` opens.
 """
 from __future__ import annotations
 
-import threading
 import time
 from pathlib import Path
 

@@ -11,7 +11,7 @@ import numpy as np
 import pybullet as pb
 
 from tacframe import ArmPose, GripperState, PoseSample, TactileFrame
-from tacframe.errors import ConfigError, DriverError
+from tacframe.errors import ConfigError
 from tacframe.geometry import matrix_from_rotvec, norm, rotvec_from_matrix, rpy_world
 from tacframe_pybullet import tactile_model as tm
 from tacframe_pybullet.world import LEFT, R_HC, RIGHT, PyBulletWorld, quat

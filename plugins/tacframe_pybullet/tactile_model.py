@@ -170,7 +170,7 @@ def tangential_field(grid_mm: np.ndarray, p_n: np.ndarray, force_t_n: np.ndarray
         carried_f = kt * d.sum(axis=0)
         carried_m = kt * float(_cross2(r, d).sum())
         ns = int(stuck.sum())
-        u = u + (force_t_n - carried_f) / (kt * ns)
-        theta = theta + (moment_n_nmm - carried_m) / (kt * max(float(r2[stuck].sum()), 1e-12))
+        u = u + (force - carried_f) / (kt * ns)
+        theta = theta + (moment - carried_m) / (kt * max(float(r2[stuck].sum()), 1e-12))
     out[idx] = d
     return out, {"stuck_fraction": float(stuck.mean()), "centroid_mm": c}

@@ -21,7 +21,6 @@ start. The palm carries no collision shape: it is not an obstacle in these scene
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
 import pybullet as pb
@@ -29,7 +28,8 @@ import pybullet_data
 
 from tacframe.errors import ConfigError, DriverError
 from tacframe.geometry import rot_y
-from tacframe_pybullet import objects
+from tacframe_pybullet import disturbances, objects
+from tacframe_pybullet.disturbances import Disturbance  # noqa: F401  (re-exported)
 
 PAD_HALF_M = (0.012, 0.004, 0.012)     # x (along the object), y (thickness), z
 PAD_FRICTION = 1.0
@@ -65,22 +65,6 @@ def quat(R: np.ndarray) -> list[float]:
 
 def matrix(q) -> np.ndarray:
     return np.array(pb.getMatrixFromQuaternion(q)).reshape(3, 3)
-
-
-@dataclass
-class Disturbance:
-    kind: str
-    force_n: np.ndarray
-    torque_nm: np.ndarray
-    start_s: float
-    duration_s: float
-    frequency_hz: float
-    std_n: float
-    anchor_m: np.ndarray | None = None
-    stiffness_n_m: float = 0.0
-    damping_n_s_m: float = 0.0
-    rest_length_m: float = 0.0
-    attach_m: np.ndarray | None = None
 
 
 class PyBulletWorld:
@@ -253,38 +237,16 @@ class PyBulletWorld:
         self.object_body = self.obj.body
 
     def _disturbances(self) -> None:
-        self.disturbances = []
         items = list(self.p["disturbances"] or [])
         if self.obj.spec is not None and self.obj.spec.name == "charger" and self.p["charger_cable"]:
-            # About the pull of 30 cm of USB cable hanging from the plug (~0.1-0.2 N), plus
-            # damping, to an anchor on the table behind the plug.
-            items.append({"type": "cable", "anchor_m": [-0.25, 0.0, 0.0], "attach_m": [-0.03, 0, 0],
-                          "stiffness_n_m": 2.0, "damping_n_s_m": 0.2, "rest_length_m": 0.30})
-        for i, d in enumerate(items):
-            key = f"world.disturbances.{i}"
-            kind = d.get("type")
-            if kind not in ("constant", "sine", "impulse", "random", "cable"):
-                raise ConfigError("type must be constant, sine, impulse, random or cable",
-                                  key=f"{key}.type")
-            try:
-                self.disturbances.append(Disturbance(
-                    kind, np.array(d.get("force_n", [0, 0, 0]), float),
-                    np.array(d.get("torque_nm", [0, 0, 0]), float), float(d.get("start_s", 0.0)),
-                    float(d.get("duration_s", math.inf)), float(d.get("frequency_hz", 1.0)),
-                    float(d.get("std_n", 0.0)),
-                    np.array(d["anchor_m"], float) if "anchor_m" in d else None,
-                    float(d.get("stiffness_n_m", 0.0)), float(d.get("damping_n_s_m", 0.0)),
-                    float(d.get("rest_length_m", 0.0)),
-                    np.array(d.get("attach_m", [0, 0, 0]), float)))
-            except (TypeError, ValueError, KeyError) as exc:
-                raise ConfigError(f"bad disturbance: {exc}", key=key) from None
+            items.append(disturbances.CHARGER_CABLE)
+        self.disturbances = disturbances.parse(items)
 
     # -- the initial grasp -------------------------------------------------------------------
     def initial_layout(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(hand position, R_GH, R_HO) at the start, for the scenario. The grasp point is offset
         from the centre of mass along the long axis by ``grasp_offset_fraction`` of the length,
         so the longer, heavier side is toward +x_H; gravity then turns the object about +y_H."""
-        L = self.obj.size_m[0]
         tilt = self.p["contact_tilt_deg"] if self.scenario == "contact" else self.p["air_tilt_deg"]
         R_HO = rot_y(math.radians(-tilt)) @ self.R_OK.T
         return np.array([0.0, 0.0, 0.3]), np.eye(3), R_HO
@@ -341,40 +303,8 @@ class PyBulletWorld:
 
     # -- per-step physics --------------------------------------------------------------------
     def _apply_disturbances(self) -> None:
-        if not self.disturbances:
-            return
-        c, t = self.client, self.time_s
-        pos, q = pb.getBasePositionAndOrientation(self.obj.body, physicsClientId=c)
-        pos = np.array(pos)
-        for d in self.disturbances:
-            if t < d.start_s or t > d.start_s + d.duration_s:
-                continue
-            f = np.zeros(3)
-            tq = np.zeros(3)
-            at = pos
-            if d.kind == "constant" or d.kind == "impulse":
-                f, tq = d.force_n, d.torque_nm
-            elif d.kind == "sine":
-                s = math.sin(2 * math.pi * d.frequency_hz * (t - d.start_s))
-                f, tq = d.force_n * s, d.torque_nm * s
-            elif d.kind == "random":
-                f = d.force_n + self.rng.normal(0.0, d.std_n, 3)
-            elif d.kind == "cable":
-                R = matrix(q)
-                at = pos + R @ (self.R_OK.T @ d.attach_m)
-                v, w = pb.getBaseVelocity(self.obj.body, physicsClientId=c)
-                vel = np.array(v) + np.cross(np.array(w), at - pos)
-                span = d.anchor_m - at
-                dist = float(np.linalg.norm(span))
-                if dist > d.rest_length_m:
-                    u = span / dist
-                    f = u * (d.stiffness_n_m * (dist - d.rest_length_m) - d.damping_n_s_m * (vel @ u))
-            if np.any(f):
-                pb.applyExternalForce(self.obj.body, -1, f.tolist(), at.tolist(), pb.WORLD_FRAME,
-                                      physicsClientId=c)
-            if np.any(tq):
-                pb.applyExternalTorque(self.obj.body, -1, tq.tolist(), pb.WORLD_FRAME,
-                                       physicsClientId=c)
+        if self.disturbances:
+            disturbances.apply(self, self.disturbances)
 
     # -- reading -----------------------------------------------------------------------------
     def hand_pose(self) -> tuple[np.ndarray, np.ndarray]:
