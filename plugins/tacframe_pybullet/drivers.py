@@ -49,7 +49,9 @@ class SimGripper:
         self.applied_n = None
 
     def open(self) -> None:
-        self.applied_n = self.target_n = self.world.grasp_force_n
+        if self.applied_n is None:
+            self.applied_n = self.target_n = self.world.grasp_force_n
+        self.world.remove_step_hook(self._step)      # a reopen does not double the drive
         self.world.add_step_hook(self._step)
 
     def _step(self, dt: float) -> None:
@@ -95,7 +97,7 @@ class FloatingArm:
         self.world.add_step_hook(self._step)
 
     def close(self) -> None:
-        pass
+        self.world.remove_step_hook(self._step)     # the constraint keeps its last target
 
     def _step(self, dt: float) -> None:
         if self._at_goal:
@@ -176,6 +178,7 @@ class SimTactileSensor:
         self.world.add_sampler(self._sample)
 
     def close(self) -> None:
+        self.world.remove_sampler(self._sample)
         self._queue.clear()
 
     def zero(self) -> None:
@@ -283,7 +286,7 @@ class SimPoseSource:
         self._sample(self.world.time_s)
 
     def close(self) -> None:
-        pass
+        self.world.remove_sampler(self._sample)
 
     def _measure(self, t: float) -> PoseSample:
         pos_h, R_GH = self.world.hand_pose()

@@ -139,6 +139,14 @@ class PyBulletWorld:
     def add_sampler(self, fn) -> None:
         self._samplers.append(fn)
 
+    def remove_sampler(self, fn) -> None:
+        if fn in self._samplers:
+            self._samplers.remove(fn)
+
+    def remove_step_hook(self, fn) -> None:
+        if fn in self._step_hooks:
+            self._step_hooks.remove(fn)
+
     # -- building ----------------------------------------------------------------------------
     def _obstacles(self) -> None:
         self.obstacles = []

@@ -1,0 +1,77 @@
+"""The pytest plugin (entry point ``pytest11: tacframe``): fixtures for tacframe tests."""
+from __future__ import annotations
+
+import pytest
+
+
+def pytest_addoption(parser):
+    group = parser.getgroup("tacframe")
+    group.addoption("--tacframe-object", default="glue_bottle",
+                    help="built-in object for the sim_rig fixture (default glue_bottle)")
+    group.addoption("--tacframe-scenario", default="air", choices=("air", "contact"),
+                    help="scenario for the sim_rig fixture (default air)")
+
+
+def pytest_configure(config):
+    config.addinivalue_line("markers", "tacframe_object(name): the object sim_rig builds")
+    config.addinivalue_line("markers", "tacframe_scenario(name): the scenario sim_rig builds")
+
+
+@pytest.fixture(scope="session")
+def tacframe_manager():
+    """Every installed tacframe plugin, loaded from its entry point."""
+    from tacframe.plugins import default_manager
+    return default_manager()
+
+
+def _load(manager, path, overrides):
+    from tacframe import config
+    from tacframe.method.params import PHASE_PARAMS, TASK_PARAMS
+    return config.load(path, manager.registry, list(overrides), task_params=TASK_PARAMS,
+                       phase_params=PHASE_PARAMS)
+
+
+@pytest.fixture
+def run_config(tacframe_manager):
+    """run_config(path, *overrides, seed=0) -> the `tacframe run --json` result, in lock-step."""
+    def run(path, *overrides, seed=0, observers=()):
+        from tacframe.host import Host
+        cfg = _load(tacframe_manager, path, overrides)
+        return Host(cfg, tacframe_manager, seed=seed, observers=list(observers), quiet=True).run()
+    return run
+
+
+@pytest.fixture
+def sim_rig(request, tacframe_manager, tmp_path):
+    """An opened simulated rig (a Rig) for the object and scenario chosen by marker or option;
+    ``rig.world.advance(dt)`` is the simulated clock. Closed after the test."""
+    from tacframe.rig import Rig
+    node = request.node
+    obj = (node.get_closest_marker("tacframe_object").args[0]
+           if node.get_closest_marker("tacframe_object") else
+           request.config.getoption("--tacframe-object"))
+    scenario = (node.get_closest_marker("tacframe_scenario").args[0]
+                if node.get_closest_marker("tacframe_scenario") else
+                request.config.getoption("--tacframe-scenario"))
+    if "pybullet" not in tacframe_manager.registry.names("world"):
+        pytest.skip("the PyBullet plugin is not installed")
+    cfg_text = SIM_RIG.format(object=obj, scenario=scenario)
+    path = tmp_path / "sim-rig.yaml"
+    path.write_text(cfg_text)
+    rig = Rig(_load(tacframe_manager, path, ()), tacframe_manager.registry)
+    rig.build()
+    rig.open()
+    yield rig
+    rig.close()
+
+
+SIM_RIG = """
+world: {{driver: pybullet, object: {object}, scenario: {scenario}}}
+tactile:
+  left: {{driver: pybullet, pad: left, R_HC: [[1, 0, 0], [0, 0, -1], [0, 1, 0]]}}
+  right: {{driver: pybullet, pad: right, R_HC: [[1, 0, 0], [0, 0, 1], [0, -1, 0]]}}
+gripper: {{driver: pybullet}}
+arm: {{driver: pybullet_floating}}
+pose: {{driver: pybullet}}
+task: {{scenario: {scenario}, target_deg: 30}}
+"""

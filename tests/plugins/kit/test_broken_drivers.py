@@ -1,0 +1,93 @@
+"""The suites prove themselves: deliberately broken drivers fail with a message that says why."""
+import numpy as np
+import pytest
+
+from tacframe import GripperState, TactileFrame
+from tacframe.testing import GripperContract, Harness, TactileSensorContract
+
+
+class _Sensor:
+    """A minimal sensor whose defects are switched on by flags."""
+
+    def __init__(self, metres=False, backwards=False, nan_valid=False):
+        self.metres, self.backwards, self.nan_valid = metres, backwards, nan_valid
+        self.k = 0
+
+    def open(self): pass
+    def close(self): pass
+    def zero(self): pass
+
+    def read(self):
+        g = (np.arange(20) - 9.5) * (0.0012 if self.metres else 1.2)
+        xx, yy = np.meshgrid(g, g)
+        pos = np.stack([xx.ravel(), yy.ravel(), np.zeros(400)], axis=1)
+        d = np.zeros((400, 3))
+        if self.nan_valid:
+            d[5] = np.nan
+        t = -self.k if self.backwards else self.k
+        return TactileFrame("s", self.k, float(t), pos + d, d, np.ones(400, bool))
+
+
+def _suite(driver):
+    class Suite(TactileSensorContract):
+        def make(self):
+            def advance():
+                driver.k += 1
+            return Harness(driver, advance)
+    return Suite()
+
+
+def test_a_good_sensor_passes():
+    s = _suite(_Sensor())
+    s.test_units_are_mm()
+    s.test_timestamps_never_go_backwards()
+    s.test_bad_readings_are_flagged_invalid()
+
+
+@pytest.mark.parametrize("flag, method, message", [
+    ("metres", "test_units_are_mm", "looks like metres"),
+    ("backwards", "test_timestamps_never_go_backwards", "timestamps went backwards"),
+    ("nan_valid", "test_bad_readings_are_flagged_invalid", "NaN or inf are marked valid"),
+])
+def test_broken_sensors_fail_with_a_reason(flag, method, message):
+    s = _suite(_Sensor(**{flag: True}))
+    with pytest.raises(AssertionError, match=message):
+        getattr(s, method)()
+
+
+class _ReleasingGripper:
+    """Opens on close: exactly what a gripper must never do."""
+
+    def __init__(self):
+        self.force = 0.0
+
+    def open(self): pass
+    def set_force(self, f): self.force = f
+    def release(self): self.force = 0.0
+    def close(self): self.release()
+    def state(self): return GripperState(30.0, self.force, 0.0)
+
+
+def test_a_gripper_that_releases_on_close_fails():
+    g = _ReleasingGripper()
+
+    class Suite(GripperContract):
+        def make(self):
+            return Harness(g, lambda: None, held_force_n=lambda: g.force)
+    Suite().test_force_tracks_the_command_in_newtons()
+    with pytest.raises(AssertionError, match="released on close"):
+        Suite().test_the_grip_is_kept_on_close()
+
+
+class _MilliNewtonGripper(_ReleasingGripper):
+    def state(self): return GripperState(30.0, self.force * 1000.0, 0.0)
+
+
+def test_a_gripper_in_wrong_units_fails():
+    g = _MilliNewtonGripper()
+
+    class Suite(GripperContract):
+        def make(self):
+            return Harness(g, lambda: None)
+    with pytest.raises(AssertionError, match="is it in N"):
+        Suite().test_force_tracks_the_command_in_newtons()
