@@ -99,7 +99,7 @@ def run_episode(job: dict) -> dict:
                  *job.get("draw_set", []), *job["set"]]
     cfg = config.load(job["config"], m.registry, overrides, require=("tactile", "gripper", "arm",
                       "pose", "task"), task_params=TASK_PARAMS, phase_params=PHASE_PARAMS)
-    result = Host(cfg, m, seed=job["seed"], quiet=True).run()
+    result = Host(cfg, m, seed=job["seed"], quiet=True, handle_signals=False).run()
     result.update({k: job[k] for k in ("object", "group", "scenario", "seed")})
     if "draw" in job:
         result["draw"] = job["draw"]
@@ -191,13 +191,17 @@ def _execute(jobs: list[dict], workers: int, ray_address: str | None) -> tuple[l
         if ray_address is not None:
             records = _execute_ray(jobs, workers, ray_address, progress)
         else:
-            pool = ProcessPoolExecutor(max_workers=workers)
+            pool = ProcessPoolExecutor(max_workers=workers, initializer=_ignore_sigint)
             try:
                 futures = [pool.submit(run_episode, j) for j in jobs]
                 for i, fut in enumerate(as_completed(futures), 1):
                     records.append(fut.result())
                     progress(i, sum(r["outcome"] == "success" for r in records))
             except KeyboardInterrupt:
+                # Episodes still running are lost anyway: stop their processes now rather than
+                # wait for them (ProcessPoolExecutor has no public terminate before 3.14).
+                for proc in list((getattr(pool, "_processes", None) or {}).values()):
+                    proc.terminate()
                 pool.shutdown(wait=False, cancel_futures=True)
                 raise
             pool.shutdown()
@@ -209,6 +213,12 @@ def _execute(jobs: list[dict], workers: int, ray_address: str | None) -> tuple[l
     key = lambda r: (SCENARIOS.index(r["scenario"]), r["object"], GROUPS.index(r["group"]), r["seed"])
     records.sort(key=key)
     return records, interrupted, time.perf_counter() - t0
+
+
+def _ignore_sigint() -> None:
+    """Workers leave Ctrl-C to the parent, which keeps what finished and cancels the rest."""
+    import signal
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 def _execute_ray(jobs, workers, address, progress) -> list[dict]:

@@ -67,7 +67,7 @@ class _Timing:
 
 class Host:
     def __init__(self, cfg: Config, manager: Any, *, seed: int = 0, observers: list = (),
-                 log=sys.stderr, quiet: bool = False):
+                 log=sys.stderr, quiet: bool = False, handle_signals: bool = True):
         self.cfg, self.manager, self.seed = cfg, manager, seed
         self.rig = Rig(cfg, manager.registry, seed)
         self.log, self.quiet = log, quiet
@@ -76,6 +76,7 @@ class Host:
         self.observers = list(observers)
         self.hook = manager.pm.hook
         self.interrupted = False
+        self.handle_signals = handle_signals
         self.timing = _Timing()
         self.events: list[dict] = []
         self.cycles = 0
@@ -345,7 +346,7 @@ class Host:
     # -- signals -----------------------------------------------------------------------------
     def _install_signals(self):
         import threading
-        if threading.current_thread() is not threading.main_thread():
+        if not self.handle_signals or threading.current_thread() is not threading.main_thread():
             return None
 
         def handler(signum, frame):

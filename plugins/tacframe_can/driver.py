@@ -128,7 +128,7 @@ class CanGripper:
         hb_ms = self.p["heartbeat_ms"]
         self._sdo(0x1017, hb_ms)                                 # the device's heartbeat
         host = self.p["host_node_id"]
-        self._sdo(0x1016, (host << 16) | (3 * self.p["host_heartbeat_ms"]), sub=1)
+        self._sdo(0x1016, (host << 16) | self.p["host_loss_timeout_ms"], sub=1)
         self._hb_task = network.send_periodic(0x700 + host, [0x05], self.p["host_heartbeat_ms"] / 1000)
         if not self._sdo(0x6502) & (1 << 3):
             raise DriverError(f"{self.role}: node {self.p['node_id']} does not offer profile torque "

@@ -25,8 +25,9 @@ GRIPPER_PARAMS = BUS_PARAMS + (
     Param("calibration", str, "calibration/can-gripper-sim.yaml", "force-to-torque calibration"),
     Param("force_range_n", list, [0.5, 20.0], "the gripper's safe force range", "N", shape=(2,)),
     Param("heartbeat_ms", int, 50, "the device's heartbeat period", "ms", min=1),
-    Param("host_heartbeat_ms", int, 50, "our heartbeat period; the device times out at 3x", "ms",
-          min=1),
+    Param("host_heartbeat_ms", int, 50, "our heartbeat period", "ms", min=1),
+    Param("host_loss_timeout_ms", int, 300, "the device declares the host lost after this long "
+          "without its heartbeat (0x1016)", "ms", min=1, max=65535),
     Param("sdo_timeout_s", float, 0.3, "SDO response timeout", "s", min=0.001),
     Param("state_timeout_s", float, 0.5, "how long a 402 state change may take", "s", min=0.001),
     Param("feedback_max_age_s", float, 0.2, "feedback older than this is stale", "s", min=0.0),

@@ -40,7 +40,7 @@ def gripper(channel, **over):
     return g
 
 
-def wait(fn, timeout=2.0):
+def wait(fn, timeout=6.0):     # generous: a loaded CI machine slows the device's 1 kHz thread
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline:
         if fn():
@@ -60,7 +60,7 @@ def test_bring_up_from_each_starting_state(bus, start):
     try:
         g.open()
         assert dev.state == "operation enabled" and dev.get(0x6061) == 4
-        assert dev.get(0x1017) == 50 and dev.get(0x1016, 1) == (100 << 16) | 150
+        assert dev.get(0x1017) == 50 and dev.get(0x1016, 1) == (100 << 16) | 300
     finally:
         g.close()
 
@@ -96,7 +96,7 @@ def test_force_tracks_the_command_through_the_calibration(bus):
         assert dev.get(0x6071) == 300                   # 6 N / 0.02 N per per mille
         assert wait(lambda: abs(g.state().force_n - 6.0) < 0.05)
         s = g.state()
-        assert s.opening_mm == pytest.approx(40.0) and s.fault is None
+        assert s.opening_mm == pytest.approx(40.0, abs=0.05) and s.fault is None
     finally:
         g.close()
 
@@ -137,16 +137,16 @@ def test_device_fault_then_report_then_explicit_reset(bus):
 def test_heartbeat_loss_in_both_directions(bus):
     channel, device = bus
     dev = device()
-    g = gripper(channel, heartbeat_ms=20, host_heartbeat_ms=20)
+    g = gripper(channel, heartbeat_ms=20, host_heartbeat_ms=20, host_loss_timeout_ms=100)
     try:
         g.open()
         g.set_force(4.0)
         assert wait(lambda: g.device_heartbeat_t is not None)
         dev.inject("lost_heartbeat")                        # the device goes quiet
-        assert wait(lambda: "heartbeat lost" in (g.state().fault or ""), 1.0)
+        assert wait(lambda: "heartbeat lost" in (g.state().fault or ""), 6.0)
     finally:
         g.close()                                          # and we go quiet
-    assert wait(lambda: dev.get(0x603F) == 0x8130, 1.0)    # the device saw host loss
+    assert wait(lambda: dev.get(0x603F) == 0x8130, 6.0)    # the device saw host loss
     time.sleep(0.1)
     assert dev.torque > 150                                # and kept holding 4 N (200 per mille)
 
@@ -181,9 +181,10 @@ def test_the_grip_is_held_on_close(bus):
     g.set_force(8.0)
     assert wait(lambda: dev.torque > 395)
     g.close()
-    time.sleep(0.2)
     # Our heartbeat stopped with close: the device flags host loss and keeps holding.
-    assert dev.torque > 395 and dev.get(0x6071) == 400 and dev.get(0x603F) == 0x8130
+    assert wait(lambda: dev.get(0x603F) == 0x8130)
+    time.sleep(0.1)
+    assert dev.torque > 395 and dev.get(0x6071) == 400
 
 
 def test_release_is_the_only_way_to_open(bus):

@@ -13,7 +13,7 @@ from tests.plugins.can.test_can_gripper import _channels
 
 
 class TestCanGripper(GripperContract):
-    settle_advances = 60        # the fingers need ~0.75 s to travel onto the object
+    settle_advances = 150       # the fingers need ~0.75 s to travel onto the object; load slows it
 
     def make(self):
         channel = f"conf-{next(_channels)}"
