@@ -53,6 +53,11 @@ def build_parser(manager) -> argparse.ArgumentParser:
     p.add_argument("--timeout", type=float, default=2.0, help="seconds to wait for each sample")
     p.set_defaults(func=cmd_probe)
 
+    from tacframe import scaffold
+    p = sub.add_parser("new-plugin", help="scaffold a third-party driver distribution")
+    scaffold.configure(p)
+    p.set_defaults(func=scaffold.run)
+
     from tacframe import bench
     p = sub.add_parser("bench", help="ablation bench in simulation (see `tacframe bench -h`)")
     bench.configure(p)
