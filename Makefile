@@ -8,10 +8,11 @@ EXTRAS := test,can,camera
 
 .PHONY: run test venv clean
 
-$(STAMP): pyproject.toml
+$(STAMP): pyproject.toml examples/third_party_plugin/pyproject.toml
 	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV) || python3 -m venv $(VENV)
 	$(BIN)/python -m pip install -q --upgrade pip
 	$(BIN)/python -m pip install -q -e ".[$(EXTRAS)]"
+	$(BIN)/python -m pip install -q --no-deps -e examples/third_party_plugin
 	@touch $(STAMP)
 
 venv: $(STAMP)

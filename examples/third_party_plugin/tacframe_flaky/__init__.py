@@ -1,0 +1,1 @@
+"""tacframe-flaky: latency, dropouts and stalls on top of any tactile driver."""
