@@ -17,6 +17,30 @@ def pytest_configure(config):
     config.addinivalue_line("markers", "tacframe_scenario(name): the scenario sim_rig builds")
 
 
+class SimClock:
+    """A simulated clock that is also a SteppedWorld: ``time_s`` moves only when advanced."""
+
+    def __init__(self, start_s: float = 0.0):
+        self.time_s = start_s
+
+    def open(self):
+        pass
+
+    def close(self):
+        pass
+
+    def advance(self, dt_s: float) -> None:
+        if dt_s < 0:
+            raise ValueError("a clock does not go backwards")
+        self.time_s += dt_s
+
+
+@pytest.fixture
+def sim_clock():
+    """A SimClock at t = 0: pass it as ``DriverContext(world=...)`` to drivers that read time."""
+    return SimClock()
+
+
 @pytest.fixture(scope="session")
 def tacframe_manager():
     """Every installed tacframe plugin, loaded from its entry point."""
