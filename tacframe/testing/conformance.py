@@ -22,6 +22,7 @@ class Harness:
     advance: Callable[[], None]                    # let one sensor period pass / send a frame
     cleanup: Callable[[], None] = lambda: None
     held_force_n: Callable[[], float] | None = None   # the grip force, measured from outside
+    idle: Callable[[], None] | None = None     # let time pass with the source silent (stale)
     extras: dict = field(default_factory=dict)
 
 
@@ -116,6 +117,24 @@ class TactileSensorContract(_Contract):
                 bad = ~np.isfinite(f.displacements_mm).all(axis=1) | ~np.isfinite(f.positions_mm).all(axis=1)
                 assert not (bad & f.valid).any(), \
                     f"{int((bad & f.valid).sum())} markers with NaN or inf are marked valid"
+        finally:
+            self._close(h)
+
+    def test_a_silent_source_gives_no_fresh_frames(self):
+        """Stale data must never look fresh: with the source silent, the frame index stands."""
+        h = self.make()
+        if h.idle is None:
+            h.cleanup()
+            import pytest
+            pytest.skip("this harness offers no idle() (a source that can go silent)")
+        h.driver.open()
+        try:
+            last = self._read(h, 1)[0]
+            for _ in range(5):
+                h.idle()
+            f = h.driver.read()
+            assert f is None or f.frame_index == last.frame_index, \
+                f"frame {f.frame_index} appeared while the source was silent (after {last.frame_index})"
         finally:
             self._close(h)
 

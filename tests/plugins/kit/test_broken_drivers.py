@@ -37,6 +37,24 @@ def _suite(driver):
     return Suite()
 
 
+class _FreshForever(_Sensor):
+    """Makes up a new frame on every read, even with nothing behind it."""
+
+    def read(self):
+        self.k += 1
+        return super().read()
+
+
+def test_a_sensor_that_invents_frames_when_silent_fails():
+    d = _FreshForever()
+
+    class Suite(TactileSensorContract):
+        def make(self):
+            return Harness(d, lambda: None, idle=lambda: None)
+    with pytest.raises(AssertionError, match="appeared while the source was silent"):
+        Suite().test_a_silent_source_gives_no_fresh_frames()
+
+
 def test_a_good_sensor_passes():
     s = _suite(_Sensor())
     s.test_units_are_mm()

@@ -21,4 +21,4 @@ class TestTac3D(TactileSensorContract):
             t[0] += 1 / 30
             tx.send_frame(pattern("twist", t[0], tx.ref), t[0])
             time.sleep(0.003)
-        return Harness(s, advance, tx.close)
+        return Harness(s, advance, tx.close, idle=lambda: time.sleep(0.02))
