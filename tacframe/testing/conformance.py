@@ -23,6 +23,8 @@ class Harness:
     cleanup: Callable[[], None] = lambda: None
     held_force_n: Callable[[], float] | None = None   # the grip force, measured from outside
     idle: Callable[[], None] | None = None     # let time pass with the source silent (stale)
+    fault: Callable[[], None] | None = None    # make the device fail (e.g. overcurrent)
+    max_force_n: float | None = None           # the most the driver may ever apply
     extras: dict = field(default_factory=dict)
 
 
@@ -179,6 +181,42 @@ class GripperContract(_Contract):
                 f"commanded {self.force_n} N, measured {s.force_n} N (is it in N?)"
             assert 0.0 <= s.opening_mm < 400.0, f"opening {s.opening_mm}: it must be in mm"
             assert math.isfinite(s.timestamp_s)
+        finally:
+            self._close(h)
+
+    def test_a_device_fault_is_reported_and_the_grip_kept(self):
+        h = self.make()
+        if h.fault is None:
+            h.cleanup()
+            import pytest
+            pytest.skip("this harness offers no fault() to inject a device fault")
+        h.driver.open()
+        try:
+            h.driver.set_force(self.force_n)
+            self._settle(h)
+            h.fault()
+            h.advance()
+            s = h.driver.state()
+            assert s.fault, "the device failed and state().fault is empty"
+            if h.held_force_n is not None:
+                assert h.held_force_n() >= (1 - self.tolerance) * self.force_n, \
+                    "the grip was let go on a fault"
+        finally:
+            self._close(h)
+
+    def test_force_beyond_the_range_is_clamped(self):
+        h = self.make()
+        if h.max_force_n is None or h.held_force_n is None:
+            h.cleanup()
+            import pytest
+            pytest.skip("this harness declares no max_force_n / held_force_n")
+        h.driver.open()
+        try:
+            h.driver.set_force(10 * h.max_force_n)
+            self._settle(h)
+            held = h.held_force_n()
+            assert held <= (1 + self.tolerance) * h.max_force_n, \
+                f"{held:.1f} N applied for a {10 * h.max_force_n:g} N command: the range is {h.max_force_n} N"
         finally:
             self._close(h)
 

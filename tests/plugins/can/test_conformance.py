@@ -27,4 +27,5 @@ class TestCanGripper(GripperContract):
             dev.stop()
             net.disconnect()
         return Harness(g, lambda: time.sleep(0.02), cleanup,
-                       held_force_n=lambda: 0.02 * dev.torque)
+                       held_force_n=lambda: 0.02 * dev.torque,
+                       fault=lambda: dev.inject("overcurrent"), max_force_n=20.0)

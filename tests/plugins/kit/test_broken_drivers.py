@@ -109,3 +109,13 @@ def test_a_gripper_in_wrong_units_fails():
             return Harness(g, lambda: None)
     with pytest.raises(AssertionError, match="is it in N"):
         Suite().test_force_tracks_the_command_in_newtons()
+
+
+def test_a_gripper_without_a_clamp_fails():
+    g = _ReleasingGripper()
+
+    class Suite(GripperContract):
+        def make(self):
+            return Harness(g, lambda: None, held_force_n=lambda: g.force, max_force_n=20.0)
+    with pytest.raises(AssertionError, match="the range is 20.0 N"):
+        Suite().test_force_beyond_the_range_is_clamped()
