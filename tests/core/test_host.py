@@ -219,7 +219,7 @@ def test_paced_mode_follows_the_sensors_in_real_time(manager, rig_config):
     result = h.run()
     wall = _time.monotonic() - t0
     assert not h.lockstep and result["outcome"] == "success"
-    # 20° at 40°/s is 0.5 s of real time; at 30 Hz that is about 15 cycles, one per new frame
-    # (fewer when a loaded machine makes the loop miss frames; never more).
-    assert 0.4 < wall < 15.0 and 3 <= result["cycles"] <= 20
-    assert result["duration_s"] == pytest.approx(0.5, abs=0.35)
+    # Success at 15° of 20° (within 5°): 15° at 40°/s is 0.375 s of real time, about 11 cycles
+    # at 30 Hz, one per new frame (fewer when a loaded machine makes the loop miss frames).
+    assert 0.3 < wall < 15.0 and 3 <= result["cycles"] <= 16
+    assert result["duration_s"] == pytest.approx(0.375, abs=0.25)
