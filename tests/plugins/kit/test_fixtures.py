@@ -36,7 +36,7 @@ def test_the_tac3d_sender_fixture_feeds_a_driver(tac3d_sender):
     s.open()
     try:
         sender.send_frame(np.zeros((400, 3)), 0.0)
-        deadline = time.time() + 2
+        deadline = time.time() + 5
         while s.read() is None and time.time() < deadline:
             time.sleep(0.005)
         assert s.read() is not None

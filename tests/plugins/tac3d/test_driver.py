@@ -30,7 +30,7 @@ def sensor(port, sn=None, role="tactile.left"):
     return s
 
 
-def wait_for(fn, timeout=2.0):
+def wait_for(fn, timeout=5.0):     # generous for a loaded CI machine
     deadline = time.time() + timeout
     while time.time() < deadline:
         v = fn()
