@@ -70,18 +70,3 @@ def matrix_from_rotvec(v: np.ndarray) -> np.ndarray:
     k = np.asarray(v, dtype=float) / angle
     K = np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]])
     return np.eye(3) + math.sin(angle) * K + (1.0 - math.cos(angle)) * (K @ K)
-
-
-def signed_angle_about(R: np.ndarray, axis: np.ndarray) -> float:
-    """The signed angle (rad) of the rotation R about a unit axis: the swing-twist twist angle."""
-    axis = np.asarray(axis, dtype=float)
-    axis = axis / np.linalg.norm(axis)
-    # quaternion of R: w and the vector part's projection on the axis define the twist
-    w = math.sqrt(max(0.0, 1.0 + R[0, 0] + R[1, 1] + R[2, 2])) / 2.0
-    v = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
-    if w > 1e-9:
-        v = v / (4.0 * w)
-    else:  # 180°: fall back on the rotation vector
-        return float(np.dot(rotvec_from_matrix(R), axis))
-    p = float(np.dot(v, axis))
-    return 2.0 * math.atan2(p, w)

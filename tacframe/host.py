@@ -81,7 +81,6 @@ class Host:
         self.events: list[dict] = []
         self.cycles = 0
         self._t0_s = 0.0
-        self.closed_order: list[str] = []
         self.counters: dict = {}
 
     # -- helpers ---------------------------------------------------------------------------
@@ -341,7 +340,7 @@ class Host:
             except Exception as exc:
                 self.say(f"arm stop failed: {exc}")
         # The gripper is deliberately left holding: closing a gripper driver keeps the grip.
-        self.closed_order = self.rig.close(self.log)
+        self.rig.close(self.log)
 
     # -- signals -----------------------------------------------------------------------------
     def _install_signals(self):

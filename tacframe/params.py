@@ -56,7 +56,7 @@ class Param:
         if float in kinds and isinstance(value, int) and not isinstance(value, bool):
             value = float(value)
         if self.choices is not None and value not in self.choices:
-            hint = _did_you_mean(str(value), [str(c) for c in self.choices])
+            hint = did_you_mean(str(value), [str(c) for c in self.choices])
             raise ConfigError(f"{value!r} is not one of {list(self.choices)}{hint}", key=key)
         if isinstance(value, (int, float)) and not isinstance(value, bool):
             if value != value:
@@ -98,7 +98,8 @@ def _check_shape(value: Any, shape: tuple[int, ...], key: str) -> None:
         _check_shape(item, shape[1:], key)
 
 
-def _did_you_mean(word: str, known: Iterable[str]) -> str:
+def did_you_mean(word: str, known: Iterable[str]) -> str:
+    """' (did you mean 'x'?)' for the closest known word, or ''."""
     close = difflib.get_close_matches(word, list(known), n=1, cutoff=0.6)
     return f" (did you mean {close[0]!r}?)" if close else ""
 
@@ -114,7 +115,7 @@ def validate_params(params: Sequence[Param], values: Mapping[str, Any], prefix: 
     skip = set(extra_known)
     for key in values:
         if key not in by_name and key not in skip:
-            hint = _did_you_mean(str(key), list(by_name) + list(skip))
+            hint = did_you_mean(str(key), list(by_name) + list(skip))
             known = ", ".join(sorted(by_name)) or "none"
             raise ConfigError(f"unknown key{hint}; known keys here: {known}",
                               key=f"{prefix}.{key}" if prefix else str(key))
@@ -128,8 +129,3 @@ def validate_params(params: Sequence[Param], values: Mapping[str, Any], prefix: 
         else:
             out[p.name] = p.default
     return out
-
-
-def did_you_mean(word: str, known: Iterable[str]) -> str:
-    """Public helper: ' (did you mean 'x'?)' or ''."""
-    return _did_you_mean(word, known)

@@ -44,7 +44,6 @@ class SimGripperDevice:
     # -- lifecycle -------------------------------------------------------------------------
     def start(self) -> "SimGripperDevice":
         self.node.nmt.state = "PRE-OPERATIONAL"
-        self.network.subscribe(0x700, self._on_any_heartbeat)   # filled in when 0x1016 is set
         self.thread.start()
         return self
 
@@ -125,9 +124,6 @@ class SimGripperDevice:
 
     def clear(self, fault: str) -> None:
         self.faults.discard(fault)
-
-    def _on_any_heartbeat(self, can_id, data, timestamp) -> None:
-        pass
 
     def _watch_host(self, now: float) -> None:
         value = self.get(0x1016, 1)

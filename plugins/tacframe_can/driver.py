@@ -80,7 +80,6 @@ class CanGripper:
         self._last_state: GripperState | None = None
         self._last_ok_t = 0.0
         self.max_torque = 1000
-        self.commanded_permille = 0
 
     # -- helpers -------------------------------------------------------------------------------
     def _where(self, index: int) -> str:
@@ -182,7 +181,6 @@ class CanGripper:
     def set_force(self, force_n: float) -> None:
         t = self.encode(force_n)
         self._sdo(0x6071, t)
-        self.commanded_permille = t
 
     def release(self) -> None:
         t = -int(round(self.p["release_torque_permille"]))

@@ -29,7 +29,6 @@ import pybullet_data
 from tacframe.errors import ConfigError, DriverError
 from tacframe.geometry import rot_y
 from tacframe_pybullet import disturbances, objects
-from tacframe_pybullet.disturbances import Disturbance  # noqa: F401  (re-exported)
 
 PAD_HALF_M = (0.012, 0.004, 0.012)     # x (along the object), y (thickness), z
 PAD_FRICTION = 1.0
@@ -238,10 +237,6 @@ class PyBulletWorld:
             raise ConfigError(f"the object is {W * 1000:.0f} mm across its smallest dimension; "
                               f"the gripper opens {self.p['max_opening_mm']:.0f} mm",
                               key="world.object")
-        if self.obj.spec is not None and self.obj.spec.name == "stapler":
-            self.com_geom_m = np.array([0.18 * L, 0.0, 0.004])   # see objects.spawn_builtin
-        else:
-            self.com_geom_m = np.zeros(3)
         self.object_body = self.obj.body
 
     def _disturbances(self) -> None:

@@ -1,7 +1,6 @@
 """The ``tac3d`` TactileSensor driver: frames from the shared UDP receiver, converted to tacframe's."""
 from __future__ import annotations
 
-import time
 
 import numpy as np
 
@@ -63,11 +62,6 @@ class Tac3DSensor:
             self.rx.send(b"$C", self.p["sn"])
         except LookupError as exc:
             raise SensorTimeout(f"{self.role}: cannot zero: {exc}") from None
-
-    def stale_s(self) -> float:
-        sn = self.p["sn"]
-        times = [t for s, t in self.rx.last_frame_t.items() if sn is None or s == sn]
-        return time.monotonic() - max(times) if times else float("inf")
 
     def counters(self) -> dict:
         return self.rx.stats() if self.rx else {}

@@ -210,15 +210,6 @@ class Controller:
         return Command(self.force_n, move, rpy, norm(move) / self.period_s,
                        feats, L, plan.kind, parts)
 
-    @property
-    def nominal_offset_m(self) -> np.ndarray:
-        """The commanded position minus the un-probed one (zero outside probes)."""
-        return self._offset_m
-
-    def nominal_rotation_error(self) -> float:
-        """Angle (rad) between the commanded and the un-probed posture since the last probe."""
-        return norm(rotvec_from_matrix(self._C @ self._N.T))
-
 
 def _limit_norm(v: np.ndarray, limit: float) -> np.ndarray:
     n = norm(v)

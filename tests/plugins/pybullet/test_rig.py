@@ -13,7 +13,8 @@ import pytest
 from tacframe.errors import ConfigError
 from tacframe.geometry import rotvec_from_matrix
 from tacframe.method.features import hand_features, sensor_features
-from tacframe_pybullet.world import Disturbance, R_HC
+from tacframe_pybullet.disturbances import Disturbance
+from tacframe_pybullet.world import R_HC
 
 OBJECTS = ["board_eraser", "glue_bottle", "glue_stick", "mouse", "stapler"]
 
