@@ -57,27 +57,38 @@ def _cross2(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
 
 
+def _as_complex(xy: np.ndarray) -> np.ndarray:
+    """(N, 2) float64 -> (N,) complex128 x + i y, a view when the array is C-contiguous."""
+    return np.ascontiguousarray(xy, dtype=float).view(np.complex128).ravel()
+
+
 def polygon_distance(points: np.ndarray, poly: np.ndarray) -> np.ndarray:
     """Signed distance from each point to a convex polygon's boundary: negative inside.
-    ``poly``: (K, 2), K >= 1 (a point or a segment has no inside). All edges at once."""
+    ``poly``: (K, 2), K >= 1 (a point or a segment has no inside). All edges at once, with the
+    plane's vectors as complex numbers (x + i y): for an edge ab and a point offset ap from a,
+    conj(ab) ap = (ab · ap) + i (ab × ap), the projection and the side in one product."""
+    z = _as_complex(points)
     k = len(poly)
     if k == 1:
-        return np.hypot(points[:, 0] - poly[0, 0], points[:, 1] - poly[0, 1])
+        return np.abs(z - complex(poly[0, 0], poly[0, 1]))
     if k > 2:  # order the vertices around their mean
         c = poly.mean(axis=0)
         poly = poly[np.argsort(np.arctan2(poly[:, 1] - c[1], poly[:, 0] - c[0]))]
-        a, b = poly, np.concatenate([poly[1:], poly[:1]])
+        a = _as_complex(poly)
+        b = np.roll(a, -1)
     else:
-        a, b = poly[:1], poly[1:2]
-    ab = b - a                                            # (E, 2)
-    L2 = np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-18)
-    apx = points[:, 0:1] - a[:, 0]                        # (N, E)
-    apy = points[:, 1:2] - a[:, 1]
-    t = np.clip((apx * ab[:, 0] + apy * ab[:, 1]) / L2, 0.0, 1.0)
-    dist = np.hypot(apx - t * ab[:, 0], apy - t * ab[:, 1]).min(axis=1)
+        a, b = _as_complex(poly[:1]), _as_complex(poly[1:2])
+    ab = b - a                                            # (E,)
+    L2 = np.maximum(ab.real * ab.real + ab.imag * ab.imag, 1e-18)
+    ap = z[:, None] - a                                   # (N, E)
+    q = ap * ab.conj()
+    t = q.real / L2
+    np.clip(t, 0.0, 1.0, out=t)
+    e = ap - t * ab                                       # from the nearest point of each edge
+    dist = np.sqrt((e.real * e.real + e.imag * e.imag).min(axis=1))
     if k > 2:
-        inside = ((ab[:, 0] * apy - ab[:, 1] * apx) >= -1e-12).all(axis=1)
-        return np.where(inside, -dist, dist)
+        inside = (q.imag >= -1e-12).all(axis=1)
+        dist[inside] *= -1.0
     return dist
 
 
@@ -124,53 +135,60 @@ def tangential_field(grid_mm: np.ndarray, p_n: np.ndarray, force_t_n: np.ndarray
     ``motion_mm``: (N, 2) the object's surface motion over each marker since the last frame
     (:func:`relative_surface_motion`): it loads the bristles where PyBullet's rigid contact
     reports no force for it (the torsion of a point contact, the sliding direction).
+
+    In-plane vectors are complex numbers x + i y here: a rotation by θ of r is i θ r, the moment
+    of d about the centroid is Im(conj(r) d), and one ufunc call handles both components.
     """
     n_all = len(grid_mm)
     out = np.zeros((n_all, 2))
     kt = g.shear_stiffness_n_per_mm
-    contact = p_n > 0.0
     if state.slip_mm is None or state.slip_mm.shape != (n_all, 2):
         state.slip_mm = np.zeros((n_all, 2))
-    b = state.slip_mm
-    b[~contact] = 0.0                           # a bristle that leaves the contact relaxes
-    if not contact.any():
+    idx = np.flatnonzero(p_n > 0.0)
+    b = _as_complex(state.slip_mm)               # a view: writes update the state
+    if not len(idx):
+        b[:] = 0.0                               # a bristle that leaves the contact relaxes
         return out, {"stuck_fraction": 0.0, "centroid_mm": np.zeros(2)}
-    idx = np.flatnonzero(contact)
     p = p_n[idx]
-    limit = g.friction * p                       # μ p_i, the most a marker can carry (N)
-    cap = limit / kt
-    bi = b[idx] + motion_mm[idx]
-    mag_b = np.hypot(bi[:, 0], bi[:, 1])
-    bi *= np.minimum(1.0, cap / np.maximum(mag_b, 1e-15))[:, None]
+    cap = p * (g.friction / kt)                  # μ p_i / k_t, the most a marker can deflect (mm)
+    bi = b[idx] + _as_complex(motion_mm)[idx]
+    mag_b = np.abs(bi)
+    over_b = mag_b > cap
+    if over_b.any():
+        bi[over_b] *= cap[over_b] / mag_b[over_b]
+    b[:] = 0.0
     b[idx] = bi
-    c = (p @ grid_mm[idx]) / p.sum()
-    r = grid_mm[idx] - c
-    r2 = np.einsum("ij,ij->i", r, r)
+    z = _as_complex(grid_mm)[idx]
+    c = np.dot(p, z) / p.sum()
+    r = z - c
+    r2 = r.real * r.real + r.imag * r.imag
+    ir = 1j * r                                  # the direction a rotation moves each marker
     n = len(idx)
     polar = max(float(r2.sum()), 1e-12)
     # The rigid stick field on top of the bristle state. Force: PyBullet reports the whole
     # tangential force, sliding included, so the field must carry exactly F_t. Moment: PyBullet
     # omits the torsion of a point contact, which the bristle twist supplies, so the reported
     # moment comes on top of the bristles' own.
-    force = force_t_n
-    moment = moment_n_nmm + kt * float(_cross2(r, bi).sum())
-    u = (force - kt * bi.sum(axis=0)) / (kt * n)
+    force = complex(force_t_n[0], force_t_n[1])
+    moment = moment_n_nmm + kt * float(np.vdot(r, bi).imag)
+    u = (force - kt * bi.sum()) / (kt * n)
     theta = moment_n_nmm / (kt * polar)
-    stuck = np.ones(n, bool)
-    perp = np.stack([-r[:, 1], r[:, 0]], axis=1)
+    stuck_fraction = 1.0
     for _ in range(passes):
-        d = bi + u + theta * perp
-        mag = np.hypot(d[:, 0], d[:, 1])
+        d = bi + u
+        d += theta * ir
+        mag = np.abs(d)
         over = mag > cap
-        d = d * np.where(over, cap / np.maximum(mag, 1e-15), 1.0)[:, None]
-        stuck = ~over
-        if not over.any() or not stuck.any():
+        n_over = int(np.count_nonzero(over))
+        if n_over:
+            d[over] *= cap[over] / mag[over]
+        stuck_fraction = 1.0 - n_over / n
+        if not n_over or n_over == n:
             break
         # Re-solve u and θ on the stuck markers so the total force and moment are carried.
-        carried_f = kt * d.sum(axis=0)
-        carried_m = kt * float(_cross2(r, d).sum())
-        ns = int(stuck.sum())
-        u = u + (force - carried_f) / (kt * ns)
-        theta = theta + (moment - carried_m) / (kt * max(float(r2[stuck].sum()), 1e-12))
-    out[idx] = d
-    return out, {"stuck_fraction": float(stuck.mean()), "centroid_mm": c}
+        carried_f = kt * d.sum()
+        carried_m = kt * float(np.vdot(r, d).imag)
+        u = u + (force - carried_f) / (kt * (n - n_over))
+        theta = theta + (moment - carried_m) / (kt * max(polar - float(r2[over].sum()), 1e-12))
+    _as_complex(out)[idx] = d
+    return out, {"stuck_fraction": stuck_fraction, "centroid_mm": np.array([c.real, c.imag])}
