@@ -33,7 +33,7 @@ class ObjectSpec:
     extra: dict = field(default_factory=dict)
 
 
-SPIN_M = 0.003
+SPIN_M = 0.0
 
 BUILTIN = {
     "board_eraser": ObjectSpec(

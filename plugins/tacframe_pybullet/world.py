@@ -199,9 +199,11 @@ class PyBulletWorld:
         pb.setCollisionFilterGroupMask(self.hand, -1, 0, 0, physicsClientId=c)
         half_open = self.p["max_opening_mm"] / 2000.0
         for j in (LEFT, RIGHT):
+            # No linearDamping/angularDamping here: PyBullet 3.2.7 ignores the whole call when a
+            # link is given either (tests/plugins/pybullet: the pads' friction and travel).
             pb.changeDynamics(self.hand, j, lateralFriction=PAD_FRICTION, spinningFriction=PAD_SPIN_M,
                               rollingFriction=0.0, jointLowerLimit=0.0, jointUpperLimit=half_open,
-                              linearDamping=0.0, angularDamping=0.0, physicsClientId=c)
+                              physicsClientId=c)
             pb.setJointMotorControl2(self.hand, j, pb.VELOCITY_CONTROL, force=0, physicsClientId=c)
         self.hand_constraint = pb.createConstraint(self.hand, -1, -1, -1, pb.JOINT_FIXED, [0, 0, 0],
                                                    [0, 0, 0], [0, 0, 0.3], physicsClientId=c)

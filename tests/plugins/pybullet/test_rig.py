@@ -35,6 +35,41 @@ def test_the_gripper_opens_wide_enough():
     assert next(p for p in WORLD_PARAMS if p.name == "max_opening_mm").default >= 100.0
 
 
+def test_the_pads_carry_their_friction_spin_and_travel(rig):
+    """PyBullet 3.2.7 drops a whole changeDynamics call on a link given linear/angularDamping;
+    the pads once ran at the default μ = 0.5, without spinning friction or travel limits."""
+    from tacframe_pybullet.world import LEFT, PAD_FRICTION, PAD_SPIN_M, RIGHT
+    r = rig("air", "world.object=board_eraser")
+    w = r.world
+    for side in (LEFT, RIGHT):
+        info = pb.getDynamicsInfo(w.hand, side, physicsClientId=w.client)
+        assert info[1] == PAD_FRICTION and info[7] == PAD_SPIN_M
+    assert pb.getDynamicsInfo(w.obj.body, -1, physicsClientId=w.client)[7] == 0.0  # the gel's
+
+
+def test_a_held_box_slides_at_the_coulomb_load(rig):
+    """Pushed along the pads through its centre of mass, the eraser (μ 0.9 × pad 1.0) held at
+    4 N starts to slide at 2 μ F = 7.2 N, within 10 %, and not before."""
+    r = rig("air", "world.object=board_eraser", "world.grasp_offset_fraction=0")
+    w, g = r.world, r.get("gripper")
+    pb.setGravity(0, 0, 0, physicsClientId=w.client)
+    g.set_force(4.0)
+    w.advance(0.5)
+    ph, Rh = w.hand_pose()
+    rel0 = Rh.T @ (w.object_pose()[0] - ph)
+    onset = None
+    for k in range(int(2.0 / w.dt)):
+        push = 12.0 * k * w.dt / 2.0
+        pb.applyExternalForce(w.obj.body, -1, (push * Rh[:, 0]).tolist(),
+                              w.object_pose()[0].tolist(), pb.WORLD_FRAME, physicsClientId=w.client)
+        w.advance(w.dt)
+        ph, Rh = w.hand_pose()
+        if np.linalg.norm(Rh.T @ (w.object_pose()[0] - ph) - rel0) > 1e-3:
+            onset = push
+            break
+    assert onset == pytest.approx(2 * 0.9 * 4.0, rel=0.1)
+
+
 def test_floating_arm_translates_and_rotates_accurately(rig):
     r = rig("air", "world.object=board_eraser")
     arm, w = r.get("arm"), r.world
