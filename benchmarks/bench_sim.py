@@ -2,7 +2,10 @@
 
 - bare physics: the same scene (table, object, hand) stepped with no drivers attached;
 - tactile emulation: cost per frame for the two 400-marker pads;
-- whole episodes: physics + tactile + controller + host, as a real-time factor.
+- whole episodes: physics + tactile + controller + host, as a real-time factor, next to the
+  same episode's own physics (the time spent inside stepSimulation during it), so the overhead
+  is a ratio for the very scene that ran (contact and grasp change the physics' cost several
+  fold from the bare scene's).
 
 Usage: python benchmarks/bench_sim.py [--objects glue_bottle,glue_stick]
 """
@@ -40,10 +43,26 @@ def bare_physics(m, obj, seconds=5.0):
     return n * w.dt / wall, wall / n * 1e6
 
 
-def episode(m, scenario, obj):
+class StepTimer:
+    """Times every pb.stepSimulation call the world makes (the benchmark's own wrapper)."""
+
+    def __init__(self):
+        import tacframe_pybullet.world as world_module
+        self.module, self.inner, self.seconds = world_module.pb, pb.stepSimulation, 0.0
+        self.module.stepSimulation = self
+
+    def __call__(self, **kw):
+        t0 = time.perf_counter()
+        self.inner(**kw)
+        self.seconds += time.perf_counter() - t0
+
+
+def episode(m, scenario, obj, timer):
     cfg = load(m, scenario, obj, "task.budget_s=20")
     host = Host(cfg, m, quiet=True)
+    timer.seconds = 0.0
     result = host.run()
+    result["physics_s"] = timer.seconds
     tactile = [s.compute_s for _, s in host.rig.tactile()]
     per_frame = (np.array(tactile[0]) + np.array(tactile[1])) * 1e3
     return result, per_frame
@@ -60,13 +79,17 @@ def main():
     rate, step_us = bare_physics(m, objs[0])
     print(f"bare physics ({objs[0]} scene, 240 Hz): {rate:6.1f}x real time, {step_us:.0f} us/step")
     tact = []
+    timer = StepTimer()
     for scenario in ("air", "contact"):
         for obj in objs:
-            r, per_frame = episode(m, scenario, obj)
+            r, per_frame = episode(m, scenario, obj, timer)
             tact.append(per_frame)
-            print(f"episode {scenario:7s} {obj:13s}: {r['duration_s'] / r['wall_s']:6.1f}x real time "
+            rt, rt_phys = r["duration_s"] / r["wall_s"], r["duration_s"] / r["physics_s"]
+            print(f"episode {scenario:7s} {obj:13s}: {rt:6.1f}x real time "
                   f"({r['duration_s']:.1f} s simulated in {r['wall_s']:.2f} s wall, {r['outcome']}); "
-                  f"controller p50 {r['timing']['controller_us_p50']:.0f} us")
+                  f"its physics alone {rt_phys:5.1f}x ({r['physics_s'] / r['wall_s']:.0%} of the wall, "
+                  f"overhead x{rt_phys / rt:.1f}); controller p50 "
+                  f"{r['timing']['controller_us_p50']:.0f} us")
     t = np.concatenate(tact)
     print(f"tactile emulation, two 400-marker pads: p50 {np.percentile(t, 50):.3f} ms, "
           f"p99 {np.percentile(t, 99):.3f} ms per frame ({len(t)} frames)")
