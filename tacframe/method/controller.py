@@ -69,7 +69,6 @@ class Controller:
         self.v0_m_s = phase["speed_mm_s"] / 1000.0
         self.pivot = np.asarray(phase["pivot_axis_hand"], dtype=float)
         self.pivot /= norm(self.pivot)
-        self._pivot_G: np.ndarray | None = None     # the pivot axis in the world, from the arm
         self.direction = 1.0 if phase["target_deg"] >= 0 else -1.0
         g = phase["ablation"]
         self.task_on, self.constraint_on, self.coordinating_on = g != "NTO", g != "NCB", g != "NC"
@@ -90,7 +89,7 @@ class Controller:
             self.opt = FiniteDifferenceOptimiser(
                 q0, phase["fd_eps_task"], phase["learning_rate_task"],
                 phase["probe_interval_cycles"], phase["probe_cycles"],
-                lambda q, q0=renormalise(q0, q0): self._project_task(q, q0),
+                lambda q, q0=renormalise(q0, q0): renormalise(q, q0),
                 max_step=phase["fd_max_step_task"])
         else:
             self.optimising = g != "NOA" and self.coordinating_on
@@ -110,15 +109,6 @@ class Controller:
         self._N = np.eye(3)           # rotation the nominal action would have commanded
         self.cycles = 0
 
-    def _project_task(self, q: np.ndarray, fallback: np.ndarray) -> np.ndarray:
-        """n_task after an update: a unit vector (METHOD.md), and with
-        ``n_task_in_pivot_plane`` without its component along the pivot axis a_G = R_GH a_H. A
-        translation along the pivot axis cannot turn the object about it; what the gradient
-        finds there is the table's friction twisting the object about the other two axes."""
-        if self.p["n_task_in_pivot_plane"] and self._pivot_G is not None:
-            q = q - float(q @ self._pivot_G) * self._pivot_G
-        return renormalise(q, fallback)
-
     # -- features ----------------------------------------------------------------------------
     def features(self, frames: list[TactileFrame]) -> Features:
         per = [sensor_features(f, self.p["contact_threshold_mm"], self.p["max_displacement_mm"])
@@ -130,8 +120,6 @@ class Controller:
         self.cycles += 1
         feats = self.features(obs.frames)
         L = loss(feats.slip_mm, feats.s2_mm, self.p["lambda0_mm"])
-        if self.scenario == "contact":
-            self._pivot_G = obs.arm.rotation @ self.pivot
         plan = self.opt.tick(L) if self.optimising else Plan(NOMINAL, self.opt.q)
         if self.scenario == "contact":
             return self._contact(obs, feats, L, plan)

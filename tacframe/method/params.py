@@ -37,10 +37,6 @@ TASK_PARAMS: tuple[Param, ...] = (
           min=0.0),
     Param("n_task_initial", list, [0.0, 0.0, -1.0],
           "initial task direction n_task, world frame (contact)", shape=(3,), check=_unit_vector),
-    Param("n_task_in_pivot_plane", bool, True,
-          "contact: keep n_task's updates in the plane normal to the pivot axis (a translation "
-          "along that axis cannot turn the object about it; false: all three components, as "
-          "the paper)"),
     Param("insert_direction", list, [0.0, 0.0, -1.0],
           "insert: the world direction the gripper pushes the object along", shape=(3,),
           check=_unit_vector),

@@ -109,18 +109,3 @@ def test_air_NOA_rotates_by_the_initial_n_coor():
 def test_speed_headroom_is_checked():
     with pytest.raises(ConfigError, match="task.speed_mm_s|headroom"):
         run("contact", "CG", cycles=1, speed_mm_s=40.0)
-
-
-@pytest.mark.parametrize("in_plane", [True, False])
-def test_n_task_updates_stay_in_the_pivot_plane_when_asked(in_plane):
-    """n_task_in_pivot_plane: no update gives n_task a component along the pivot axis in the
-    world (the hand is level here, so a_G = a_H = y); without it, these synthetic frames'
-    gradient puts one there."""
-    ctrl, _ = run("contact", "CG", cycles=240, n_task_in_pivot_plane=in_plane)
-    q = ctrl.opt.q
-    assert ctrl.opt.q is not None and np.linalg.norm(q) == pytest.approx(1.0)
-    assert not np.allclose(q, [0.0, 0.0, -1.0])           # it was updated
-    if in_plane:
-        assert abs(q[1]) < 1e-12
-    else:
-        assert abs(q[1]) > 1e-6
