@@ -33,6 +33,8 @@ class ObjectSpec:
     extra: dict = field(default_factory=dict)
 
 
+# The objects' own spinning friction: 0. The torsion of the contact patch is the gel's, set on
+# the pads (world.PAD_SPIN_M); Bullet adds spin_obj × μ_pad to it, which would count it twice.
 SPIN_M = 0.0
 
 BUILTIN = {

@@ -9,9 +9,10 @@ Physics parameters and why (``docs/simulation.md`` has the full table):
 - **gel pads**: lateral friction μ_pad = 1.0 (silicone on dry surfaces is grippy); the contact
   uses PyBullet's default stiff contact so the rigid-body slip law stays Coulomb; the gel's
   compliance lives in the tactile model, which does not feed back into the physics.
-- **spinning friction 0** on objects and pads: torsion at the pads comes from the per-point lateral
-  friction over the contact manifold, as a real patch would; a separate spinning coefficient would
-  double-count it.
+- **spinning friction on the pads only** (``PAD_SPIN_M``, objects 0): the gel patch's torsional
+  friction around each contact point. Bullet combines spin_A μ_B + spin_B μ_A, so each point
+  resists μ_object (2/3) a N of torsion; without it a line or point contact (a cylinder, the
+  mouse) has no torsional grip at all.
 - **table**: PyBullet's plane, μ = 0.6 (laminate).
 
 The hand frame H has its origin at the grasp centre between the pads; the fingers close along
