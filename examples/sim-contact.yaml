@@ -1,6 +1,6 @@
 # Reorientation against the table (METHOD.md, contact scenario) on the PyBullet rig.
-# The object is grasped tilted, its short end resting on the table; pushing against the table
-# turns it about the pivot axis.
+# The object is grasped tilted, its far end resting on the table (world.contact_end: long);
+# pushing against the table turns it about the pivot axis.
 world:
   driver: pybullet
   object: glue_bottle

@@ -36,8 +36,12 @@ WORLD_PARAMS = (
           "length", min=0.0, max=0.45),
     Param("air_tilt_deg", float, 0.0, "initial tilt of the long axis, its longer +x side raised (air)",
           "deg", min=-80, max=80),
-    Param("contact_tilt_deg", float, 45.0, "initial tilt of the long axis (contact): the short "
-          "end rests on the table", "deg", min=5, max=85),
+    Param("contact_tilt_deg", float, 45.0, "initial tilt of the long axis (contact), its "
+          "contact_end resting on the table", "deg", min=5, max=85),
+    Param("contact_end", str, "long", "contact: which end rests on the table, the one far from "
+          "the grasp (long: the table's push has a lever of about half the length) or the near "
+          "one (short: for a thick object the contact lands almost under the grasp)",
+          choices=("long", "short")),
     Param("contact_depth_m", float, 0.0005, "how far the resting end starts pressed into the table",
           "m", min=0.0, max=0.005),
     Param("max_opening_mm", float, 110.0, "maximum finger opening", "mm", min=20.0, max=200.0),

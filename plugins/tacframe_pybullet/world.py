@@ -274,7 +274,10 @@ class PyBulletWorld:
         hand_pos, R_GH, R_HO = self.initial_layout()
         L, W, H = self.obj.size_m
         offset = self.p["grasp_offset_fraction"] * L
-        # The grasp point in the object's canonical frame, relative to the centre of mass.
+        # The grasp point in the object's canonical frame, relative to the centre of mass: on the
+        # -x side, which the tilt lowers; in contact with the long end down, on the +x side.
+        if self.scenario == "contact" and self.p["contact_end"] == "long":
+            offset = -offset
         grasp_K = np.array([-offset, 0.0, 0.0])
         R_GO = R_GH @ R_HO
         obj_pos = hand_pos - R_GO @ (self.R_OK.T @ grasp_K)

@@ -70,6 +70,22 @@ def test_a_held_box_slides_at_the_coulomb_load(rig):
     assert onset == pytest.approx(2 * 0.9 * 4.0, rel=0.1)
 
 
+@pytest.mark.parametrize("obj, end, lever_min_m, lever_max_m", [
+    ("board_eraser", "long", 0.045, 0.07), ("board_eraser", "short", 0.0, 0.012),
+    ("glue_bottle", "long", 0.04, 0.07), ("glue_bottle", "short", 0.0, 0.015)])
+def test_the_contact_layout_rests_the_chosen_end_on_the_table(rig, obj, end, lever_min_m,
+                                                              lever_max_m):
+    """contact_end: long puts the table contact about half the object's length from the grasp
+    (horizontally); short puts it almost under the grasp (the layout before session 3)."""
+    r = rig("contact", f"world.object={obj}", f"world.contact_end={end}")
+    w = r.world
+    near = pb.getClosestPoints(w.obj.body, w.plane, 0.01, physicsClientId=w.client)
+    assert near, "the object's low end is at the table"
+    contact = np.mean([cp[5] for cp in near], axis=0)
+    lever = abs(contact[0] - w.hand_pose()[0][0])
+    assert lever_min_m < lever < lever_max_m
+
+
 def test_floating_arm_translates_and_rotates_accurately(rig):
     r = rig("air", "world.object=board_eraser")
     arm, w = r.get("arm"), r.world
