@@ -39,6 +39,7 @@ PAD_FRICTION = 1.0
 # scales it by the object's friction.
 PAD_SPIN_M = 0.003
 LEFT, RIGHT = 0, 1                      # link indices of the pads (left at +y, right at -y)
+FINGER_COUPLING_MAX_N = 1000.0          # what the finger linkage bears along the closing axis
 
 # Sensor frame C of each pad in the hand frame: x_C = x_H, z_C toward the object, y_C = z_C × x_C.
 R_HC = {LEFT: np.array([[1.0, 0, 0], [0, 0, -1], [0, 1, 0]]),
@@ -206,6 +207,15 @@ class PyBulletWorld:
                               rollingFriction=0.0, jointLowerLimit=0.0, jointUpperLimit=half_open,
                               physicsClientId=c)
             pb.setJointMotorControl2(self.hand, j, pb.VELOCITY_CONTROL, force=0, physicsClientId=c)
+        # The fingers of a parallel gripper are coupled (a linkage or a rack): they close and open
+        # symmetrically, so a load along the closing axis cannot shove the object and both pads
+        # sideways. A gear constraint q_left = q_right stands for it; without it a 2 N side load
+        # drifted a held stick 11.5 mm off centre (tests/plugins/pybullet/test_rig.py).
+        self.finger_coupling = pb.createConstraint(self.hand, LEFT, self.hand, RIGHT, pb.JOINT_GEAR,
+                                                   [0, 1, 0], [0, 0, 0], [0, 0, 0],
+                                                   physicsClientId=c)
+        pb.changeConstraint(self.finger_coupling, gearRatio=-1, maxForce=FINGER_COUPLING_MAX_N,
+                            physicsClientId=c)
         self.hand_constraint = pb.createConstraint(self.hand, -1, -1, -1, pb.JOINT_FIXED, [0, 0, 0],
                                                    [0, 0, 0], [0, 0, 0.3], physicsClientId=c)
         pb.changeConstraint(self.hand_constraint, maxForce=self.p["arm_max_force_n"],

@@ -86,6 +86,20 @@ def test_the_contact_layout_rests_the_chosen_end_on_the_table(rig, obj, end, lev
     assert lever_min_m < lever < lever_max_m
 
 
+def test_the_fingers_are_coupled_so_a_side_load_does_not_shove_the_object(rig):
+    r = rig("air", "world.object=glue_stick")
+    w, c = r.world, r.world.client
+    pb.setGravity(0, 0, 0, physicsClientId=c)
+    _, Rh = w.hand_pose()
+    for _ in range(240):
+        pb.applyExternalForce(w.obj.body, -1, (2.0 * Rh[:, 1]).tolist(),
+                              w.object_pose()[0].tolist(), pb.WORLD_FRAME, physicsClientId=c)
+        w.advance(w.dt)
+    q = [pb.getJointState(w.hand, j, physicsClientId=c)[0] for j in (0, 1)]
+    assert abs(q[0] - q[1]) < 2e-4                     # symmetric, as a linkage keeps them
+    assert r.get("gripper").state().force_n == pytest.approx(10.0, rel=0.03)
+
+
 def test_floating_arm_translates_and_rotates_accurately(rig):
     r = rig("air", "world.object=board_eraser")
     arm, w = r.get("arm"), r.world
