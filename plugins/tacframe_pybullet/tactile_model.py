@@ -39,10 +39,11 @@ class GelParams:
     rows: int = 20
     cols: int = 20
     pitch_mm: float = 1.2
+    # The driver's defaults (plugin.py TACTILE_PARAMS), documented in docs/tactile-model.md.
     normal_stiffness_n_per_mm: float = 0.1     # k_n per marker
-    shear_stiffness_n_per_mm: float = 0.05     # k_t per marker
-    contact_radius_mm: float = 2.0             # a0: patch growth at 1 N
-    friction: float = 0.8                      # μ between gel and object
+    shear_stiffness_n_per_mm: float = 0.1      # k_t per marker
+    contact_radius_mm: float = 3.0             # a0: patch growth at 1 N
+    friction: float = 1.0                      # μ between gel and object
 
 
 def marker_grid(g: GelParams) -> np.ndarray:

@@ -6,7 +6,8 @@ from tacframe import TactileFrame
 from tacframe.method.features import sensor_features
 from tacframe_pybullet import tactile_model as tm
 
-G = tm.GelParams()
+# Signatures hold for any parameters; these are a softer, less grippy gel than the defaults.
+G = tm.GelParams(shear_stiffness_n_per_mm=0.05, contact_radius_mm=2.0, friction=0.8)
 GRID = tm.marker_grid(G)
 SQUARE = np.array([[-11.0, -11.0], [11.0, -11.0], [11.0, 11.0], [-11.0, 11.0]])
 
