@@ -54,10 +54,6 @@ def marker_grid(g: GelParams) -> np.ndarray:
     return np.stack([xx.ravel(), yy.ravel()], axis=1)
 
 
-def _cross2(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
-
-
 def _as_complex(xy: np.ndarray) -> np.ndarray:
     """(N, 2) float64 -> (N,) complex128 x + i y, a view when the array is C-contiguous."""
     return np.ascontiguousarray(xy, dtype=float).view(np.complex128).ravel()

@@ -45,6 +45,11 @@ def test_the_pads_carry_their_friction_spin_and_travel(rig):
         info = pb.getDynamicsInfo(w.hand, side, physicsClientId=w.client)
         assert info[1] == PAD_FRICTION and info[7] == PAD_SPIN_M
     assert pb.getDynamicsInfo(w.obj.body, -1, physicsClientId=w.client)[7] == 0.0  # the gel's
+    r.get("gripper").release()                  # an opening force on both pads: to the travel end
+    w.advance(1.0)
+    half_open = w.p["max_opening_mm"] / 2000.0
+    for side in (LEFT, RIGHT):
+        assert pb.getJointState(w.hand, side, physicsClientId=w.client)[0] <= half_open + 1e-3
 
 
 def test_a_held_box_slides_at_the_coulomb_load(rig):
