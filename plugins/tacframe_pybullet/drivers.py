@@ -5,6 +5,7 @@ Each driver reads only what its real counterpart would measure; the controller s
 from __future__ import annotations
 
 import math
+import time
 from collections import deque
 
 import numpy as np
@@ -150,35 +151,30 @@ class SimTactileSensor:
         self._queue.append((t + self.latency_s, frame))
 
     def measure(self, t: float) -> TactileFrame:
-        import time
         t0 = time.perf_counter()
         w = self.world
         o_C, R_GC = w.pad_pose(self.side)
         R_GC = R_GC @ self.R_HC          # the link frame is aligned with H; C adds the pad's axes
         cps = pad_contacts(w, self.side)
-        fn = 0.0
-        pts = []
-        f_pad = np.zeros(3)
-        per_point = []
-        for cp in cps:
-            if cp[9] <= 0:
-                continue
-            x = R_GC.T @ (np.array(cp[6]) - o_C) * 1000.0          # positionOnB, mm in C
-            # The whole contact force on the pad, in C: the normal force along -n (n points from
-            # the pad to the object; on a curved object it tilts off the pad's normal) plus the
-            # lateral friction, which PyBullet reports as the force on B, the pad (checked by
-            # pushing a held object: tests/plugins/pybullet). The flat gel is pressed by the
-            # part along -z_C and sheared by the part in its plane.
-            force = R_GC.T @ (-cp[9] * np.array(cp[7]) + cp[10] * np.array(cp[11])
-                              + cp[12] * np.array(cp[13]))
-            if force[2] >= 0:
-                continue
-            fn += -force[2]
-            pts.append(x[:2])
-            per_point.append((x[:2], force[:2]))
-            f_pad += force
-        contact_xy = np.array(pts) if pts else np.zeros((0, 2))
-        p = tm.pressure(self.grid, contact_xy, fn, self.g)
+        # Per contact point, in C (mm, N): positionOnB, and the whole contact force on the pad:
+        # the normal force along -n (n points from the pad to the object; on a curved object it
+        # tilts off the pad's normal) plus the lateral friction, which PyBullet reports as the
+        # force on B, the pad (checked by pushing a held object: tests/plugins/pybullet). The
+        # flat gel is pressed by the part along -z_C and sheared by the part in its plane.
+        rows = [cp for cp in cps if cp[9] > 0]
+        if rows:
+            a = np.array([(*cp[6], *cp[7], *cp[11], *cp[13], cp[9], cp[10], cp[12])
+                          for cp in rows])
+            x = (a[:, 0:3] - o_C) @ R_GC * 1000.0
+            force = (a[:, 3:6] * -a[:, 12:13] + a[:, 6:9] * a[:, 13:14]
+                     + a[:, 9:12] * a[:, 14:15]) @ R_GC
+            pressing = force[:, 2] < 0
+            x, force = x[pressing, :2], force[pressing]
+        else:
+            x, force = np.zeros((0, 2)), np.zeros((0, 3))
+        fn = float(-force[:, 2].sum())
+        f_pad_t = force[:, :2].sum(axis=0)
+        p = tm.pressure(self.grid, x, fn, self.g)
         # The object's rigid motion relative to the pad since the last frame, in C (mm).
         pos_K, R_GK = w.object_pose()
         R_CO = R_GC.T @ R_GK
@@ -190,21 +186,21 @@ class SimTactileSensor:
             motion = tm.relative_surface_motion(self.grid, R_d, p_CO - R_d @ self._p_CO_prev)
         self._R_CO_prev, self._p_CO_prev = R_CO, p_CO
         moment = 0.0
-        if per_point and fn > 0:
-            c = (p @ self.grid) / p.sum() if p.sum() > 0 else np.zeros(2)
-            for x, f in per_point:
-                r = x - c
-                moment += r[0] * f[1] - r[1] * f[0]
-        dt_xy, diag = tm.tangential_field(self.grid, p, f_pad[:2], moment, self.state, motion, self.g)
-        d = np.empty((len(self.grid), 3))
-        d[:, :2] = dt_xy
-        d[:, 2] = -p / self.g.normal_stiffness_n_per_mm
-        if self.noise_mm > 0:
-            d += self.rng.normal(0.0, self.noise_mm, d.shape)
-        valid = np.ones(len(d), bool)
+        total = p.sum()
+        if len(x) and fn > 0 and total > 0:
+            r = x - (p @ self.grid) / total          # from the pressure centroid
+            moment = float((r[:, 0] * force[:, 1] - r[:, 1] * force[:, 0]).sum())
+        dt_xy, diag = tm.tangential_field(self.grid, p, f_pad_t, moment, self.state, motion, self.g)
+        n = len(self.grid)
+        d = self.rng.normal(0.0, self.noise_mm, (n, 3)) if self.noise_mm > 0 else np.zeros((n, 3))
+        d[:, :2] += dt_xy
+        d[:, 2] -= p / self.g.normal_stiffness_n_per_mm
+        valid = np.ones(n, bool)
         if self.dropout > 0:
-            valid &= self.rng.random(len(d)) >= self.dropout
-        forces = np.column_stack([self.g.shear_stiffness_n_per_mm * dt_xy, p])
+            valid &= self.rng.random(n) >= self.dropout
+        forces = np.empty((n, 3))
+        np.multiply(dt_xy, self.g.shear_stiffness_n_per_mm, out=forces[:, :2])
+        forces[:, 2] = p
         self._index += 1
         frame = TactileFrame(self.role, self._index, t, self.grid3 + d, d, valid, forces_n=forces,
                              extras={"stuck_fraction": diag["stuck_fraction"],
