@@ -11,6 +11,15 @@ import numpy as np
 from tacframe_record.reader import read
 
 
+def _task_value(task: dict, key: str) -> float:
+    """A task key as the run used it: the first phase's, else the task's, else the default
+    (tacframe.method.params, the one place defaults live)."""
+    from tacframe.method.params import TASK_PARAMS
+    phase = (task.get("phases") or [{}])[0]
+    default = next(p.default for p in TASK_PARAMS if p.name == key)
+    return float(phase.get(key, task.get(key, default)))
+
+
 def plot(path: str, out: str) -> dict:
     import matplotlib
     matplotlib.use("Agg")
@@ -18,8 +27,7 @@ def plot(path: str, out: str) -> dict:
     topics, complete = read(path)
     meta = (topics.get("/meta") or [{}])[0]
     task = ((meta.get("config") or {}).get("task") or {})
-    tol = float(task.get("success_tolerance_deg", 5.0))
-    d_lim = float(task.get("slip_threshold_mm", 0.12))
+    tol, d_lim = _task_value(task, "success_tolerance_deg"), _task_value(task, "slip_threshold_mm")
     pose = topics.get("/pose", [])
     cmd = [c for c in topics.get("/command", []) if "force_n" in c]
     feats = topics.get("/features", [])
@@ -71,4 +79,5 @@ def plot(path: str, out: str) -> dict:
     plt.close(fig)
     series = {"error": len(err), "force": len(cmd), "S1": len(feats), "S2": len(feats),
               "probes": len(probes), "updates": len(updates)}
-    return {"cycles": len(cmd), "complete": complete, "out": out, "series": series}
+    return {"cycles": len(cmd), "complete": complete, "out": out, "series": series,
+            "d_lim_mm": d_lim, "tolerance_deg": tol}

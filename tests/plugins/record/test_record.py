@@ -86,6 +86,8 @@ def test_plot_draws_the_episode(recorded, tmp_path):
     assert out.stat().st_size > 20_000
     assert all(info["series"][k] > 10 for k in ("error", "force", "S1", "S2"))
     assert info["series"]["probes"] > 0
+    from tacframe.method.params import TASK_PARAMS
+    assert info["d_lim_mm"] == next(p.default for p in TASK_PARAMS if p.name == "slip_threshold_mm")
     import matplotlib.image as mpimg
     img = mpimg.imread(out)
     assert img.shape[0] > 400 and img[..., :3].std() > 0.05     # not a blank canvas
