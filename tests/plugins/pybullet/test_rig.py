@@ -105,6 +105,34 @@ def test_the_fingers_are_coupled_so_a_side_load_does_not_shove_the_object(rig):
     assert r.get("gripper").state().force_n == pytest.approx(10.0, rel=0.03)
 
 
+def test_d_lim_sits_between_own_load_shear_and_gross_slip_shear(rig):
+    """The reason for the default d_lim (tacframe.method.params): a held mouse's own weight at a
+    6 N grip shears the gels less than d_lim, and a box face sliding through a 10 N grip shears
+    them more. If the tactile model or the physics moves either, this says so."""
+    from tacframe.method.params import TASK_PARAMS
+    d_lim = next(p.default for p in TASK_PARAMS if p.name == "slip_threshold_mm")
+
+    def hand_slip(r):
+        feats = [sensor_features(s.read()) for _, s in r.tactile()]
+        return hand_features(feats, [R_HC[s.side] for _, s in r.tactile()],
+                             np.array([0, 1.0, 0]), 1.0).slip_mm
+
+    quiet = ("tactile.left.noise_mm=0", "tactile.right.noise_mm=0")
+    mouse = rig("air", "world.object=mouse", *quiet)
+    mouse.get("gripper").set_force(6.0)
+    mouse.world.advance(1.0)
+    assert 0.05 < hand_slip(mouse) < d_lim            # measured 0.110 mm
+    eraser = rig("air", "world.object=board_eraser", "world.grasp_offset_fraction=0", *quiet)
+    w = eraser.world
+    pb.setGravity(0, 0, 0, physicsClientId=w.client)
+    pos, _ = w.object_pose()                         # the eraser pinned where it is; the hand
+    pb.createConstraint(w.obj.body, -1, -1, -1, pb.JOINT_POINT2POINT, [0, 0, 0], [0, 0, 0],
+                        pos.tolist(), physicsClientId=w.client)   # drags the pads over it
+    eraser.get("arm").translate(np.array([0.004, 0.0, 0.0]), 0.005)
+    w.advance(0.6)
+    assert hand_slip(eraser) > d_lim                  # measured 0.212 mm
+
+
 def test_floating_arm_translates_and_rotates_accurately(rig):
     r = rig("air", "world.object=board_eraser")
     arm, w = r.get("arm"), r.world
