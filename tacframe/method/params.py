@@ -32,8 +32,9 @@ TASK_PARAMS: tuple[Param, ...] = (
     Param("force_step_n", float, 0.05, "ΔF: the grip-force step per cycle", "N", min=0.0),
     # d_lim has to sit above the mean shear a held object's own load makes (the mouse: 0.11 mm on
     # its ~40-marker patch at 6 N) and below the mean shear at gross slip of the widest patch (a
-    # box face over all 400 markers at 10 N: μ F / (k_t N) = 0.22 mm); 0.15 is about their
-    # geometric mean. A CG sweep over 0.08-0.18 mm is in README's findings.
+    # box face over all 400 markers at 10 N: μ F / (k_t N) = 0.22 mm, measured 0.21); 0.15 is
+    # about their geometric mean. Both measured in tests/plugins/pybullet/test_rig.py; a CG sweep
+    # over 0.08-0.18 mm is in README's findings.
     Param("slip_threshold_mm", float, 0.15, "d_lim: the slip threshold on |S1|", "mm", min=0.0),
     Param("coordinating_deadband_mm", float, 0.15,
           "v2 acts only while |S1| exceeds this (default: d_lim): the conflict it resolves exists "
