@@ -98,6 +98,14 @@ def _check_shape(value: Any, shape: tuple[int, ...], key: str) -> None:
         _check_shape(item, shape[1:], key)
 
 
+def default_of(params: Sequence[Param], name: str) -> Any:
+    """The declared default of parameter ``name``: the one place a default lives."""
+    for p in params:
+        if p.name == name:
+            return p.default
+    raise KeyError(name)
+
+
 def did_you_mean(word: str, known: Iterable[str]) -> str:
     """' (did you mean 'x'?)' for the closest known word, or ''."""
     close = difflib.get_close_matches(word, list(known), n=1, cutoff=0.6)

@@ -15,9 +15,9 @@ def _task_value(task: dict, key: str) -> float:
     """A task key as the run used it: the first phase's, else the task's, else the default
     (tacframe.method.params, the one place defaults live)."""
     from tacframe.method.params import TASK_PARAMS
+    from tacframe.params import default_of
     phase = (task.get("phases") or [{}])[0]
-    default = next(p.default for p in TASK_PARAMS if p.name == key)
-    return float(phase.get(key, task.get(key, default)))
+    return float(phase.get(key, task.get(key, default_of(TASK_PARAMS, key))))
 
 
 def plot(path: str, out: str) -> dict:

@@ -32,7 +32,8 @@ def test_the_gripper_applies_the_commanded_force(rig, force_n):
 
 def test_the_gripper_opens_wide_enough():
     from tacframe_pybullet.plugin import WORLD_PARAMS
-    assert next(p for p in WORLD_PARAMS if p.name == "max_opening_mm").default >= 100.0
+    from tacframe.params import default_of
+    assert default_of(WORLD_PARAMS, "max_opening_mm") >= 100.0
 
 
 def test_the_pads_carry_their_friction_spin_and_travel(rig):
@@ -110,7 +111,8 @@ def test_d_lim_sits_between_own_load_shear_and_gross_slip_shear(rig):
     6 N grip shears the gels less than d_lim, and a box face sliding through a 10 N grip shears
     them more. If the tactile model or the physics moves either, this says so."""
     from tacframe.method.params import TASK_PARAMS
-    d_lim = next(p.default for p in TASK_PARAMS if p.name == "slip_threshold_mm")
+    from tacframe.params import default_of
+    d_lim = default_of(TASK_PARAMS, "slip_threshold_mm")
 
     def hand_slip(r):
         feats = [sensor_features(s.read()) for _, s in r.tactile()]

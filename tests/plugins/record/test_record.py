@@ -87,7 +87,8 @@ def test_plot_draws_the_episode(recorded, tmp_path):
     assert all(info["series"][k] > 10 for k in ("error", "force", "S1", "S2"))
     assert info["series"]["probes"] > 0
     from tacframe.method.params import TASK_PARAMS
-    assert info["d_lim_mm"] == next(p.default for p in TASK_PARAMS if p.name == "slip_threshold_mm")
+    from tacframe.params import default_of
+    assert info["d_lim_mm"] == default_of(TASK_PARAMS, "slip_threshold_mm")
     import matplotlib.image as mpimg
     img = mpimg.imread(out)
     assert img.shape[0] > 400 and img[..., :3].std() > 0.05     # not a blank canvas
