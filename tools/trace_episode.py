@@ -17,9 +17,6 @@ from tacframe.method.params import PHASE_PARAMS, TASK_PARAMS
 from tacframe.plugins import default_manager
 
 
-DEBUG_RV = bool(__import__("os").environ.get("DEBUG_RV"))
-
-
 class Trace:
     def __init__(self, every):
         self.every, self.R0 = every, None
@@ -33,9 +30,9 @@ class Trace:
             return
         rv = np.degrees(rotvec_from_matrix(record.pose.rotation @ self.R0.T))
         ang, off = rv[1], math.hypot(rv[0], rv[2])
-        if DEBUG_RV: print(np.round(rv, 1), np.round(np.degrees(rotvec_from_matrix(record.pose.rotation)), 1))
         f = c.features
-        print(f"t={record.t_s:6.2f} angle={ang:6.1f}° off-axis={off:4.1f}° slip={record.pose.slip_mm or 0:5.1f}mm "
+        print(f"t={record.t_s:6.2f} angle={ang:6.1f}° off-axis={off:4.1f}° "
+              f"slip={record.pose.slip_mm or 0:5.1f}mm "
               f"F={c.grip_force_n:5.2f}N (measured {record.grip.force_n:5.2f}) "
               f"|S1|={f.slip_mm:.3f} S2={f.s2_mm:+.3f} L={c.loss:+.4f} {c.plan:7s} "
               f"q={np.round(c.parts['q'], 3)} hand={np.round(record.arm.position_m * 1000, 1)}mm")
