@@ -1,8 +1,14 @@
 """The MCAP recorder: an observer registered for one run by ``tacframe run --record PATH``.
 
-Crash safety: messages go into LZ4 chunks of ``CHUNK_BYTES``; the file object is flushed every
-``FLUSH_CYCLES`` cycles, so a process killed with SIGKILL leaves every finished chunk on disk,
-readable with the ``mcap`` stream reader (the summary at the end is what a kill loses).
+Each hook takes its snapshot at once (small messages are encoded to JSON bytes, tactile arrays
+are copied) and queues it; every ``FLUSH_CYCLES`` cycles the queue is encoded, written and the
+file flushed. Doing the MCAP writing and the base64 of the marker arrays for 15 cycles in one go
+costs about a quarter less than cycle by cycle (the same work, with the interpreter's and the
+CPU's caches warm: benchmarks/bench_record.py).
+
+Crash safety: messages go into uncompressed chunks of ``CHUNK_BYTES``, so a process killed with
+SIGKILL leaves every chunk finished by the last flush on disk, readable with the ``mcap`` stream
+reader. A kill loses at most the last ``FLUSH_CYCLES`` cycles (0.5 s at 30 Hz) and the summary.
 """
 from __future__ import annotations
 
@@ -50,6 +56,7 @@ class McapRecorder:
         self.encode_s = 0.0     # every hook's own time, and the file's opening and closing
         self._closed = False
         self._refs: dict = {}
+        self._queue: list[tuple[int, int, bytes | _FrameCopy]] = []   # channel, ns, data
 
     def _channel(self, topic: str) -> int:
         cid = self._channels.get(topic)
@@ -66,8 +73,17 @@ class McapRecorder:
         return cid
 
     def _write(self, topic: str, t_s: float, payload: dict) -> None:
-        ns = int(round(t_s * 1e9))
-        self._w.add_message(self._channel(topic), ns, codec.dumps(payload), ns)
+        self._queue.append((self._channel(topic), int(round(t_s * 1e9)), codec.dumps(payload)))
+
+    def _drain(self) -> None:
+        """Encode what is queued, hand it to the MCAP writer and flush the file."""
+        add = self._w.add_message
+        for cid, ns, data in self._queue:
+            if type(data) is _FrameCopy:
+                data = codec.tactile_json(data.t_s, data, data.reference)
+            add(cid, ns, data, ns)
+        self._queue.clear()
+        self._f.flush()
 
     @tacframe.hookimpl
     def tacframe_episode_start(self, info: dict) -> None:
@@ -83,9 +99,8 @@ class McapRecorder:
         for f in record.frames:
             if f is None:
                 continue
-            ref = self._reference(t, f)
-            self._w.add_message(self._channel(f"/tactile/{f.sensor_id}"), ns,
-                                codec.tactile_json(t, f, ref), ns)
+            self._queue.append((self._channel(f"/tactile/{f.sensor_id}"), ns,
+                                _FrameCopy(t, f, self._reference(t, f))))
         g, a = record.grip, record.arm
         self._write("/state/gripper", t, {"t_s": t, "opening_mm": g.opening_mm, "force_n": g.force_n,
                                           "timestamp_s": g.timestamp_s, "fault": g.fault})
@@ -115,7 +130,7 @@ class McapRecorder:
         self._write("/command", t, cmd)
         self._cycles += 1
         if self._cycles % FLUSH_CYCLES == 0:
-            self._f.flush()
+            self._drain()
         self.encode_s += time.perf_counter() - t0
 
     def _reference(self, t: float, frame):
@@ -124,8 +139,7 @@ class McapRecorder:
         ref = self._refs.get(frame.sensor_id)
         if ref is None:
             ref = frame.extras.get("reference_mm")       # a driver that knows its reference
-            if ref is None:
-                ref = frame.positions_mm - frame.displacements_mm
+            ref = frame.positions_mm - frame.displacements_mm if ref is None else np.array(ref)
             if not np.array_equal(ref + frame.displacements_mm, frame.positions_mm):
                 self._refs[frame.sensor_id] = False
                 return None
@@ -152,8 +166,26 @@ class McapRecorder:
     def close(self) -> None:
         if not self._closed:
             self._closed = True
+            self._drain()
             self._w.finish()
             self._f.close()
+
+
+class _FrameCopy:
+    """What :func:`codec.tactile_json` reads of a frame, with the arrays copied: the host may
+    reuse its arrays after the hook returns. Positions are left out when ``reference`` stands in."""
+
+    __slots__ = ("t_s", "sensor_id", "frame_index", "timestamp_s", "positions_mm",
+                 "displacements_mm", "valid", "contact", "reference")
+
+    def __init__(self, t_s: float, frame, reference):
+        self.t_s, self.sensor_id = t_s, frame.sensor_id
+        self.frame_index, self.timestamp_s = frame.frame_index, frame.timestamp_s
+        self.positions_mm = None if reference is not None else frame.positions_mm.copy()
+        self.displacements_mm = frame.displacements_mm.copy()
+        self.valid = frame.valid.copy()
+        self.contact = None if frame.contact is None else frame.contact.copy()
+        self.reference = reference
 
 
 class PlottingRecorder(McapRecorder):
