@@ -55,14 +55,24 @@ def dumps(obj) -> bytes:
 
 
 def _has_nonfinite(obj) -> bool:
-    if isinstance(obj, float):
-        return not math.isfinite(obj)
-    if isinstance(obj, dict):
-        return any(_has_nonfinite(v) for v in obj.values())
-    if isinstance(obj, (list, tuple)):
-        return any(_has_nonfinite(v) for v in obj)
-    if isinstance(obj, np.ndarray) and obj.dtype.kind == "f":
-        return not bool(np.isfinite(obj).all())
+    """Whether any float in the message is NaN or infinite (a message's None fields also come
+    out as null, so the fast path needs this). Iterative: messages nest a level or two."""
+    stack = [obj]
+    while stack:
+        o = stack.pop()
+        t = type(o)
+        if t is float:
+            if not math.isfinite(o):
+                return True
+        elif t is dict:
+            stack.extend(o.values())
+        elif t is list or t is tuple:
+            stack.extend(o)
+        elif isinstance(o, np.ndarray):
+            if o.dtype.kind == "f" and not np.isfinite(o).all():
+                return True
+        elif isinstance(o, float) and not math.isfinite(o):    # np.float64 and other subclasses
+            return True
     return False
 
 

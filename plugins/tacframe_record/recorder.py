@@ -140,7 +140,7 @@ class McapRecorder:
         if ref is None:
             ref = frame.extras.get("reference_mm")       # a driver that knows its reference
             ref = frame.positions_mm - frame.displacements_mm if ref is None else np.array(ref)
-            if not np.array_equal(ref + frame.displacements_mm, frame.positions_mm):
+            if not _rebuilds(ref, frame):
                 self._refs[frame.sensor_id] = False
                 return None
             self._refs[frame.sensor_id] = ref
@@ -148,7 +148,7 @@ class McapRecorder:
                         {"sensor_id": frame.sensor_id, "reference_mm": codec.pack(ref)})
         elif ref is False:
             return None
-        return ref if np.array_equal(ref + frame.displacements_mm, frame.positions_mm) else None
+        return ref if _rebuilds(ref, frame) else None
 
     @tacframe.hookimpl
     def tacframe_event(self, event: dict) -> None:
@@ -169,6 +169,14 @@ class McapRecorder:
             self._drain()
             self._w.finish()
             self._f.close()
+
+
+def _rebuilds(ref: np.ndarray, frame) -> bool:
+    """reference + displacements == positions, bit for bit (NaN never equals: such a frame keeps
+    its positions)."""
+    d = frame.displacements_mm
+    return ref.shape == d.shape == frame.positions_mm.shape and \
+        bool(np.equal(ref + d, frame.positions_mm).all())
 
 
 class _FrameCopy:
