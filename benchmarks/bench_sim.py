@@ -7,7 +7,7 @@
   is a ratio for the very scene that ran (contact and grasp change the physics' cost several
   fold from the bare scene's).
 
-Usage: python benchmarks/bench_sim.py [--objects glue_bottle,glue_stick]
+Usage: python benchmarks/bench_sim.py [--objects glue_bottle,glue_stick] [--set K=V]...
 """
 import argparse
 import os
@@ -28,8 +28,8 @@ def load(m, scenario, obj, *extra):
                        task_params=TASK_PARAMS, phase_params=PHASE_PARAMS)
 
 
-def bare_physics(m, obj, seconds=5.0):
-    rig = Rig(load(m, "air", obj), m.registry)
+def bare_physics(m, obj, overrides=(), seconds=5.0):
+    rig = Rig(load(m, "air", obj, *overrides), m.registry)
     rig.build()
     rig.world.open()           # the world alone: no gripper, arm or sensor hooks
     w = rig.world
@@ -40,7 +40,7 @@ def bare_physics(m, obj, seconds=5.0):
         pb.stepSimulation(physicsClientId=w.client)
     wall = time.perf_counter() - t0
     w.close()
-    return n * w.dt / wall, wall / n * 1e6
+    return n * w.dt / wall, wall / n * 1e6, 1.0 / w.dt
 
 
 class StepTimer:
@@ -57,8 +57,8 @@ class StepTimer:
         self.seconds += time.perf_counter() - t0
 
 
-def episode(m, scenario, obj, timer):
-    cfg = load(m, scenario, obj, "task.budget_s=20")
+def episode(m, scenario, obj, timer, overrides=()):
+    cfg = load(m, scenario, obj, "task.budget_s=20", *overrides)
     host = Host(cfg, m, quiet=True)
     timer.seconds = 0.0
     result = host.run()
@@ -71,18 +71,19 @@ def episode(m, scenario, obj, timer):
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--objects", default="glue_bottle,glue_stick,board_eraser")
+    ap.add_argument("--set", dest="overrides", action="append", default=[], metavar="K=V")
     args = ap.parse_args()
     if hasattr(os, "sched_setaffinity"):
         os.sched_setaffinity(0, {0})
     m = default_manager()
     objs = args.objects.split(",")
-    rate, step_us = bare_physics(m, objs[0])
-    print(f"bare physics ({objs[0]} scene, 240 Hz): {rate:6.1f}x real time, {step_us:.0f} us/step")
+    rate, step_us, hz = bare_physics(m, objs[0], args.overrides)
+    print(f"bare physics ({objs[0]} scene, {hz:.0f} Hz): {rate:6.1f}x real time, {step_us:.0f} us/step")
     tact = []
     timer = StepTimer()
     for scenario in ("air", "contact"):
         for obj in objs:
-            r, per_frame = episode(m, scenario, obj, timer)
+            r, per_frame = episode(m, scenario, obj, timer, args.overrides)
             tact.append(per_frame)
             rt, rt_phys = r["duration_s"] / r["wall_s"], r["duration_s"] / r["physics_s"]
             print(f"episode {scenario:7s} {obj:13s}: {rt:6.1f}x real time "

@@ -6,7 +6,7 @@ Slide onset: 1 mm of relative motion. Turn onset: 1° of in-hand rotation. The C
 next to the slide onset is 2 μ_object μ_pad F (both pads; the glue stick's lengthwise friction is
 0.6 of its nominal).
 
-Usage: python benchmarks/grasp_capacity.py [--grips 4,10]
+Usage: python benchmarks/grasp_capacity.py [--grips 4,10] [--set world.time_step_s=0.001]...
 """
 import argparse
 
@@ -24,9 +24,9 @@ from tacframe_pybullet.world import PAD_FRICTION
 OBJECTS = ("board_eraser", "glue_bottle", "glue_stick", "mouse", "stapler")
 
 
-def held(m, obj, grip_n):
+def held(m, obj, grip_n, overrides=()):
     cfg = config.load("examples/sim-air.yaml", m.registry,
-                      [f"world.object={obj}", "world.grasp_offset_fraction=0"],
+                      [f"world.object={obj}", "world.grasp_offset_fraction=0", *overrides],
                       task_params=TASK_PARAMS, phase_params=PHASE_PARAMS)
     rig = Rig(cfg, m.registry)
     rig.build()
@@ -37,9 +37,9 @@ def held(m, obj, grip_n):
     return rig
 
 
-def onset(m, obj, grip_n, kind, top, seconds):
+def onset(m, obj, grip_n, kind, top, seconds, overrides=()):
     """The load (N, or N·mm for a torque) at which the held object starts to move."""
-    rig = held(m, obj, grip_n)
+    rig = held(m, obj, grip_n, overrides)
     w, c = rig.world, rig.world.client
     ph, Rh = w.hand_pose()
     pos0, R0 = Rh.T @ (w.object_pose()[0] - ph), Rh.T @ w.object_pose()[1]
@@ -68,14 +68,15 @@ def onset(m, obj, grip_n, kind, top, seconds):
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--grips", default="4,10")
+    ap.add_argument("--set", dest="overrides", action="append", default=[], metavar="K=V")
     args = ap.parse_args()
     m = default_manager()
     for grip in (float(g) for g in args.grips.split(",")):
         for obj in OBJECTS:
             spec = BUILTIN[obj]
             mu = spec.friction * PAD_FRICTION * (spec.anisotropic_friction or (1.0,))[0]
-            push = onset(m, obj, grip, "push", 3.0 * grip, 2.0)
-            turn = onset(m, obj, grip, "torque", 0.06 * grip, 3.0)
+            push = onset(m, obj, grip, "push", 3.0 * grip, 2.0, args.overrides)
+            turn = onset(m, obj, grip, "torque", 0.06 * grip, 3.0, args.overrides)
             push_s = f"{push:5.1f} N" if push is not None else "  none"
             turn_s = f"{turn * 1000:6.1f} N·mm" if turn is not None else "   none"
             print(f"grip {grip:4.1f} N {obj:13s}: slides at {push_s} (Coulomb {2 * mu * grip:5.1f} N), "

@@ -117,16 +117,19 @@ def spawn_builtin(client: int, spec: ObjectSpec, position, orientation) -> Body:
         vis = vs(shapeType=pb.GEOM_MESH, fileName=sphere, meshScale=[L / 2, W / 2, H / 2],
                  rgbaColor=color)
     elif spec.shape == "stapler":
-        # base plate, the upper arm and a heavy head: the centre of mass is off the middle
+        # base plate, the upper arm and a heavy head: the centre of mass is off the middle. The
+        # arm's flanks are flush with the base's, as on a desk stapler, so pads closing at
+        # mid-height grip both (until session 4 the arm was 0.9 W wide and the pads held only
+        # the top 5 mm of the base plate, at the pad's edge).
         base_h, arm_h = 0.018, 0.026
         col = pb.createCollisionShapeArray(
             [pb.GEOM_BOX, pb.GEOM_BOX],
-            halfExtents=[[L / 2, W / 2, base_h / 2], [0.42 * L, 0.45 * W, arm_h / 2]],
+            halfExtents=[[L / 2, W / 2, base_h / 2], [0.42 * L, W / 2, arm_h / 2]],
             collisionFramePositions=[[0, 0, -H / 2 + base_h / 2], [0.06 * L, 0, H / 2 - arm_h / 2]],
             physicsClientId=client)
         vis = pb.createVisualShapeArray(
             [pb.GEOM_BOX, pb.GEOM_BOX],
-            halfExtents=[[L / 2, W / 2, base_h / 2], [0.42 * L, 0.45 * W, arm_h / 2]],
+            halfExtents=[[L / 2, W / 2, base_h / 2], [0.42 * L, W / 2, arm_h / 2]],
             visualFramePositions=[[0, 0, -H / 2 + base_h / 2], [0.06 * L, 0, H / 2 - arm_h / 2]],
             rgbaColors=[[0.2, 0.2, 0.25, 1], [0.6, 0.1, 0.1, 1]], physicsClientId=client)
     else:

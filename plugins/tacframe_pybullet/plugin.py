@@ -31,6 +31,9 @@ WORLD_PARAMS = (
     Param("table_friction", float, 0.6, "table friction coefficient", min=0.0),
     Param("grasp_force_n", float, 10.0, "grip force while the pads close on the object", "N",
           min=0.1),
+    Param("closing_speed_mm_s", float, 50.0, "how fast each pad approaches the object while the "
+          "grasp closes (a Robotiq 2F-85 closes at 20-150 mm/s); the pads then push with "
+          "grasp_force_n", "mm/s", min=1.0, max=500.0),
     Param("grasp_offset_fraction", float, 0.25,
           "grasp point offset from the centre of mass along the long axis, as a fraction of the "
           "length", min=0.0, max=0.45),

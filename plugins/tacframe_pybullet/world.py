@@ -315,11 +315,21 @@ class PyBulletWorld:
         self.grasp_force_n = float(self.p["grasp_force_n"])
         self.hand_pose0 = (hand_pos, R_GH)
         self._closing = True
+        # The pads approach at a gripper's closing speed, pushing with at most the grasp force
+        # (a velocity motor limited to it). Driven by the force alone, a 50 g pad hits at about
+        # 1 m/s, 4 mm per 1/240 s step: it sank 1.7 mm into the stapler's base plate and stayed
+        # there (opening 30.7 mm on a 34 mm object, 12 and 14 N on the pads for 10 N).
+        v = self.p["closing_speed_mm_s"] / 1000.0
         for _ in range(int(0.25 / self.dt)):
             for hook in self._step_hooks:
                 hook(self.dt)
-            self._close_pads(self.grasp_force_n)
+            for j in (LEFT, RIGHT):
+                pb.setJointMotorControl2(self.hand, j, pb.VELOCITY_CONTROL, targetVelocity=-v,
+                                         force=self.grasp_force_n, physicsClientId=c)
             pb.stepSimulation(physicsClientId=c)
+        for j in (LEFT, RIGHT):    # the velocity motors off: from here the pads are force-driven
+            pb.setJointMotorControl2(self.hand, j, pb.VELOCITY_CONTROL, force=0, physicsClientId=c)
+        self._close_pads(self.grasp_force_n)
         pb.removeConstraint(hold, physicsClientId=c)
         self._closing = False
 

@@ -56,24 +56,51 @@ def test_the_pads_carry_their_friction_spin_and_travel(rig):
 def test_a_held_box_slides_at_the_coulomb_load(rig):
     """Pushed along the pads through its centre of mass, the eraser (μ 0.9 × pad 1.0) held at
     4 N starts to slide at 2 μ F = 7.2 N, within 10 %, and not before."""
-    r = rig("air", "world.object=board_eraser", "world.grasp_offset_fraction=0")
+    assert _slide_onset_n(rig, "board_eraser", 4.0) == pytest.approx(2 * 0.9 * 4.0, rel=0.1)
+
+
+def _slide_onset_n(rig, obj, grip_n, ramp_to_n=12.0, ramp_s=2.0):
+    """Gravity off, grasped at the centre of mass: the push along the pads, ramped, at which the
+    object has moved 1 mm relative to the hand (None if it never does)."""
+    r = rig("air", f"world.object={obj}", "world.grasp_offset_fraction=0")
     w, g = r.world, r.get("gripper")
     pb.setGravity(0, 0, 0, physicsClientId=w.client)
-    g.set_force(4.0)
+    g.set_force(grip_n)
     w.advance(0.5)
     ph, Rh = w.hand_pose()
     rel0 = Rh.T @ (w.object_pose()[0] - ph)
-    onset = None
-    for k in range(int(2.0 / w.dt)):
-        push = 12.0 * k * w.dt / 2.0
+    for k in range(int(ramp_s / w.dt)):
+        push = ramp_to_n * k * w.dt / ramp_s
         pb.applyExternalForce(w.obj.body, -1, (push * Rh[:, 0]).tolist(),
                               w.object_pose()[0].tolist(), pb.WORLD_FRAME, physicsClientId=w.client)
         w.advance(w.dt)
         ph, Rh = w.hand_pose()
         if np.linalg.norm(Rh.T @ (w.object_pose()[0] - ph) - rel0) > 1e-3:
-            onset = push
-            break
-    assert onset == pytest.approx(2 * 0.9 * 4.0, rel=0.1)
+            return push
+    return None
+
+
+@pytest.mark.parametrize("obj", ["glue_bottle", "glue_stick", "mouse", "stapler"])
+def test_the_pads_close_onto_a_rigid_object_without_sinking_into_it(rig, obj):
+    """The pads approach at a closing speed (world.closing_speed_mm_s) rather than under the bare
+    grasp force: driven by the force alone they hit at about 1 m/s and sank 1.7 mm into the
+    stapler's base plate, where they stayed, with 12 and 14 N on the pads for 10 N."""
+    from tacframe_pybullet.drivers import pad_contacts
+    r = rig("air", f"world.object={obj}")
+    w = r.world
+    w.advance(0.5)
+    for side in (0, 1):
+        cps = pad_contacts(w, side)
+        assert cps, f"pad {side} lost the {obj}"
+        assert min(cp[8] for cp in cps) > -2e-4                  # penetration under 0.2 mm
+        assert sum(cp[9] for cp in cps) == pytest.approx(10.0, rel=0.05)
+
+
+def test_the_stapler_is_held_at_its_coulomb_load(rig):
+    """Its flanks are flush, so both parts meet the pads: pushed through its centre of mass at
+    4 N of grip it slides at 2 μ F = 5.6 N (within 10 %), not at the half of it that a 5 mm
+    strip of base plate held."""
+    assert _slide_onset_n(rig, "stapler", 4.0) == pytest.approx(2 * 0.7 * 4.0, rel=0.1)
 
 
 @pytest.mark.parametrize("obj, end, lever_min_m, lever_max_m", [
