@@ -2,8 +2,11 @@
 
 Physics parameters and why (``docs/simulation.md`` has the full table):
 
-- **time step 1/240 s**: PyBullet's default, at which its contact solver is tuned; 8 steps per
-  30 Hz control cycle.
+- **time step 1/720 s**, 24 steps per 30 Hz control cycle: the coarsest step at which the
+  outcomes converge (the ablation bench at 1/720, 1/960 and 1/1920 s agrees in 99 of 100
+  episodes). At PyBullet's default 1/240 s a light, slim body chatters against the table: the
+  glue stick's tip contact flipped its friction every step and rocked the stick about its own
+  axis (median 8.5°/s, 1.0°/s at 1/960 s) until it slid out of the grasp.
 - **solver iterations 60**: a grasp is a stiff, redundant contact set (two pads, a table); fewer
   iterations let the pads creep through the object under a few newtons.
 - **gel pads**: lateral friction μ_pad = 1.0 (silicone on dry surfaces is grippy); the contact
@@ -316,9 +319,9 @@ class PyBulletWorld:
         self.hand_pose0 = (hand_pos, R_GH)
         self._closing = True
         # The pads approach at a gripper's closing speed, pushing with at most the grasp force
-        # (a velocity motor limited to it). Driven by the force alone, a 50 g pad hits at about
-        # 1 m/s, 4 mm per 1/240 s step: it sank 1.7 mm into the stapler's base plate and stayed
-        # there (opening 30.7 mm on a 34 mm object, 12 and 14 N on the pads for 10 N).
+        # (a velocity motor limited to it). Driven by the force alone, a 50 g pad hit at about
+        # 1 m/s (4 mm per 1/240 s step) and sank 1.7 mm into the stapler's base plate, where it
+        # stayed (opening 30.7 mm on a 34 mm object, 12 and 14 N on the pads for 10 N).
         v = self.p["closing_speed_mm_s"] / 1000.0
         for _ in range(int(0.25 / self.dt)):
             for hook in self._step_hooks:

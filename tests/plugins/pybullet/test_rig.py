@@ -124,7 +124,7 @@ def test_the_fingers_are_coupled_so_a_side_load_does_not_shove_the_object(rig):
     w, c = r.world, r.world.client
     pb.setGravity(0, 0, 0, physicsClientId=c)
     _, Rh = w.hand_pose()
-    for _ in range(240):
+    for _ in range(int(1.0 / w.dt)):
         pb.applyExternalForce(w.obj.body, -1, (2.0 * Rh[:, 1]).tolist(),
                               w.object_pose()[0].tolist(), pb.WORLD_FRAME, physicsClientId=c)
         w.advance(w.dt)
@@ -347,3 +347,30 @@ def test_a_gripper_fault_mid_episode_aborts(tacframe_manager):
     res = host.run()
     assert res["outcome"] == "aborted" and "overcurrent" in res["reason"]
     assert res["exit_code"] == 3
+
+
+def test_a_slim_light_object_does_not_rock_against_the_table(tacframe_manager):
+    """The physics step is fine enough for the glue stick (30 g, 3.8e-6 kg·m² about its axis):
+    pushed against the table it turns without rocking about its own axis. At 1/240 s its tip
+    contact flipped its friction every step and the stick rocked at a median 8.5°/s until it
+    slid out of the grasp (docs/simulation.md)."""
+    from tacframe import config
+    from tacframe.host import Host
+    from tacframe.method.params import PHASE_PARAMS, TASK_PARAMS
+    import tacframe
+    cfg = config.load("examples/sim-contact.yaml", tacframe_manager.registry,
+                      ["world.object=glue_stick"], task_params=TASK_PARAMS,
+                      phase_params=PHASE_PARAMS)
+    rates = []
+
+    class RollRate:
+        @tacframe.hookimpl
+        def tacframe_cycle(self, record):
+            w = host.world
+            _, omega = pb.getBaseVelocity(w.object_body, physicsClientId=w.client)
+            rates.append(abs(math.degrees(w.object_pose()[1][:, 0] @ np.array(omega))))
+
+    host = Host(cfg, tacframe_manager, quiet=True, observers=[RollRate()])
+    res = host.run()
+    assert res["outcome"] == "success", res
+    assert np.median(rates) < 3.0
