@@ -9,10 +9,8 @@ world:
   # Grasped 40 % of its length off its centre of mass: the 50 g charger is short, and at the
   # default 25 % gravity's torque about the grasp beats the pads' torsional friction only at a
   # grip so light that the grasp lets it slide out at the same moment. The longer lever gives
-  # 1.6 times the torque per newton of weight. Since the pads' friction was fixed (session 3)
-  # that is no longer enough: the box face's torsional hold (about twice a real patch's,
-  # docs/simulation.md) gives way only below 0.6 N, where 2 μ F no longer carries its weight, and
-  # the swing slips in 5 of 5 seeds (0.45 and a 0.2 N grip floor also slip; measured).
+  # 1.6 times the torque per newton of weight. The swing reaches its target in 5 of 5 seeds
+  # since session 4's physics step (1/960 s); the press stalls in 5 of 5 (README, findings).
   grasp_offset_fraction: 0.4
   obstacles:
     # A pillar under the charger's short (-x) side: pressing that end up turns it further the

@@ -26,8 +26,8 @@ WORLD_PARAMS = (
     Param("scenario", str, "auto", "initial layout: air, contact, or auto (the first phase's)",
           choices=("auto", "air", "contact")),
     Param("gui", bool, False, "open PyBullet's GUI (needs a display)"),
-    Param("time_step_s", float, 1.0 / 720.0, "fixed physics step (docs/simulation.md: the "
-          "coarsest step at which the bench's outcomes agree with 1/1920 s)", "s", min=1e-4, max=0.01),
+    Param("time_step_s", float, 1.0 / 960.0, "fixed physics step (docs/simulation.md: the "
+          "coarsest step at which the outcomes agree with 1/1920 s)", "s", min=1e-4, max=0.01),
     Param("solver_iterations", int, 60, "contact solver iterations per step", min=1),
     Param("table_friction", float, 0.6, "table friction coefficient", min=0.0),
     Param("grasp_force_n", float, 10.0, "grip force while the pads close on the object", "N",

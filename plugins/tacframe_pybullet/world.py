@@ -2,11 +2,12 @@
 
 Physics parameters and why (``docs/simulation.md`` has the full table):
 
-- **time step 1/720 s**, 24 steps per 30 Hz control cycle: the coarsest step at which the
-  outcomes converge (the ablation bench at 1/720, 1/960 and 1/1920 s agrees in 99 of 100
-  episodes). At PyBullet's default 1/240 s a light, slim body chatters against the table: the
-  glue stick's tip contact flipped its friction every step and rocked the stick about its own
-  axis (median 8.5°/s, 1.0°/s at 1/960 s) until it slid out of the grasp.
+- **time step 1/960 s**, 32 steps per 30 Hz control cycle: the coarsest step at which the
+  outcomes converge (docs/simulation.md has the study). At PyBullet's default 1/240 s a light,
+  slim body chatters against the table: the glue stick's tip contact flipped its friction every
+  step and rocked the stick about its own axis (median 8.5°/s, 1.0°/s at 1/960 s) until it slid
+  out of the grasp. At 1/720 s the ablation bench has converged but the randomised sweep has not
+  (5 of 19 air glue sticks stall that 1/960 and 1/1920 s turn).
 - **solver iterations 60**: a grasp is a stiff, redundant contact set (two pads, a table); fewer
   iterations let the pads creep through the object under a few newtons.
 - **gel pads**: lateral friction μ_pad = 1.0 (silicone on dry surfaces is grippy); the contact
