@@ -1,6 +1,8 @@
 """Print an episode cycle by cycle: angle, slip, force, |S1|, S2, loss, plan, q, hand position.
 
-Usage: python tools/trace_episode.py CONFIG [--every N] [--set K=V]...
+Usage: python tools/trace_episode.py CONFIG [--every N] [--set K=V]... [--seed S]
+       python tools/trace_episode.py CONFIG --sweep-episode I [--sweep-seed 1]  (episode I of
+       ``tacframe bench sweep``: its object, draw and seed)
 A developer's tool for seeing why an episode ends as it does (the README's mechanisms came
 from traces like this). Reads the pose source only to print the in-hand angle.
 """
@@ -44,7 +46,16 @@ def main():
     ap.add_argument("--every", type=int, default=5)
     ap.add_argument("--set", dest="overrides", action="append", default=[])
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--sweep-episode", type=int, default=None)
+    ap.add_argument("--sweep-seed", type=int, default=1)
     args = ap.parse_args()
+    if args.sweep_episode is not None:
+        from tacframe.bench import SWEEP_RANGES, sweep_overrides
+        obj, draw, sets = sweep_overrides(args.sweep_episode, args.sweep_seed, SWEEP_RANGES)
+        args.overrides = [f"world.object={obj}", *sets, *args.overrides]
+        args.seed = args.sweep_episode
+        print(f"sweep episode {args.sweep_episode}: {obj}, "
+              + ", ".join(f"{k} {v:.3g}" for k, v in draw.items()))
     m = default_manager()
     cfg = config.load(args.config, m.registry, args.overrides, task_params=TASK_PARAMS,
                       phase_params=PHASE_PARAMS)

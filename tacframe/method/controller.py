@@ -26,7 +26,7 @@ from tacframe.geometry import matrix_from_rotvec, norm, rotvec_from_matrix, rpy_
 from tacframe.interfaces import ArmPose, GripperState, TactileFrame
 from tacframe.method import actions
 from tacframe.method.features import Features, hand_features, sensor_features
-from tacframe.method.loss import loss, renormalise
+from tacframe.method.loss import loss, off_axis, renormalise
 from tacframe.method.optimiser import NOMINAL, PROBE, RETURN, FiniteDifferenceOptimiser, Plan
 
 _ZERO3 = np.zeros(3)
@@ -69,6 +69,8 @@ class Controller:
         self.v0_m_s = phase["speed_mm_s"] / 1000.0
         self.pivot = np.asarray(phase["pivot_axis_hand"], dtype=float)
         self.pivot /= norm(self.pivot)
+        self.in_pivot_plane = False
+        self._pivot_G = None        # the pivot axis in the world, from the arm's pose each cycle
         self.direction = 1.0 if phase["target_deg"] >= 0 else -1.0
         g = phase["ablation"]
         self.task_on, self.constraint_on, self.coordinating_on = g != "NTO", g != "NCB", g != "NC"
@@ -86,10 +88,11 @@ class Controller:
                                   "headroom to stay exact", key="task.speed_mm_s")
             self.optimising = g != "NOA" and self.task_on
             q0 = np.asarray(phase["n_task_initial"], dtype=float)
+            self.in_pivot_plane = bool(phase["n_task_in_pivot_plane"])
             self.opt = FiniteDifferenceOptimiser(
                 q0, phase["fd_eps_task"], phase["learning_rate_task"],
                 phase["probe_interval_cycles"], phase["probe_cycles"],
-                lambda q, q0=renormalise(q0, q0): renormalise(q, q0),
+                lambda q, q0=renormalise(q0, q0): renormalise(off_axis(q, self._pivot_G), q0),
                 max_step=phase["fd_max_step_task"])
         else:
             self.optimising = g != "NOA" and self.coordinating_on
@@ -118,6 +121,8 @@ class Controller:
     # -- one cycle ---------------------------------------------------------------------------
     def step(self, obs: Observation) -> Command:
         self.cycles += 1
+        if self.in_pivot_plane:
+            self._pivot_G = obs.arm.rotation @ self.pivot
         feats = self.features(obs.frames)
         L = loss(feats.slip_mm, feats.s2_mm, self.p["lambda0_mm"])
         plan = self.opt.tick(L) if self.optimising else Plan(NOMINAL, self.opt.q)

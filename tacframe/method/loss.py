@@ -45,6 +45,13 @@ def gradient_step(q: np.ndarray, grad: np.ndarray, learning_rate: float,
     return q - step
 
 
+def off_axis(q: np.ndarray, axis: np.ndarray | None) -> np.ndarray:
+    """q - (q·a) a: n_task without its component along the unit pivot axis a (world frame), the
+    one direction in which a push cannot turn the object about a (tacframe's deviation from the
+    paper, ``n_task_in_pivot_plane``). ``axis`` None leaves q as it is."""
+    return q if axis is None else q - float(q @ axis) * axis
+
+
 def renormalise(q: np.ndarray, fallback: np.ndarray) -> np.ndarray:
     """n_task is a unit direction: renormalise after the step (METHOD.md)."""
     size = norm(q)

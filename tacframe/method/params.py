@@ -58,6 +58,11 @@ TASK_PARAMS: tuple[Param, ...] = (
     Param("fd_max_step_task", float, 0.3, "the longest step one update may take n_task (a trust "
           "region, ε by default: the central difference describes L only within about ε)",
           min=1e-6),
+    # tacframe's deviation from the paper (README, findings): a push along the pivot axis cannot
+    # turn the object about it, and the loss does not see the off-axis tilt it causes.
+    Param("n_task_in_pivot_plane", bool, True, "contact: after each update remove n_task's "
+          "component along the pivot axis (in the world, R_GH a_H) before renormalising; false "
+          "optimises all three components, as the paper does"),
     Param("learning_rate_coor", float, 0.05, "α for n_coor", "deg/(cycle·mm²)", min=0.0),
     Param("probe_interval_cycles", int, 15, "nominal cycles between two gradient estimates",
           min=1),

@@ -155,3 +155,30 @@ def test_a_step_never_leaves_the_trust_region():
     small = np.array([0.001, 0.0, 0.0])
     assert np.allclose(gradient_step(q, small, 20.0, max_step=0.3), q - 20.0 * small)
     assert np.allclose(gradient_step(q, steep, 20.0), q - 20.0 * steep)   # no limit by default
+
+
+def test_off_axis_removes_only_the_pivot_component():
+    from tacframe.method.loss import off_axis
+    a = np.array([0.0, 1.0, 0.0])
+    q = np.array([0.3, -0.6, -0.7])
+    assert np.allclose(off_axis(q, a), [0.3, 0.0, -0.7])
+    assert off_axis(q, None) is q
+
+
+@pytest.mark.parametrize("in_plane", [True, False])
+def test_n_task_stays_in_the_pivot_plane_when_asked(in_plane):
+    """With the hand turned (R_GH ≠ I), the pivot axis in the world is R_GH a_H: every update
+    leaves n_task perpendicular to it; with the option off (the paper), the updates move n_task
+    out of that plane under the same random shear."""
+    from tacframe.geometry import matrix_from_rotvec
+    R_GH = matrix_from_rotvec(np.array([0.3, -0.2, 0.5]))
+    ctrl, cmds = _run_controller(phase(n_task_in_pivot_plane=in_plane), 400, 5, R_GH=R_GH)
+    a_G = R_GH @ np.array([0.0, 1.0, 0.0])
+    q0 = np.array([0.0, 0.0, -1.0])                   # n_task_initial; updated from then on
+    along = [abs(float(c.parts["q"] @ a_G)) for c in cmds
+             if c.plan == NOMINAL and not np.allclose(c.parts["q"], q0)]
+    assert ctrl.opt.updates >= 3 and along
+    if in_plane:
+        assert max(along) < 1e-12 and np.isclose(np.linalg.norm(ctrl.opt.q), 1.0)
+    else:
+        assert max(along) > 0.05
