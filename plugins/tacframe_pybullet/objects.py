@@ -122,16 +122,14 @@ def spawn_builtin(client: int, spec: ObjectSpec, position, orientation) -> Body:
         # mid-height grip both (until session 4 the arm was 0.9 W wide and the pads held only
         # the top 5 mm of the base plate, at the pad's edge).
         base_h, arm_h = 0.018, 0.026
-        col = pb.createCollisionShapeArray(
-            [pb.GEOM_BOX, pb.GEOM_BOX],
-            halfExtents=[[L / 2, W / 2, base_h / 2], [0.42 * L, W / 2, arm_h / 2]],
-            collisionFramePositions=[[0, 0, -H / 2 + base_h / 2], [0.06 * L, 0, H / 2 - arm_h / 2]],
-            physicsClientId=client)
-        vis = pb.createVisualShapeArray(
-            [pb.GEOM_BOX, pb.GEOM_BOX],
-            halfExtents=[[L / 2, W / 2, base_h / 2], [0.42 * L, W / 2, arm_h / 2]],
-            visualFramePositions=[[0, 0, -H / 2 + base_h / 2], [0.06 * L, 0, H / 2 - arm_h / 2]],
-            rgbaColors=[[0.2, 0.2, 0.25, 1], [0.6, 0.1, 0.1, 1]], physicsClientId=client)
+        halves = [[L / 2, W / 2, base_h / 2], [0.42 * L, W / 2, arm_h / 2]]
+        frames = [[0, 0, -H / 2 + base_h / 2], [0.06 * L, 0, H / 2 - arm_h / 2]]
+        col = pb.createCollisionShapeArray([pb.GEOM_BOX] * 2, halfExtents=halves,
+                                           collisionFramePositions=frames, physicsClientId=client)
+        vis = pb.createVisualShapeArray([pb.GEOM_BOX] * 2, halfExtents=halves,
+                                        visualFramePositions=frames,
+                                        rgbaColors=[[0.2, 0.2, 0.25, 1], [0.6, 0.1, 0.1, 1]],
+                                        physicsClientId=client)
     else:
         raise ConfigError(f"unknown shape {spec.shape!r}", key="world.object")
     inner = None

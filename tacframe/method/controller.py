@@ -70,7 +70,7 @@ class Controller:
         self.pivot = np.asarray(phase["pivot_axis_hand"], dtype=float)
         self.pivot /= norm(self.pivot)
         self.in_pivot_plane = False
-        self._pivot_G = None        # the pivot axis in the world, from the arm's pose each cycle
+        self._R_GH = None           # the arm's latest rotation: the pivot axis in the world is R_GH a_H
         self.direction = 1.0 if phase["target_deg"] >= 0 else -1.0
         g = phase["ablation"]
         self.task_on, self.constraint_on, self.coordinating_on = g != "NTO", g != "NCB", g != "NC"
@@ -92,7 +92,7 @@ class Controller:
             self.opt = FiniteDifferenceOptimiser(
                 q0, phase["fd_eps_task"], phase["learning_rate_task"],
                 phase["probe_interval_cycles"], phase["probe_cycles"],
-                lambda q, q0=renormalise(q0, q0): renormalise(off_axis(q, self._pivot_G), q0),
+                lambda q, q0=renormalise(q0, q0): renormalise(off_axis(q, self._pivot_world()), q0),
                 max_step=phase["fd_max_step_task"])
         else:
             self.optimising = g != "NOA" and self.coordinating_on
@@ -118,11 +118,16 @@ class Controller:
                for f in frames]
         return hand_features(per, self.R_HC, self.pivot, self.direction)
 
+    def _pivot_world(self) -> np.ndarray | None:
+        """The axis n_task is kept off (``n_task_in_pivot_plane``), or None: only at an update."""
+        if not self.in_pivot_plane or self._R_GH is None:
+            return None
+        return self._R_GH @ self.pivot
+
     # -- one cycle ---------------------------------------------------------------------------
     def step(self, obs: Observation) -> Command:
         self.cycles += 1
-        if self.in_pivot_plane:
-            self._pivot_G = obs.arm.rotation @ self.pivot
+        self._R_GH = obs.arm.rotation
         feats = self.features(obs.frames)
         L = loss(feats.slip_mm, feats.s2_mm, self.p["lambda0_mm"])
         plan = self.opt.tick(L) if self.optimising else Plan(NOMINAL, self.opt.q)
