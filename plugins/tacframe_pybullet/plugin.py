@@ -29,6 +29,7 @@ WORLD_PARAMS = (
     Param("time_step_s", float, 1.0 / 960.0, "fixed physics step (docs/simulation.md: the "
           "coarsest step at which the outcomes agree with 1/1920 s)", "s", min=1e-4, max=0.01),
     Param("solver_iterations", int, 60, "contact solver iterations per step", min=1),
+    Param("solver_residual_threshold", float, 1e-7, "the solver stops iterating early once its least-squares residual falls below this (PyBullet's default); 0 always runs solver_iterations (docs/simulation.md: the time step)", min=0.0),
     Param("table_friction", float, 0.6, "table friction coefficient", min=0.0),
     Param("grasp_force_n", float, 10.0, "grip force while the pads close on the object", "N",
           min=0.1),

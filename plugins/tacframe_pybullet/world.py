@@ -9,7 +9,8 @@ Physics parameters and why (``docs/simulation.md`` has the full table):
   out of the grasp. At 1/720 s the ablation bench has converged but the randomised sweep has not
   (5 of 19 air glue sticks stall that 1/960 and 1/1920 s turn).
 - **solver iterations 60**: a grasp is a stiff, redundant contact set (two pads, a table); fewer
-  iterations let the pads creep through the object under a few newtons.
+  iterations let the pads creep through the object under a few newtons. The solver may stop
+  early below PyBullet's residual threshold, 1e-7 (set explicitly; 1e-5 is not converged).
 - **gel pads**: lateral friction μ_pad = 1.0 (silicone on dry surfaces is grippy); the contact
   uses PyBullet's default stiff contact so the rigid-body slip law stays Coulomb; the gel's
   compliance lives in the tactile model, which does not feed back into the physics.
@@ -103,6 +104,7 @@ class PyBulletWorld:
         pb.resetSimulation(physicsClientId=c)
         pb.setAdditionalSearchPath(pybullet_data.getDataPath(), physicsClientId=c)
         pb.setPhysicsEngineParameter(fixedTimeStep=self.dt, numSolverIterations=self.p["solver_iterations"],
+                                     solverResidualThreshold=self.p["solver_residual_threshold"],
                                      deterministicOverlappingPairs=1, physicsClientId=c)
         pb.setGravity(0, 0, -9.81, physicsClientId=c)
         self.plane = pb.loadURDF("plane.urdf", physicsClientId=c)
