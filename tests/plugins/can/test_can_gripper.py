@@ -1,4 +1,5 @@
 """The CiA 402 gripper driver against the simulated device, on python-can's virtual bus."""
+import contextlib
 import itertools
 import time
 
@@ -42,6 +43,17 @@ def gripper(channel, **over):
     return g
 
 
+@contextlib.contextmanager
+def opened(channel, **over):
+    """The driver, opened; closed on the way out whatever the test asserted."""
+    g = gripper(channel, **over)
+    try:
+        g.open()
+        yield g
+    finally:
+        g.close()
+
+
 def wait(fn, timeout=6.0):     # generous: a loaded CI machine slows the device's 1 kHz thread
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline:
@@ -58,13 +70,9 @@ def test_bring_up_from_each_starting_state(bus, start):
     dev = device()
     dev._set(0x6061, O.PROFILE_TORQUE)
     dev._status(O.STATUS[start])
-    g = gripper(channel)
-    try:
-        g.open()
+    with opened(channel) as g:
         assert dev.state == "operation enabled" and dev.get(0x6061) == 4
         assert dev.get(0x1017) == 50 and dev.get(0x1016, 1) == (100 << 16) | 300
-    finally:
-        g.close()
 
 
 def test_a_faulted_device_is_reported_not_reset(bus):
@@ -91,38 +99,28 @@ def test_refusing_to_enable_names_the_stuck_state(bus):
 def test_force_tracks_the_command_through_the_calibration(bus):
     channel, device = bus
     dev = device(tau_s=0.02)
-    g = gripper(channel)
-    try:
-        g.open()
+    with opened(channel) as g:
         g.set_force(6.0)
         assert wait(lambda: dev.get(0x6071) == 300)     # 6 N / 0.02 N per per mille
         assert wait(lambda: abs(g.state().force_n - 6.0) < 0.05)
         s = g.state()
         assert s.opening_mm == pytest.approx(40.0, abs=0.05) and s.fault is None
-    finally:
-        g.close()
 
 
 def test_force_is_clamped_before_encoding_and_checked_on_the_bus(bus):
     channel, device = bus
     dev = device(max_torque_permille=800)
-    g = gripper(channel, force_range_n=[0.5, 30.0])
-    try:
-        g.open()
+    with opened(channel, force_range_n=[0.5, 30.0]) as g:
         g.set_force(100.0)                  # 30 N -> 1500 per mille -> the drive's 800 max
         assert wait(lambda: dev.get(0x6071) == 800)
         g.set_force(-5.0)                   # below the range: 0.5 N
         assert wait(lambda: dev.get(0x6071) == 25)
-    finally:
-        g.close()
 
 
 def test_device_fault_then_report_then_explicit_reset(bus):
     channel, device = bus
     dev = device()
-    g = gripper(channel)
-    try:
-        g.open()
+    with opened(channel) as g:
         g.set_force(5.0)
         assert wait(lambda: g.state().force_n > 4.9)
         dev.inject("overcurrent")
@@ -132,22 +130,17 @@ def test_device_fault_then_report_then_explicit_reset(bus):
         g.fault_reset()
         assert dev.state == "operation enabled"
         assert wait(lambda: g.state().fault is None)
-    finally:
-        g.close()
 
 
 def test_heartbeat_loss_in_both_directions(bus):
     channel, device = bus
     dev = device()
-    g = gripper(channel, heartbeat_ms=20, host_heartbeat_ms=20, host_loss_timeout_ms=100)
-    try:
-        g.open()
+    with opened(channel, heartbeat_ms=20, host_heartbeat_ms=20, host_loss_timeout_ms=100) as g:
         g.set_force(4.0)
         assert wait(lambda: g.device_heartbeat_t is not None)
         dev.inject("lost_heartbeat")                        # the device goes quiet
         assert wait(lambda: "heartbeat lost" in (g.state().fault or ""), 6.0)
-    finally:
-        g.close()                                          # and we go quiet
+    # closed: we go quiet too
     assert wait(lambda: dev.get(0x603F) == 0x8130, 6.0)    # the device saw host loss
     time.sleep(0.1)
     assert dev.torque > 150                                # and kept holding 4 N (200 per mille)
@@ -192,14 +185,10 @@ def test_the_grip_is_held_on_close(bus):
 def test_release_is_the_only_way_to_open(bus):
     channel, device = bus
     dev = device()
-    g = gripper(channel)
-    try:
-        g.open()
+    with opened(channel) as g:
         g.set_force(3.0)
         g.release()
         assert wait(lambda: g.state().opening_mm > 45.0)
-    finally:
-        g.close()
 
 
 def test_the_grip_is_held_when_a_run_is_interrupted(tmp_path, testrig_path):
@@ -263,9 +252,7 @@ def _ids_during(channel, fn, seconds=0.0):
 def test_pdos_carry_the_torque_and_the_feedback_when_the_device_offers_them(bus):
     channel, device = bus
     dev = device()
-    g = gripper(channel)
-    try:
-        g.open()
+    with opened(channel) as g:
         ids = _ids_during(channel, lambda: [g.set_force(4.0 + 0.1 * k) or g.state()
                                             for k in range(20)], 0.05)
         if dev.pdo:
@@ -277,20 +264,14 @@ def test_pdos_carry_the_torque_and_the_feedback_when_the_device_offers_them(bus)
         else:
             assert g.counters()["pdo"] is False
             assert 0x201 not in ids and ids.count(0x601) >= 20 * 4   # 1 write + 3 reads each
-    finally:
-        g.close()
 
 
 def test_pdo_never_stays_on_sdo_and_pdo_always_needs_them(bus):
     channel, device = bus
     dev = device()
-    g = gripper(channel, pdo="never")
-    try:
-        g.open()
+    with opened(channel, pdo="never") as g:
         ids = _ids_during(channel, lambda: g.set_force(3.0))
         assert g.counters()["pdo"] is False and 0x201 not in ids and 0x601 in ids
-    finally:
-        g.close()
     strict = gripper(channel, pdo="always")
     if dev.pdo:
         strict.open()
@@ -305,11 +286,7 @@ def test_pdo_never_stays_on_sdo_and_pdo_always_needs_them(bus):
 
 def test_feedback_is_stale_when_the_tpdos_stop(can_sim_gripper):
     channel, dev = can_sim_gripper(pdo=True)
-    g = gripper(channel, feedback_max_age_s=0.1)
-    try:
-        g.open()
+    with opened(channel, feedback_max_age_s=0.1) as g:
         assert g.state().fault is None
         dev._set(0x1800, 0, sub=5)                        # the device's event timer off
         assert wait(lambda: "stale feedback: TPDO1" in (g.state().fault or ""))
-    finally:
-        g.close()
