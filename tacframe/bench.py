@@ -39,15 +39,54 @@ PAPER = {
 
 # Default ranges of the robustness sweep: uniform draws per episode. Override with
 # `--range KEY=LO,HI` (KEY one of these names). Objects are drawn uniformly from OBJECTS.
+# New keys go last: each episode draws them in this order, so earlier draws stay as they were.
 SWEEP_RANGES = {
     "object_size_scale": (0.9, 1.1),       # ±10 % in every dimension
-    "object_mass_scale": (0.7, 1.3),       # ±30 % mass (the centre of mass moves with the shape)
+    "object_mass_scale": (0.7, 1.3),       # ±30 % mass
     "object_friction_scale": (0.8, 1.2),   # ±20 % friction
-    "grasp_offset_fraction": (0.15, 0.30), # where along the object it is held
+    "grasp_offset_fraction": (0.15, 0.30), # where along the object it is held, from the model's
+                                           # centre of mass
     "target_deg": (20.0, 40.0),            # the in-hand rotation asked for
     "noise_mm": (0.0, 0.01),               # tactile noise per displacement component
     "disturbance_std_n": (0.0, 0.05),      # a random force on the object, per step
+    "object_com_shift_fraction": (-0.05, 0.05),  # the true centre of mass off the model's, along
+                                           # the length (an uneven fill, a hidden weight): the lever
+                                           # the object really has is not the one grasped for
+    "object_stiffness_scale": (0.7, 1.3),  # ±30 % contact stiffness (compliant objects)
 }
+
+
+def read_ranges(path: str, base: dict) -> dict:
+    """The sweep's ranges from a YAML file, ``ranges: {KEY: [LO, HI], ...}``, over ``base``;
+    keys it leaves out keep their ranges. examples/sweep-ranges.yaml lists the defaults."""
+    from tacframe.config import line_of, read_yaml
+    from tacframe.errors import ConfigError
+    from tacframe.params import did_you_mean
+    data, text = read_yaml(path)
+
+    def fail(message: str, key: str):
+        return ConfigError(message, file=str(path), key=key, line=line_of(text, key))
+    for top in data:
+        if top != "ranges":
+            raise fail(f"unknown key{did_you_mean(str(top), ['ranges'])}; the file holds "
+                       f"`ranges: {{KEY: [LO, HI]}}`", str(top))
+    section = data.get("ranges") or {}
+    if not isinstance(section, dict):
+        raise fail(f"expected a mapping KEY: [LO, HI], got {type(section).__name__}", "ranges")
+    ranges = dict(base)
+    for key, span in section.items():
+        dotted = f"ranges.{key}"
+        if key not in base:
+            raise fail(f"unknown range{did_you_mean(str(key), base)}; keys: {', '.join(base)}",
+                       dotted)
+        if (not isinstance(span, (list, tuple)) or len(span) != 2
+                or not all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in span)):
+            raise fail(f"expected [LO, HI], two numbers, got {span!r}", dotted)
+        lo, hi = float(span[0]), float(span[1])
+        if lo > hi:
+            raise fail(f"LO {lo:g} is above HI {hi:g}", dotted)
+        ranges[key] = (lo, hi)
+    return ranges
 
 
 def wilson(successes: int, n: int, z: float = 1.96) -> tuple[float, float]:
@@ -61,16 +100,23 @@ def wilson(successes: int, n: int, z: float = 1.96) -> tuple[float, float]:
     return (max(0.0, centre - half), min(1.0, centre + half))
 
 
-def sweep_overrides(i: int, seed: int, ranges: dict) -> tuple[str, dict, list[str]]:
-    """Episode i's draw: the object, the drawn values, and the --set overrides they make."""
+def sweep_draw(i: int, seed: int, ranges: dict) -> tuple[str, dict]:
+    """Episode i's object and drawn values, in the order of ``ranges``."""
     import numpy as np
     rng = np.random.default_rng([seed, i])
     obj = OBJECTS[int(rng.integers(len(OBJECTS)))]
-    v = {k: float(rng.uniform(lo, hi)) for k, (lo, hi) in ranges.items()}
+    return obj, {k: float(rng.uniform(lo, hi)) for k, (lo, hi) in ranges.items()}
+
+
+def sweep_overrides(i: int, seed: int, ranges: dict) -> tuple[str, dict, list[str]]:
+    """Episode i's draw: the object, the drawn values, and the --set overrides they make."""
+    obj, v = sweep_draw(i, seed, ranges)
     sets = [f"world.object_size_scale={v['object_size_scale']!r}",
             f"world.object_mass_scale={v['object_mass_scale']!r}",
             f"world.object_friction_scale={v['object_friction_scale']!r}",
             f"world.grasp_offset_fraction={v['grasp_offset_fraction']!r}",
+            f"world.object_com_shift_fraction={v['object_com_shift_fraction']!r}",
+            f"world.object_stiffness_scale={v['object_stiffness_scale']!r}",
             f"task.target_deg={v['target_deg']!r}",
             f"tactile.left.noise_mm={v['noise_mm']!r}", f"tactile.right.noise_mm={v['noise_mm']!r}"]
     if v["disturbance_std_n"] > 0:
@@ -168,8 +214,10 @@ def configure(p) -> None:
     w.add_argument("--out", default="out/sweep")
     w.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE")
     w.add_argument("--groups", default="CG", help="comma-separated ablation groups (default CG)")
+    w.add_argument("--ranges", dest="ranges_file", default=None, metavar="FILE",
+                   help="the ranges from a YAML file (examples/sweep-ranges.yaml has the defaults)")
     w.add_argument("--range", dest="ranges", action="append", default=[], metavar="KEY=LO,HI",
-                   help=f"override a range; keys: {', '.join(SWEEP_RANGES)}")
+                   help=f"override one range, after --ranges; keys: {', '.join(SWEEP_RANGES)}")
     w.add_argument("--seed", type=int, default=1, help="the sweep's seed")
     w.add_argument("--config-air", default="examples/sim-air.yaml")
     w.add_argument("--config-contact", default="examples/sim-contact.yaml")
@@ -318,6 +366,8 @@ def run_sweep(args) -> int:
     groups = [g for g in args.groups.split(",") if g]
     _check(groups, args.episodes, args.workers)
     ranges = dict(SWEEP_RANGES)
+    if args.ranges_file:
+        ranges = read_ranges(args.ranges_file, ranges)
     for item in args.ranges:
         key, _, span = item.partition("=")
         try:

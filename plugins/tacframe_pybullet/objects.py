@@ -81,19 +81,34 @@ class Body:
     inner_joint: int | None = None
 
 
-def scaled(spec: ObjectSpec, size: float = 1.0, mass: float = 1.0, friction: float = 1.0
-           ) -> ObjectSpec:
-    """The same object, resized, reweighted and with its friction scaled (robustness sweeps)."""
+def scaled(spec: ObjectSpec, size: float = 1.0, mass: float = 1.0, friction: float = 1.0,
+           stiffness: float = 1.0) -> ObjectSpec:
+    """The same object, resized, reweighted, with its friction scaled and, if its contact is
+    compliant, its contact stiffness (robustness sweeps). A rigid object stays rigid: the gel,
+    about 40 N/mm over the pad, is then the only compliance in the contact."""
     import dataclasses
+    k = spec.contact_stiffness_n_m
     return dataclasses.replace(
         spec, size_m=tuple(x * size for x in spec.size_m), mass_kg=spec.mass_kg * mass,
         inner_mass_kg=spec.inner_mass_kg * mass, inner_travel_m=spec.inner_travel_m * size,
         friction=spec.friction * friction,
-        com_offset_m=tuple(x * size for x in spec.com_offset_m))
+        com_offset_m=tuple(x * size for x in spec.com_offset_m),
+        contact_stiffness_n_m=None if k is None else k * stiffness)
 
 
-def spawn_builtin(client: int, spec: ObjectSpec, position, orientation) -> Body:
+def nominal_com_m(spec: ObjectSpec) -> list[float]:
+    """Where the model puts the centre of mass, in the object's frame (m)."""
+    if spec.shape == "stapler":
+        return [0.18 * spec.size_m[0], 0.0, 0.004]     # the heavy head's side
+    return list(spec.com_offset_m)
+
+
+def spawn_builtin(client: int, spec: ObjectSpec, position, orientation,
+                  com_shift_m=(0.0, 0.0, 0.0)) -> Body:
+    """``com_shift_m``: where the true centre of mass lies from the model's (m, object frame):
+    the whole mass moves, the bottle's liquid with its shell."""
     L, W, H = spec.size_m
+    shift = [float(x) for x in com_shift_m]
     cs = lambda **kw: pb.createCollisionShape(physicsClientId=client, **kw)
     vs = lambda **kw: pb.createVisualShape(physicsClientId=client, **kw)
     color = [0.8, 0.5, 0.2, 1]
@@ -138,9 +153,9 @@ def spawn_builtin(client: int, spec: ObjectSpec, position, orientation) -> Body:
         lcol = cs(shapeType=pb.GEOM_SPHERE, radius=0.004)
         body = pb.createMultiBody(
             spec.mass_kg, col, vis, position, orientation,
-            baseInertialFramePosition=list(spec.com_offset_m),
+            baseInertialFramePosition=[c + d for c, d in zip(nominal_com_m(spec), shift)],
             linkMasses=[spec.inner_mass_kg], linkCollisionShapeIndices=[lcol],
-            linkVisualShapeIndices=[-1], linkPositions=[[0, 0, 0]],
+            linkVisualShapeIndices=[-1], linkPositions=[shift],
             linkOrientations=[[0, 0, 0, 1]], linkInertialFramePositions=[[0, 0, 0]],
             linkInertialFrameOrientations=[[0, 0, 0, 1]], linkParentIndices=[0],
             linkJointTypes=[pb.JOINT_PRISMATIC], linkJointAxis=[[1, 0, 0]],
@@ -152,9 +167,7 @@ def spawn_builtin(client: int, spec: ObjectSpec, position, orientation) -> Body:
         pb.setCollisionFilterGroupMask(body, 0, 0, 0, physicsClientId=client)
         pb.setJointMotorControl2(body, 0, pb.VELOCITY_CONTROL, force=0.002, physicsClientId=client)
     else:
-        com = list(spec.com_offset_m)
-        if spec.shape == "stapler":
-            com = [0.18 * L, 0.0, 0.004]
+        com = [c + d for c, d in zip(nominal_com_m(spec), shift)]
         body = pb.createMultiBody(spec.mass_kg, col, vis, position, orientation,
                                   baseInertialFramePosition=com, physicsClientId=client)
     kw = {"lateralFriction": spec.friction, "spinningFriction": SPIN_M, "rollingFriction": 0.0}

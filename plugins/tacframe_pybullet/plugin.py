@@ -29,7 +29,9 @@ WORLD_PARAMS = (
     Param("time_step_s", float, 1.0 / 960.0, "fixed physics step (docs/simulation.md: the "
           "coarsest step at which the outcomes agree with 1/1920 s)", "s", min=1e-4, max=0.01),
     Param("solver_iterations", int, 60, "contact solver iterations per step", min=1),
-    Param("solver_residual_threshold", float, 1e-7, "the solver stops iterating early once its least-squares residual falls below this (PyBullet's default); 0 always runs solver_iterations (docs/simulation.md: the time step)", min=0.0),
+    Param("solver_residual_threshold", float, 1e-7, "the solver stops iterating early once its "
+          "least-squares residual falls below this (PyBullet's default); 0 always runs "
+          "solver_iterations (docs/simulation.md: the time step)", min=0.0),
     Param("table_friction", float, 0.6, "table friction coefficient", min=0.0),
     Param("grasp_force_n", float, 10.0, "grip force while the pads close on the object", "N",
           min=0.1),
@@ -61,6 +63,13 @@ WORLD_PARAMS = (
     Param("object_mass_scale", float, 1.0, "scale a built-in object's mass", min=0.1, max=10.0),
     Param("object_friction_scale", float, 1.0, "scale a built-in object's friction", min=0.1,
           max=3.0),
+    Param("object_stiffness_scale", float, 1.0, "scale a built-in object's contact stiffness, if "
+          "its contact is compliant (the board eraser); rigid objects stay rigid", min=0.1,
+          max=10.0),
+    Param("object_com_shift_fraction", float, 0.0, "move a built-in object's true centre of mass "
+          "along its long axis, away from the grasp (negative: toward it), by this fraction of "
+          "its length; the grasp is still placed from the model's centre of mass, as a robot "
+          "that estimates it from the shape would", min=-0.2, max=0.2),
 )
 
 TACTILE_PARAMS = (

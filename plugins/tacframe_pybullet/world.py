@@ -44,6 +44,9 @@ PAD_FRICTION = 1.0
 # scales it by the object's friction.
 PAD_SPIN_M = 0.003
 LEFT, RIGHT = 0, 1                      # link indices of the pads (left at +y, right at -y)
+# World parameters that change a built-in object's model, and their no-change values.
+BUILTIN_ONLY = {"object_size_scale": 1.0, "object_mass_scale": 1.0, "object_friction_scale": 1.0,
+                "object_stiffness_scale": 1.0, "object_com_shift_fraction": 0.0}
 FINGER_COUPLING_MAX_N = 1000.0          # what the finger linkage bears along the closing axis
 
 # Sensor frame C of each pad in the hand frame: x_C = x_H, z_C toward the object, y_C = z_C × x_C.
@@ -244,10 +247,22 @@ class PyBulletWorld:
         c = self.client
         if name in objects.BUILTIN:
             spec = objects.scaled(objects.BUILTIN[name], self.p["object_size_scale"],
-                                  self.p["object_mass_scale"], self.p["object_friction_scale"])
-            self.obj = objects.spawn_builtin(c, spec, [0, 0, 1.0], [0, 0, 0, 1])
+                                  self.p["object_mass_scale"], self.p["object_friction_scale"],
+                                  self.p["object_stiffness_scale"])
+            # The true centre of mass, shifted along the long axis away from the grasp (or
+            # toward it, negative) from where the model, and so the grasp, puts it.
+            grasp_x = self._grasp_x_m(spec.size_m[0])
+            away = -1.0 if grasp_x > 0 else 1.0
+            self.com_shift_K = np.array([away * self.p["object_com_shift_fraction"]
+                                         * spec.size_m[0], 0.0, 0.0])
+            self.obj = objects.spawn_builtin(c, spec, [0, 0, 1.0], [0, 0, 0, 1], self.com_shift_K)
             self.R_OK = np.eye(3)              # object frame -> canonical (long x, small y)
         elif name.endswith(".urdf"):
+            for key, default in BUILTIN_ONLY.items():
+                if self.p[key] != default:
+                    raise ConfigError(f"{key} applies to the built-in objects only; a URDF "
+                                      f"object carries its own", key=f"world.{key}")
+            self.com_shift_K = np.zeros(3)
             self.obj = objects.spawn_urdf(c, name, [0, 0, 1.0], [0, 0, 0, 1])
             order = np.argsort(-self.obj.size_m)          # long, middle, small
             long_, mid, small = order
@@ -285,16 +300,20 @@ class PyBulletWorld:
         R_HO = rot_y(math.radians(-tilt)) @ self.R_OK.T
         return np.array([0.0, 0.0, 0.3]), np.eye(3), R_HO
 
+    def _grasp_x_m(self, length_m: float) -> float:
+        """The grasp point along the long axis from the model's centre of mass (m): on the -x
+        side, which the tilt lowers; in contact with the long end down, on the +x side."""
+        offset = self.p["grasp_offset_fraction"] * length_m
+        if self.scenario == "contact" and self.p["contact_end"] == "long":
+            offset = -offset
+        return -offset
+
     def _grasp(self) -> None:
         c = self.client
         hand_pos, R_GH, R_HO = self.initial_layout()
         L, W, H = self.obj.size_m
-        offset = self.p["grasp_offset_fraction"] * L
-        # The grasp point in the object's canonical frame, relative to the centre of mass: on the
-        # -x side, which the tilt lowers; in contact with the long end down, on the +x side.
-        if self.scenario == "contact" and self.p["contact_end"] == "long":
-            offset = -offset
-        grasp_K = np.array([-offset, 0.0, 0.0])
+        # The grasp point in the object's canonical frame, relative to the true centre of mass.
+        grasp_K = np.array([self._grasp_x_m(L), 0.0, 0.0]) - self.com_shift_K
         R_GO = R_GH @ R_HO
         obj_pos = hand_pos - R_GO @ (self.R_OK.T @ grasp_K)
         pb.resetBasePositionAndOrientation(self.obj.body, obj_pos.tolist(), quat(R_GO),

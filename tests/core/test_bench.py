@@ -2,8 +2,14 @@
 import json
 import subprocess
 import sys
+from pathlib import Path
+
+import pytest
 
 from tacframe.bench import PAPER, cell_label, format_tables, summarise
+
+
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def rec(s, o, g, outcome, modes=(), seed=1):
@@ -65,6 +71,51 @@ def test_sweep_draws_are_reproducible_and_within_range():
     for obj, draw, sets in a:
         assert all(lo <= draw[k] <= hi for k, (lo, hi) in SWEEP_RANGES.items())
         assert f"task.target_deg={draw['target_deg']!r}" in sets
+        # every drawn value reaches the episode (the noise as tactile.*, the rest by name)
+        for key in SWEEP_RANGES:
+            assert any(key in item for item in sets) or key == "disturbance_std_n", key
+
+
+def test_adding_a_range_keeps_the_earlier_draws():
+    from tacframe.bench import SWEEP_RANGES, sweep_draw
+    fewer = dict(list(SWEEP_RANGES.items())[:-2])     # before the centre of mass and stiffness
+    for i in range(5):
+        o_all, d_all = sweep_draw(i, 3, SWEEP_RANGES)
+        o_few, d_few = sweep_draw(i, 3, fewer)
+        assert o_all == o_few and {k: d_all[k] for k in fewer} == d_few
+
+
+def test_the_example_ranges_file_holds_the_defaults():
+    from tacframe.bench import SWEEP_RANGES, read_ranges
+    assert read_ranges(str(ROOT / "examples" / "sweep-ranges.yaml"), SWEEP_RANGES) == SWEEP_RANGES
+
+
+@pytest.mark.parametrize("body, key, message", [
+    ("ranges:\n  mass_scale: [0.5, 1.5]\n", "ranges.mass_scale",
+     "did you mean 'object_mass_scale'"),
+    ("ranges:\n  target_deg: [40, 20]\n", "ranges.target_deg", "LO 40 is above HI 20"),
+    ("ranges:\n  target_deg: 30\n", "ranges.target_deg", "expected [LO, HI]"),
+    ("range:\n  target_deg: [20, 40]\n", "range", "did you mean 'ranges'"),
+])
+def test_a_bad_ranges_file_exits_2_naming_the_file_line_and_key(tmp_path, body, key, message):
+    f = tmp_path / "r.yaml"
+    f.write_text(body)
+    r = subprocess.run([sys.executable, "-m", "tacframe", "bench", "sweep", "--episodes", "1",
+                        "--ranges", str(f), "--out", str(tmp_path / "o"), "--no-plots"],
+                       capture_output=True, text=True, timeout=60)
+    assert r.returncode == 2, r.stderr
+    assert f"{f}:2: {key}" in r.stderr or f"{f}:1: {key}" in r.stderr, r.stderr
+    assert message in r.stderr
+
+
+def test_a_ranges_file_sets_what_it_names_and_keeps_the_rest(tmp_path):
+    from tacframe.bench import SWEEP_RANGES, read_ranges
+    f = tmp_path / "r.yaml"
+    f.write_text("ranges:\n  target_deg: [30, 30]\n")
+    got = read_ranges(str(f), SWEEP_RANGES)
+    assert got["target_deg"] == (30.0, 30.0)
+    assert {k: v for k, v in got.items() if k != "target_deg"} == {
+        k: v for k, v in SWEEP_RANGES.items() if k != "target_deg"}
 
 
 def test_an_interrupted_bench_keeps_what_finished(tmp_path):

@@ -279,6 +279,54 @@ def test_each_object_has_its_defining_property(rig):
     assert abs(com[0]) > 0.01                                # the mass sits off the middle
 
 
+def _along_long_axis_from_grasp_mm(w) -> tuple[float, float]:
+    """(centre of mass, geometric centre) from the grasp centre along the object's long axis."""
+    hand, _ = w.hand_pose()
+    com, R_GK = w.object_pose()
+    lo, hi = pb.getAABB(w.object_body, -1, physicsClientId=w.client)
+    middle = (np.array(lo) + np.array(hi)) / 2
+    return (1000 * float((R_GK.T @ (com - hand))[0]), 1000 * float((R_GK.T @ (middle - hand))[0]))
+
+
+@pytest.mark.parametrize("obj", ["glue_bottle", "mouse", "stapler"])
+@pytest.mark.parametrize("scenario", ["air", "contact"])
+def test_a_shifted_centre_of_mass_changes_the_lever_not_the_grasp(rig, obj, scenario):
+    com0, mid0 = _along_long_axis_from_grasp_mm(rig(scenario, f"world.object={obj}").world)
+    for shift in (0.05, -0.05):
+        w = rig(scenario, f"world.object={obj}", f"world.object_com_shift_fraction={shift}").world
+        com, mid = _along_long_axis_from_grasp_mm(w)
+        length_mm = 1000 * w.obj.size_m[0]
+        assert mid == pytest.approx(mid0, abs=0.05)           # the pads hold the same place
+        # the lever grows by the shift when it points away from the grasp, shrinks toward it
+        assert abs(com) - abs(com0) == pytest.approx(shift * length_mm, abs=0.05)
+    if obj == "glue_bottle":           # the liquid's travel is centred on the shifted mass too
+        j = w.obj.inner_joint
+        link = pb.getLinkState(w.object_body, j, physicsClientId=w.client)[0]
+        travel_mm = 1000 * pb.getJointState(w.object_body, j, physicsClientId=w.client)[0]
+        hand, _ = w.hand_pose()
+        _, R_GK = w.object_pose()
+        origin_mm = 1000 * (R_GK.T @ (np.array(link) - hand))[0] - travel_mm
+        assert origin_mm == pytest.approx(com, abs=0.5)
+
+
+def test_the_stiffness_scale_reaches_a_compliant_object_and_leaves_a_rigid_one(rig):
+    from tacframe_pybullet.objects import BUILTIN
+    eraser = rig("air", "world.object=board_eraser", "world.object_stiffness_scale=0.5").world
+    info = pb.getDynamicsInfo(eraser.object_body, -1, physicsClientId=eraser.client)
+    assert info[9] == pytest.approx(0.5 * BUILTIN["board_eraser"].contact_stiffness_n_m)
+    rigid = [pb.getDynamicsInfo(rig("air", "world.object=stapler", f"world.object_stiffness_scale"
+                                          f"={k}").world.object_body, -1)[9] for k in (0.5, 1.0)]
+    assert rigid[0] == rigid[1]
+
+
+def test_object_model_parameters_on_a_urdf_are_refused(rig):
+    import pybullet_data
+    path = f"{pybullet_data.getDataPath()}/lego/lego.urdf"
+    with pytest.raises(ConfigError, match="built-in objects only") as err:
+        rig("air", f"world.object={path}", "world.object_com_shift_fraction=0.02")
+    assert err.value.key == "world.object_com_shift_fraction"
+
+
 def test_urdf_objects_load_with_a_derived_grasp(rig):
     import pybullet_data
     path = f"{pybullet_data.getDataPath()}/lego/lego.urdf"
