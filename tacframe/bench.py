@@ -58,7 +58,7 @@ SWEEP_RANGES = {
 
 def read_ranges(path: str, base: dict) -> dict:
     """The sweep's ranges from a YAML file, ``ranges: {KEY: [LO, HI], ...}``, over ``base``;
-    keys it leaves out keep their ranges. examples/sweep-ranges.yaml lists the defaults."""
+    keys it leaves out keep their ranges. examples/bench/sweep-ranges.yaml lists the defaults."""
     from tacframe.config import line_of, read_yaml
     from tacframe.errors import ConfigError
     from tacframe.params import did_you_mean
@@ -215,7 +215,8 @@ def configure(p) -> None:
     w.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE")
     w.add_argument("--groups", default="CG", help="comma-separated ablation groups (default CG)")
     w.add_argument("--ranges", dest="ranges_file", default=None, metavar="FILE",
-                   help="the ranges from a YAML file (examples/sweep-ranges.yaml has the defaults)")
+                   help="the ranges from a YAML file "
+                        "(examples/bench/sweep-ranges.yaml has the defaults)")
     w.add_argument("--range", dest="ranges", action="append", default=[], metavar="KEY=LO,HI",
                    help=f"override one range, after --ranges; keys: {', '.join(SWEEP_RANGES)}")
     w.add_argument("--seed", type=int, default=1, help="the sweep's seed")

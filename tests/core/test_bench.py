@@ -87,7 +87,8 @@ def test_adding_a_range_keeps_the_earlier_draws():
 
 def test_the_example_ranges_file_holds_the_defaults():
     from tacframe.bench import SWEEP_RANGES, read_ranges
-    assert read_ranges(str(ROOT / "examples" / "sweep-ranges.yaml"), SWEEP_RANGES) == SWEEP_RANGES
+    path = ROOT / "examples" / "bench" / "sweep-ranges.yaml"
+    assert read_ranges(str(path), SWEEP_RANGES) == SWEEP_RANGES
 
 
 @pytest.mark.parametrize("body, key, message", [
