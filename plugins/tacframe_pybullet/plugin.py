@@ -54,7 +54,9 @@ WORLD_PARAMS = (
     Param("max_opening_mm", float, 110.0, "maximum finger opening", "mm", min=20.0, max=200.0),
     Param("arm_max_force_n", float, 400.0, "force the floating base's constraint may use", "N",
           min=1.0),
-    Param("obstacles", _LIST, None, "boxes: [{size_m, position_m, rpy_deg, friction}]"),
+    Param("obstacles", _LIST, None, "fixed bodies: [{shape: box|cylinder|sphere|urdf, "
+          "position_m, rpy_deg, friction, and size_m | radius_m, length_m | radius_m | path, "
+          "scale}] (docs/simulation.md)"),
     Param("disturbances", _LIST, None, "external loads on the object: [{type: constant|sine|"
           "impulse|random|cable, force_n, torque_nm, start_s, duration_s, frequency_hz, std_n}]"),
     Param("charger_cable", bool, True, "the charger's cable as a spring-damper to the table"),

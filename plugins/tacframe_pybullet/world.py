@@ -76,6 +76,75 @@ def matrix(q) -> np.ndarray:
     return np.array(pb.getMatrixFromQuaternion(q)).reshape(3, 3)
 
 
+def _number(ob: dict, name: str, key: str, default: float | None = None, positive=False) -> float:
+    value = ob.get(name, default)
+    if value is None:
+        raise ConfigError("missing", key=f"{key}.{name}")
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) \
+            or (positive and value <= 0):
+        raise ConfigError(f"expected a {'positive ' if positive else ''}number, got {value!r}",
+                          key=f"{key}.{name}")
+    return float(value)
+
+
+def _vector(ob: dict, name: str, key: str, default=None, positive=False) -> list[float]:
+    value = ob.get(name, default)
+    if value is None:
+        raise ConfigError("missing: three numbers", key=f"{key}.{name}")
+    if not isinstance(value, (list, tuple)) or len(value) != 3:
+        raise ConfigError(f"expected three numbers, got {value!r}", key=f"{key}.{name}")
+    return [_number({"v": x}, "v", f"{key}.{name}", positive=positive) for x in value]
+
+
+_GREY = [0.5, 0.5, 0.55, 1]
+
+
+def _primitive(shape_type: int, **dims):
+    def build(client, ob, key, pos, q):
+        kw = {k: f(ob, k2, key) for k, (k2, f) in dims.items()}
+        col = pb.createCollisionShape(shape_type, physicsClientId=client, **kw)
+        vis = pb.createVisualShape(shape_type, rgbaColor=_GREY, physicsClientId=client,
+                                   **{("length" if k == "height" else k): v for k, v in kw.items()})
+        return pb.createMultiBody(0, col, vis, pos, q, physicsClientId=client)
+    return build
+
+
+def _half_extents(ob, name, key):
+    return [x / 2 for x in _vector(ob, name, key, positive=True)]
+
+
+def _positive(ob, name, key):
+    return _number(ob, name, key, positive=True)
+
+
+def _urdf_obstacle(client, ob, key, pos, q):
+    path = ob.get("path")
+    if not isinstance(path, str) or not path:
+        raise ConfigError("missing: the URDF file's path", key=f"{key}.path")
+    from pathlib import Path
+    if not Path(path).is_file():
+        raise ConfigError(f"no URDF file at {path}", key=f"{key}.path")
+    scale = _number(ob, "scale", key, 1.0, positive=True)
+    try:
+        return pb.loadURDF(path, pos, q, useFixedBase=True, globalScaling=scale,
+                           physicsClientId=client)
+    except pb.error as exc:
+        raise ConfigError(f"PyBullet could not load {path}: {exc}", key=f"{key}.path") from None
+
+
+# Obstacle shapes: the builder and the keys each takes besides shape, position_m, rpy_deg and
+# friction. A cylinder's axis is its local z; rpy_deg turns it.
+OBSTACLE_SHAPES = {
+    "box": _primitive(pb.GEOM_BOX, halfExtents=("size_m", _half_extents)),
+    "cylinder": _primitive(pb.GEOM_CYLINDER, radius=("radius_m", _positive),
+                           height=("length_m", _positive)),
+    "sphere": _primitive(pb.GEOM_SPHERE, radius=("radius_m", _positive)),
+    "urdf": _urdf_obstacle,
+}
+OBSTACLE_KEYS = {"box": ("size_m",), "cylinder": ("radius_m", "length_m"),
+                 "sphere": ("radius_m",), "urdf": ("path", "scale")}
+
+
 class PyBulletWorld:
     """The shared resource of the PyBullet plugin (kind ``world``, name ``pybullet``)."""
 
@@ -159,24 +228,27 @@ class PyBulletWorld:
 
     # -- building ----------------------------------------------------------------------------
     def _obstacles(self) -> None:
+        """Fixed bodies from ``world.obstacles``; the controller is never told of them."""
         self.obstacles = []
         for i, ob in enumerate(self.p["obstacles"] or []):
             key = f"world.obstacles.{i}"
-            try:
-                size = [float(x) / 2 for x in ob["size_m"]]
-                pos = [float(x) for x in ob["position_m"]]
-                rpy = [math.radians(float(x)) for x in ob.get("rpy_deg", [0, 0, 0])]
-                mu = float(ob.get("friction", 0.6))
-            except (KeyError, TypeError, ValueError) as exc:
-                raise ConfigError(f"an obstacle needs size_m [3], position_m [3], optional rpy_deg "
-                                  f"[3] and friction ({exc})", key=key) from None
-            if ob.get("shape", "box") != "box":
-                raise ConfigError("only box obstacles are supported", key=f"{key}.shape")
-            col = pb.createCollisionShape(pb.GEOM_BOX, halfExtents=size, physicsClientId=self.client)
-            vis = pb.createVisualShape(pb.GEOM_BOX, halfExtents=size, rgbaColor=[0.5, 0.5, 0.55, 1],
-                                       physicsClientId=self.client)
-            body = pb.createMultiBody(0, col, vis, pos, pb.getQuaternionFromEuler(rpy),
-                                      physicsClientId=self.client)
+            if not isinstance(ob, dict):
+                raise ConfigError(f"an obstacle is a mapping, got {ob!r}", key=key)
+            shape = ob.get("shape", "box")
+            build = OBSTACLE_SHAPES.get(shape)
+            if build is None:
+                from tacframe.params import did_you_mean
+                raise ConfigError(f"unknown shape {shape!r}{did_you_mean(str(shape), OBSTACLE_SHAPES)}"
+                                  f"; shapes: {', '.join(OBSTACLE_SHAPES)}", key=f"{key}.shape")
+            known = {"shape", "position_m", "rpy_deg", "friction", *OBSTACLE_KEYS[shape]}
+            for k in ob:
+                if k not in known:
+                    raise ConfigError(f"unknown key for a {shape} obstacle; keys: "
+                                      f"{', '.join(sorted(known))}", key=f"{key}.{k}")
+            pos = _vector(ob, "position_m", key)
+            rpy = [math.radians(x) for x in _vector(ob, "rpy_deg", key, [0.0, 0.0, 0.0])]
+            mu = _number(ob, "friction", key, 0.6)
+            body = build(self.client, ob, key, pos, pb.getQuaternionFromEuler(rpy))
             pb.changeDynamics(body, -1, lateralFriction=mu, physicsClientId=self.client)
             self.obstacles.append(body)
 

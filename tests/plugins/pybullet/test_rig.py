@@ -347,6 +347,61 @@ def test_a_bad_object_is_a_clear_error(rig, tmp_path):
         rig("air", f"world.object={bad}")
 
 
+@pytest.mark.parametrize("spec, half_extents_m", [
+    ("{shape: box, size_m: [0.04, 0.06, 0.10], position_m: [0.3, 0, 0.05]}", (0.02, 0.03, 0.05)),
+    ("{shape: cylinder, radius_m: 0.02, length_m: 0.10, position_m: [0.3, 0, 0.05]}",
+     (0.02, 0.02, 0.05)),
+    ("{shape: cylinder, radius_m: 0.02, length_m: 0.10, position_m: [0.3, 0, 0.05], "
+     "rpy_deg: [90, 0, 0]}", (0.02, 0.05, 0.02)),          # lying along y
+    ("{shape: sphere, radius_m: 0.03, position_m: [0.3, 0, 0.05], friction: 0.9}",
+     (0.03, 0.03, 0.03)),
+])
+def test_obstacles_of_each_shape_stand_where_they_are_put(rig, spec, half_extents_m):
+    w = rig("contact", "world.object=glue_stick", f"world.obstacles=[{spec}]").world
+    (body,) = w.obstacles
+    lo, hi = (np.array(v) for v in pb.getAABB(body, -1, physicsClientId=w.client))
+    assert (hi + lo) / 2 == pytest.approx([0.3, 0.0, 0.05], abs=2e-3)
+    assert (hi - lo) / 2 == pytest.approx(half_extents_m, abs=2e-3)   # AABB margin and facets
+    mu = pb.getDynamicsInfo(body, -1, physicsClientId=w.client)[1]
+    assert mu == pytest.approx(0.9 if "friction" in spec else 0.6)
+    assert pb.getDynamicsInfo(body, -1, physicsClientId=w.client)[0] == 0.0   # fixed
+
+
+def test_a_urdf_obstacle_is_fixed_where_it_is_put(rig):
+    import pybullet_data
+    path = f"{pybullet_data.getDataPath()}/cube.urdf"             # a 1 m cube, scaled
+    w = rig("contact", "world.object=glue_stick",
+            f"world.obstacles=[{{shape: urdf, path: {path}, scale: 0.1, "
+            f"position_m: [0.3, 0, 0.05]}}]").world
+    (body,) = w.obstacles
+    lo, hi = (np.array(v) for v in pb.getAABB(body, -1, physicsClientId=w.client))
+    assert (hi - lo) == pytest.approx([0.1, 0.1, 0.1], abs=3e-3)
+    w.advance(0.5)
+    assert pb.getBasePositionAndOrientation(body, physicsClientId=w.client)[0] == \
+        pytest.approx((0.3, 0.0, 0.05), abs=1e-9)
+
+
+@pytest.mark.parametrize("spec, key, message", [
+    ("{shape: cone, position_m: [0, 0, 0]}", "world.obstacles.0.shape", "unknown shape 'cone'"),
+    ("{shape: cylindre, radius_m: 0.1, length_m: 0.1, position_m: [0, 0, 0]}",
+     "world.obstacles.0.shape", "did you mean 'cylinder'"),
+    ("{shape: sphere, position_m: [0, 0, 0]}", "world.obstacles.0.radius_m", "missing"),
+    ("{shape: sphere, radius_m: -1, position_m: [0, 0, 0]}", "world.obstacles.0.radius_m",
+     "positive number"),
+    ("{shape: box, size_m: [1, 1], position_m: [0, 0, 0]}", "world.obstacles.0.size_m",
+     "three numbers"),
+    ("{shape: box, size_m: [1, 1, 1]}", "world.obstacles.0.position_m", "missing"),
+    ("{shape: box, size_m: [1, 1, 1], position_m: [0, 0, 0], radius_m: 1}",
+     "world.obstacles.0.radius_m", "unknown key for a box obstacle"),
+    ("{shape: urdf, path: /nowhere.urdf, position_m: [0, 0, 0]}", "world.obstacles.0.path",
+     "no URDF file"),
+])
+def test_a_bad_obstacle_names_its_key(rig, spec, key, message):
+    with pytest.raises(ConfigError, match=message) as err:
+        rig("contact", "world.object=glue_stick", f"world.obstacles=[{spec}]")
+    assert err.value.key == key
+
+
 def _run(*args):
     out = subprocess.run([sys.executable, "-m", "tacframe", "run", *args, "--json", "--quiet"],
                          capture_output=True, text=True, timeout=300)
