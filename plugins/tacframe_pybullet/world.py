@@ -76,15 +76,18 @@ def matrix(q) -> np.ndarray:
     return np.array(pb.getMatrixFromQuaternion(q)).reshape(3, 3)
 
 
-def _number(ob: dict, name: str, key: str, default: float | None = None, positive=False) -> float:
-    value = ob.get(name, default)
+def _num(value, dotted: str, positive: bool = False) -> float:
     if value is None:
-        raise ConfigError("missing", key=f"{key}.{name}")
+        raise ConfigError("missing", key=dotted)
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) \
             or (positive and value <= 0):
         raise ConfigError(f"expected a {'positive ' if positive else ''}number, got {value!r}",
-                          key=f"{key}.{name}")
+                          key=dotted)
     return float(value)
+
+
+def _number(ob: dict, name: str, key: str, default: float | None = None, positive=False) -> float:
+    return _num(ob.get(name, default), f"{key}.{name}", positive)
 
 
 def _vector(ob: dict, name: str, key: str, default=None, positive=False) -> list[float]:
@@ -93,16 +96,19 @@ def _vector(ob: dict, name: str, key: str, default=None, positive=False) -> list
         raise ConfigError("missing: three numbers", key=f"{key}.{name}")
     if not isinstance(value, (list, tuple)) or len(value) != 3:
         raise ConfigError(f"expected three numbers, got {value!r}", key=f"{key}.{name}")
-    return [_number({"v": x}, "v", f"{key}.{name}", positive=positive) for x in value]
+    return [_num(x, f"{key}.{name}.{i}", positive) for i, x in enumerate(value)]
 
 
 _GREY = [0.5, 0.5, 0.55, 1]
 
 
 def _primitive(shape_type: int, **dims):
+    """A builder for one of PyBullet's primitive shapes; ``dims`` maps each of its size arguments
+    to (the obstacle's key, a reader of it)."""
     def build(client, ob, key, pos, q):
-        kw = {k: f(ob, k2, key) for k, (k2, f) in dims.items()}
+        kw = {k: read(ob, name, key) for k, (name, read) in dims.items()}
         col = pb.createCollisionShape(shape_type, physicsClientId=client, **kw)
+        # PyBullet calls a cylinder's length `height` in a collision shape, `length` in a visual.
         vis = pb.createVisualShape(shape_type, rgbaColor=_GREY, physicsClientId=client,
                                    **{("length" if k == "height" else k): v for k, v in kw.items()})
         return pb.createMultiBody(0, col, vis, pos, q, physicsClientId=client)
@@ -238,8 +244,9 @@ class PyBulletWorld:
             build = OBSTACLE_SHAPES.get(shape)
             if build is None:
                 from tacframe.params import did_you_mean
-                raise ConfigError(f"unknown shape {shape!r}{did_you_mean(str(shape), OBSTACLE_SHAPES)}"
-                                  f"; shapes: {', '.join(OBSTACLE_SHAPES)}", key=f"{key}.shape")
+                hint = did_you_mean(str(shape), OBSTACLE_SHAPES)
+                raise ConfigError(f"unknown shape {shape!r}{hint}; shapes: "
+                                  f"{', '.join(OBSTACLE_SHAPES)}", key=f"{key}.shape")
             known = {"shape", "position_m", "rpy_deg", "friction", *OBSTACLE_KEYS[shape]}
             for k in ob:
                 if k not in known:

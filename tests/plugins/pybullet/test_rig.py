@@ -391,6 +391,8 @@ def test_a_urdf_obstacle_is_fixed_where_it_is_put(rig):
     ("{shape: box, size_m: [1, 1], position_m: [0, 0, 0]}", "world.obstacles.0.size_m",
      "three numbers"),
     ("{shape: box, size_m: [1, 1, 1]}", "world.obstacles.0.position_m", "missing"),
+    ("{shape: box, size_m: [1, 0, 1], position_m: [0, 0, 0]}", "world.obstacles.0.size_m.1",
+     "positive number"),
     ("{shape: box, size_m: [1, 1, 1], position_m: [0, 0, 0], radius_m: 1}",
      "world.obstacles.0.radius_m", "unknown key for a box obstacle"),
     ("{shape: urdf, path: /nowhere.urdf, position_m: [0, 0, 0]}", "world.obstacles.0.path",
