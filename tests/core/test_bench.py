@@ -91,21 +91,22 @@ def test_the_example_ranges_file_holds_the_defaults():
     assert read_ranges(str(path), SWEEP_RANGES) == SWEEP_RANGES
 
 
-@pytest.mark.parametrize("body, key, message", [
-    ("ranges:\n  mass_scale: [0.5, 1.5]\n", "ranges.mass_scale",
+@pytest.mark.parametrize("body, where, message", [
+    ("ranges:\n  mass_scale: [0.5, 1.5]\n", "2: ranges.mass_scale",
      "did you mean 'object_mass_scale'"),
-    ("ranges:\n  target_deg: [40, 20]\n", "ranges.target_deg", "LO 40 is above HI 20"),
-    ("ranges:\n  target_deg: 30\n", "ranges.target_deg", "expected [LO, HI]"),
-    ("range:\n  target_deg: [20, 40]\n", "range", "did you mean 'ranges'"),
+    ("ranges:\n  noise_mm: [0, 0.01]\n  target_deg: [40, 20]\n", "3: ranges.target_deg",
+     "LO 40 is above HI 20"),
+    ("ranges:\n  target_deg: 30\n", "2: ranges.target_deg", "expected [LO, HI]"),
+    ("range:\n  target_deg: [20, 40]\n", "1: range", "did you mean 'ranges'"),
 ])
-def test_a_bad_ranges_file_exits_2_naming_the_file_line_and_key(tmp_path, body, key, message):
+def test_a_bad_ranges_file_exits_2_naming_the_file_line_and_key(tmp_path, body, where, message):
     f = tmp_path / "r.yaml"
     f.write_text(body)
     r = subprocess.run([sys.executable, "-m", "tacframe", "bench", "sweep", "--episodes", "1",
                         "--ranges", str(f), "--out", str(tmp_path / "o"), "--no-plots"],
                        capture_output=True, text=True, timeout=60)
     assert r.returncode == 2, r.stderr
-    assert f"{f}:2: {key}" in r.stderr or f"{f}:1: {key}" in r.stderr, r.stderr
+    assert f"{f}:{where}" in r.stderr, r.stderr
     assert message in r.stderr
 
 
