@@ -108,6 +108,8 @@ def tactile_json(t_s: float, frame, reference=None) -> bytes:
              b',"valid":', _array_json(frame.valid, "bool")]
     if frame.contact is not None:
         parts += [b',"contact":', _array_json(frame.contact, "bool")]
+    if frame.normals is not None:      # the controller reads them (the contact normal n)
+        parts += [b',"normals":', _array_json(frame.normals, "f64")]
     parts.append(b"}")
     return b"".join(parts)
 

@@ -31,7 +31,8 @@ SCHEMAS = {
         "t_s": {"type": "number"}, "sensor_id": {"type": "string"},
         "frame_index": {"type": "integer"}, "timestamp_s": {"type": "number"},
         "positions_mm": codec.ARRAY_SCHEMA, "displacements_mm": codec.ARRAY_SCHEMA,
-        "valid": codec.ARRAY_SCHEMA, "contact": codec.ARRAY_SCHEMA}},
+        "valid": codec.ARRAY_SCHEMA, "contact": codec.ARRAY_SCHEMA,
+        "normals": codec.ARRAY_SCHEMA}},
     "/features": {"type": "object", "properties": {
         "t_s": {"type": "number"}, "s1_mm": {"type": "array"}, "slip_mm": {"type": "number"},
         "s2_mm": {"type": "number"}, "loss": {"type": "number"}, "contact_count": {"type": "integer"}}},
@@ -184,7 +185,7 @@ class _FrameCopy:
     reuse its arrays after the hook returns. Positions are left out when ``reference`` stands in."""
 
     __slots__ = ("t_s", "sensor_id", "frame_index", "timestamp_s", "positions_mm",
-                 "displacements_mm", "valid", "contact", "reference")
+                 "displacements_mm", "valid", "contact", "normals", "reference")
 
     def __init__(self, t_s: float, frame, reference):
         self.t_s, self.sensor_id = t_s, frame.sensor_id
@@ -193,6 +194,7 @@ class _FrameCopy:
         self.displacements_mm = frame.displacements_mm.copy()
         self.valid = frame.valid.copy()
         self.contact = None if frame.contact is None else frame.contact.copy()
+        self.normals = None if frame.normals is None else frame.normals.copy()
         self.reference = reference
 
 

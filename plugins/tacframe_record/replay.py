@@ -44,7 +44,8 @@ def replay(path: str, overrides=()) -> dict:
             fr.append(TactileFrame(m["sensor_id"], m["frame_index"], m["timestamp_s"],
                                    codec.unpack(m["positions_mm"]),
                                    codec.unpack(m["displacements_mm"]), codec.unpack(m["valid"]),
-                                   contact=codec.unpack(m.get("contact"))))
+                                   contact=codec.unpack(m.get("contact")),
+                                   normals=codec.unpack(m.get("normals"))))
         if cmd["phase"] != phase_index:
             phase_index = cmd["phase"]
             ctrl = Controller(task["phases"][phase_index], period, R_HC, tuple(safety["grip_force_n"]),

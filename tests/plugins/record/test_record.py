@@ -149,6 +149,34 @@ def test_a_driver_contact_mask_is_recorded():
     assert "contact" not in plain
 
 
+def test_normals_a_sensor_reports_are_recorded_and_replayed(tmp_path, monkeypatch):
+    """A Tac3D with 3D_Normals hands the controller its normals (the contact normal n); a
+    recording without them would replay other commands."""
+    import dataclasses
+    import tacframe_record.replay as replay_module
+    from tacframe.interfaces import TactileFrame
+    from tacframe_pybullet import drivers
+    measure = drivers.SimTactileSensor.measure
+    tilted = np.array([np.sin(0.3), 0.0, np.cos(0.3)])      # 17° off the pad's normal
+
+    def with_normals(self, t):
+        f = measure(self, t)
+        return dataclasses.replace(f, normals=np.tile(tilted, (len(f.displacements_mm), 1)))
+    monkeypatch.setattr(drivers.SimTactileSensor, "measure", with_normals)
+    m = default_manager()
+    path = str(tmp_path / "normals.mcap")
+    cfg = config.load("examples/sim-contact.yaml", m.registry, ["world.object=glue_bottle"],
+                      task_params=TASK_PARAMS, phase_params=PHASE_PARAMS)
+    Host(cfg, m, observers=m.observers_for({"record": path}), quiet=True).run()
+    topics, _ = read(path)
+    assert np.array_equal(codec.unpack(topics["/tactile/tactile.left"][5]["normals"])[0], tilted)
+    assert replay(path)["mismatches"] == 0
+    # The normals matter: a replay that drops them diverges.
+    monkeypatch.setattr(replay_module, "TactileFrame",
+                        lambda *a, normals=None, **k: TactileFrame(*a, **k))
+    assert replay(path)["mismatches"] > 0
+
+
 @pytest.mark.parametrize("payload", [
     {"a": 1.0, "b": [0.1, 2.5e-17, -3.0], "c": None, "d": "x", "e": True, "f": 7},
     {"force_n": float("nan"), "fault": "stale"},
