@@ -14,6 +14,11 @@ def _world(params, ctx):
     return PyBulletWorld(params, ctx)
 
 
+def _check_obstacles(items):
+    from tacframe_pybullet.obstacles import check
+    check(items)
+
+
 def _factory(name, module="drivers"):
     def make(params, ctx):
         import importlib
@@ -56,7 +61,7 @@ WORLD_PARAMS = (
           min=1.0),
     Param("obstacles", _LIST, None, "fixed bodies: [{shape: box|cylinder|sphere|urdf, "
           "position_m, rpy_deg, friction, and size_m | radius_m, length_m | radius_m | path, "
-          "scale}] (docs/simulation.md)"),
+          "scale}] (docs/simulation.md)", check=_check_obstacles),
     Param("disturbances", _LIST, None, "external loads on the object: [{type: constant|sine|"
           "impulse|random|cable, force_n, torque_nm, start_s, duration_s, frequency_hz, std_n}]"),
     Param("charger_cable", bool, True, "the charger's cable as a spring-damper to the table"),

@@ -34,7 +34,7 @@ import pybullet_data
 
 from tacframe.errors import ConfigError, DriverError
 from tacframe.geometry import rot_y
-from tacframe_pybullet import disturbances, objects
+from tacframe_pybullet import disturbances, objects, obstacles
 
 PAD_HALF_M = (0.012, 0.004, 0.012)     # x (along the object), y (thickness), z
 PAD_FRICTION = 1.0
@@ -74,81 +74,6 @@ def quat(R: np.ndarray) -> list[float]:
 
 def matrix(q) -> np.ndarray:
     return np.array(pb.getMatrixFromQuaternion(q)).reshape(3, 3)
-
-
-def _num(value, dotted: str, positive: bool = False) -> float:
-    if value is None:
-        raise ConfigError("missing", key=dotted)
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) \
-            or (positive and value <= 0):
-        raise ConfigError(f"expected a {'positive ' if positive else ''}number, got {value!r}",
-                          key=dotted)
-    return float(value)
-
-
-def _number(ob: dict, name: str, key: str, default: float | None = None, positive=False) -> float:
-    return _num(ob.get(name, default), f"{key}.{name}", positive)
-
-
-def _vector(ob: dict, name: str, key: str, default=None, positive=False) -> list[float]:
-    value = ob.get(name, default)
-    if value is None:
-        raise ConfigError("missing: three numbers", key=f"{key}.{name}")
-    if not isinstance(value, (list, tuple)) or len(value) != 3:
-        raise ConfigError(f"expected three numbers, got {value!r}", key=f"{key}.{name}")
-    return [_num(x, f"{key}.{name}.{i}", positive) for i, x in enumerate(value)]
-
-
-_GREY = [0.5, 0.5, 0.55, 1]
-
-
-def _primitive(shape_type: int, **dims):
-    """A builder for one of PyBullet's primitive shapes; ``dims`` maps each of its size arguments
-    to (the obstacle's key, a reader of it)."""
-    def build(client, ob, key, pos, q):
-        kw = {k: read(ob, name, key) for k, (name, read) in dims.items()}
-        col = pb.createCollisionShape(shape_type, physicsClientId=client, **kw)
-        # PyBullet calls a cylinder's length `height` in a collision shape, `length` in a visual.
-        vis = pb.createVisualShape(shape_type, rgbaColor=_GREY, physicsClientId=client,
-                                   **{("length" if k == "height" else k): v for k, v in kw.items()})
-        return pb.createMultiBody(0, col, vis, pos, q, physicsClientId=client)
-    return build
-
-
-def _half_extents(ob, name, key):
-    return [x / 2 for x in _vector(ob, name, key, positive=True)]
-
-
-def _positive(ob, name, key):
-    return _number(ob, name, key, positive=True)
-
-
-def _urdf_obstacle(client, ob, key, pos, q):
-    path = ob.get("path")
-    if not isinstance(path, str) or not path:
-        raise ConfigError("missing: the URDF file's path", key=f"{key}.path")
-    from pathlib import Path
-    if not Path(path).is_file():
-        raise ConfigError(f"no URDF file at {path}", key=f"{key}.path")
-    scale = _number(ob, "scale", key, 1.0, positive=True)
-    try:
-        return pb.loadURDF(path, pos, q, useFixedBase=True, globalScaling=scale,
-                           physicsClientId=client)
-    except pb.error as exc:
-        raise ConfigError(f"PyBullet could not load {path}: {exc}", key=f"{key}.path") from None
-
-
-# Obstacle shapes: the builder and the keys each takes besides shape, position_m, rpy_deg and
-# friction. A cylinder's axis is its local z; rpy_deg turns it.
-OBSTACLE_SHAPES = {
-    "box": _primitive(pb.GEOM_BOX, halfExtents=("size_m", _half_extents)),
-    "cylinder": _primitive(pb.GEOM_CYLINDER, radius=("radius_m", _positive),
-                           height=("length_m", _positive)),
-    "sphere": _primitive(pb.GEOM_SPHERE, radius=("radius_m", _positive)),
-    "urdf": _urdf_obstacle,
-}
-OBSTACLE_KEYS = {"box": ("size_m",), "cylinder": ("radius_m", "length_m"),
-                 "sphere": ("radius_m",), "urdf": ("path", "scale")}
 
 
 class PyBulletWorld:
@@ -234,30 +159,10 @@ class PyBulletWorld:
 
     # -- building ----------------------------------------------------------------------------
     def _obstacles(self) -> None:
-        """Fixed bodies from ``world.obstacles``; the controller is never told of them."""
-        self.obstacles = []
-        for i, ob in enumerate(self.p["obstacles"] or []):
-            key = f"world.obstacles.{i}"
-            if not isinstance(ob, dict):
-                raise ConfigError(f"an obstacle is a mapping, got {ob!r}", key=key)
-            shape = ob.get("shape", "box")
-            build = OBSTACLE_SHAPES.get(shape)
-            if build is None:
-                from tacframe.params import did_you_mean
-                hint = did_you_mean(str(shape), OBSTACLE_SHAPES)
-                raise ConfigError(f"unknown shape {shape!r}{hint}; shapes: "
-                                  f"{', '.join(OBSTACLE_SHAPES)}", key=f"{key}.shape")
-            known = {"shape", "position_m", "rpy_deg", "friction", *OBSTACLE_KEYS[shape]}
-            for k in ob:
-                if k not in known:
-                    raise ConfigError(f"unknown key for a {shape} obstacle; keys: "
-                                      f"{', '.join(sorted(known))}", key=f"{key}.{k}")
-            pos = _vector(ob, "position_m", key)
-            rpy = [math.radians(x) for x in _vector(ob, "rpy_deg", key, [0.0, 0.0, 0.0])]
-            mu = _number(ob, "friction", key, 0.6)
-            body = build(self.client, ob, key, pos, pb.getQuaternionFromEuler(rpy))
-            pb.changeDynamics(body, -1, lateralFriction=mu, physicsClientId=self.client)
-            self.obstacles.append(body)
+        """Fixed bodies from ``world.obstacles`` (obstacles.py); the controller is never told
+        of them."""
+        self.obstacles = [obstacles.build(self.client, ob, f"world.obstacles.{i}")
+                          for i, ob in enumerate(obstacles.parse(self.p["obstacles"]))]
 
     def _build_hand(self) -> None:
         c = self.client

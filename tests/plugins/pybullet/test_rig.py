@@ -5,6 +5,7 @@ import json
 import math
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pybullet as pb
@@ -402,6 +403,19 @@ def test_a_bad_obstacle_names_its_key(rig, spec, key, message):
     with pytest.raises(ConfigError, match=message) as err:
         rig("contact", "world.object=glue_stick", f"world.obstacles=[{spec}]")
     assert err.value.key == key
+
+
+def test_tacframe_check_catches_a_bad_obstacle_with_its_line(tmp_path):
+    cfg = tmp_path / "scene.yaml"
+    text = Path("examples/charger-demo.yaml").read_text().replace(
+        "{size_m: [0.06, 0.10, 0.25]", "{shape: cylinder, radius_m: 0.03, size_m: [0.06, 0.10, 0.25]")
+    cfg.write_text(text)
+    line = next(i for i, l in enumerate(text.splitlines(), 1) if "shape: cylinder" in l)
+    r = subprocess.run([sys.executable, "-m", "tacframe", "check", str(cfg)],
+                       capture_output=True, text=True, timeout=60)
+    assert r.returncode == 2
+    assert f"{cfg}:{line}: world.obstacles.0.size_m: unknown key for a cylinder obstacle" in \
+        r.stderr + r.stdout
 
 
 def _run(*args):

@@ -1,0 +1,128 @@
+"""Obstacles: fixed bodies in the world (``world.obstacles``), never told to the controller.
+
+Each is a mapping with ``shape`` (default box), ``position_m``, ``rpy_deg`` (default 0),
+``friction`` (default 0.6) and the shape's own keys (:data:`SHAPE_KEYS`). :func:`parse` checks
+them without PyBullet, so ``tacframe check`` catches a bad one, naming its dotted key;
+:func:`build` makes the body.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from tacframe.errors import ConfigError
+
+# The keys each shape takes besides shape, position_m, rpy_deg and friction. A cylinder's axis
+# is its local z (rpy_deg turns it); a URDF is loaded with a fixed base, scaled by ``scale``.
+SHAPE_KEYS = {"box": ("size_m",), "cylinder": ("radius_m", "length_m"), "sphere": ("radius_m",),
+              "urdf": ("path", "scale")}
+_COMMON = ("shape", "position_m", "rpy_deg", "friction")
+_GREY = [0.5, 0.5, 0.55, 1]
+
+
+@dataclass(frozen=True)
+class Obstacle:
+    shape: str
+    position_m: list[float]
+    rpy_rad: list[float]
+    friction: float
+    dims: dict = field(default_factory=dict)   # the shape's own values, checked
+
+
+def _num(value, key: str, positive: bool = False) -> float:
+    if value is None:
+        raise ConfigError("missing", key=key)
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) \
+            or (positive and value <= 0):
+        raise ConfigError(f"expected a {'positive ' if positive else ''}number, got {value!r}",
+                          key=key)
+    return float(value)
+
+
+def _vec3(value, key: str, positive: bool = False) -> list[float]:
+    if value is None:
+        raise ConfigError("missing: three numbers", key=key)
+    if not isinstance(value, (list, tuple)) or len(value) != 3:
+        raise ConfigError(f"expected three numbers, got {value!r}", key=key)
+    return [_num(x, f"{key}.{i}", positive) for i, x in enumerate(value)]
+
+
+def _dims(shape: str, ob: dict, key: str) -> dict:
+    if shape == "box":
+        return {"size_m": _vec3(ob.get("size_m"), f"{key}.size_m", positive=True)}
+    if shape in ("cylinder", "sphere"):
+        dims = {"radius_m": _num(ob.get("radius_m"), f"{key}.radius_m", positive=True)}
+        if shape == "cylinder":
+            dims["length_m"] = _num(ob.get("length_m"), f"{key}.length_m", positive=True)
+        return dims
+    path = ob.get("path")                                  # urdf
+    if not isinstance(path, str) or not path:
+        raise ConfigError("missing: the URDF file's path", key=f"{key}.path")
+    if not Path(path).is_file():
+        raise ConfigError(f"no URDF file at {path}", key=f"{key}.path")
+    return {"path": path, "scale": _num(ob.get("scale", 1.0), f"{key}.scale", positive=True)}
+
+
+def parse(items, prefix: str = "world.obstacles") -> list[Obstacle]:
+    """The obstacles of a config, checked; a ConfigError names the first bad key."""
+    out = []
+    for i, ob in enumerate(items or []):
+        key = f"{prefix}.{i}"
+        if not isinstance(ob, dict):
+            raise ConfigError(f"an obstacle is a mapping, got {ob!r}", key=key)
+        shape = ob.get("shape", "box")
+        if shape not in SHAPE_KEYS:
+            from tacframe.params import did_you_mean
+            raise ConfigError(f"unknown shape {shape!r}{did_you_mean(str(shape), SHAPE_KEYS)}; "
+                              f"shapes: {', '.join(SHAPE_KEYS)}", key=f"{key}.shape")
+        known = (*_COMMON, *SHAPE_KEYS[shape])
+        for k in ob:
+            if k not in known:
+                raise ConfigError(f"unknown key for a {shape} obstacle; keys: "
+                                  f"{', '.join(sorted(known))}", key=f"{key}.{k}")
+        rpy = _vec3(ob.get("rpy_deg", [0.0, 0.0, 0.0]), f"{key}.rpy_deg")
+        out.append(Obstacle(shape, _vec3(ob.get("position_m"), f"{key}.position_m"),
+                            [math.radians(x) for x in rpy],
+                            _num(ob.get("friction", 0.6), f"{key}.friction"),
+                            _dims(shape, ob, key)))
+    return out
+
+
+def check(items) -> None:
+    """The ``world.obstacles`` parameter's check."""
+    parse(items)
+
+
+def _primitive(pb, client, geom: int, q, ob: Obstacle, **size) -> int:
+    col = pb.createCollisionShape(geom, physicsClientId=client, **size)
+    # PyBullet calls a cylinder's length `height` in a collision shape, `length` in a visual one.
+    vis = pb.createVisualShape(geom, rgbaColor=_GREY, physicsClientId=client,
+                               **{("length" if k == "height" else k): v for k, v in size.items()})
+    return pb.createMultiBody(0, col, vis, ob.position_m, q, physicsClientId=client)
+
+
+_BUILDERS = {
+    "box": lambda pb, c, q, ob: _primitive(pb, c, pb.GEOM_BOX, q, ob,
+                                           halfExtents=[x / 2 for x in ob.dims["size_m"]]),
+    "cylinder": lambda pb, c, q, ob: _primitive(pb, c, pb.GEOM_CYLINDER, q, ob,
+                                                radius=ob.dims["radius_m"],
+                                                height=ob.dims["length_m"]),
+    "sphere": lambda pb, c, q, ob: _primitive(pb, c, pb.GEOM_SPHERE, q, ob,
+                                              radius=ob.dims["radius_m"]),
+    "urdf": lambda pb, c, q, ob: pb.loadURDF(ob.dims["path"], ob.position_m, q,
+                                             useFixedBase=True, globalScaling=ob.dims["scale"],
+                                             physicsClientId=c),
+}
+
+
+def build(client: int, ob: Obstacle, key: str) -> int:
+    """The fixed body for one obstacle, with its friction."""
+    import pybullet as pb
+    q = pb.getQuaternionFromEuler(ob.rpy_rad)
+    try:
+        body = _BUILDERS[ob.shape](pb, client, q, ob)
+    except pb.error as exc:
+        raise ConfigError(f"PyBullet could not make the {ob.shape}: {exc}", key=key) from None
+    pb.changeDynamics(body, -1, lateralFriction=ob.friction, physicsClientId=client)
+    return body
