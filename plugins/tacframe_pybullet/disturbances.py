@@ -11,7 +11,7 @@ from dataclasses import dataclass
 import numpy as np
 import pybullet as pb
 
-from tacframe.errors import ConfigError
+from tacframe_pybullet.spec import choice, mapping, number, only, vec3
 
 # About the pull of 30 cm of USB cable hanging from the plug (~0.1-0.2 N), plus damping, to an
 # anchor on the table behind the plug.
@@ -36,29 +36,39 @@ class Disturbance:
 
 
 
-def parse(items: list) -> list[Disturbance]:
+# The keys each type takes besides type, start_s and duration_s (README: disturbances). An
+# impulse is a constant load over a short duration_s; random adds N(0, std_n²) per axis and step
+# to force_n; a cable is slack below rest_length_m.
+TYPE_KEYS = {"constant": ("force_n", "torque_nm"), "impulse": ("force_n", "torque_nm"),
+             "sine": ("force_n", "torque_nm", "frequency_hz"), "random": ("force_n", "std_n"),
+             "cable": ("anchor_m", "attach_m", "stiffness_n_m", "damping_n_s_m",
+                       "rest_length_m")}
+
+
+def parse(items, prefix: str = "world.disturbances") -> list[Disturbance]:
+    """The disturbances of a config, checked; a ConfigError names the first bad key."""
     out = []
-    for i, d in enumerate(items):
-        key = f"world.disturbances.{i}"
-        if not isinstance(d, dict):
-            raise ConfigError("a disturbance is a mapping", key=key)
-        kind = d.get("type")
-        if kind not in ("constant", "sine", "impulse", "random", "cable"):
-            raise ConfigError("type must be constant, sine, impulse, random or cable",
-                              key=f"{key}.type")
-        try:
-            out.append(Disturbance(
-                kind, np.array(d.get("force_n", [0, 0, 0]), float),
-                np.array(d.get("torque_nm", [0, 0, 0]), float), float(d.get("start_s", 0.0)),
-                float(d.get("duration_s", math.inf)), float(d.get("frequency_hz", 1.0)),
-                float(d.get("std_n", 0.0)),
-                np.array(d["anchor_m"], float) if "anchor_m" in d else None,
-                float(d.get("stiffness_n_m", 0.0)), float(d.get("damping_n_s_m", 0.0)),
-                float(d.get("rest_length_m", 0.0)),
-                np.array(d.get("attach_m", [0, 0, 0]), float)))
-        except (TypeError, ValueError, KeyError) as exc:
-            raise ConfigError(f"bad disturbance: {exc}", key=key) from None
+    zero = [0.0, 0.0, 0.0]
+    for i, d in enumerate(items or []):
+        key = f"{prefix}.{i}"
+        mapping(d, key, "a disturbance")
+        kind = choice(d.get("type"), tuple(TYPE_KEYS), f"{key}.type", "type")
+        only(d, ("type", "start_s", "duration_s", *TYPE_KEYS[kind]), key, f"a {kind} disturbance")
+        vec = lambda name, default=zero: np.array(vec3(d.get(name, default), f"{key}.{name}"))
+        num = lambda name, default=0.0, **kw: number(d.get(name, default), f"{key}.{name}", **kw)
+        out.append(Disturbance(
+            kind, vec("force_n"), vec("torque_nm"), num("start_s"),
+            num("duration_s", math.inf, nonnegative=True), num("frequency_hz", 1.0),
+            num("std_n", nonnegative=True),
+            vec("anchor_m", None) if kind == "cable" else None,
+            num("stiffness_n_m", nonnegative=True), num("damping_n_s_m", nonnegative=True),
+            num("rest_length_m", nonnegative=True), vec("attach_m")))
     return out
+
+
+def check(items) -> None:
+    """The ``world.disturbances`` parameter's check."""
+    parse(items)
 
 
 def apply(world, items: list[Disturbance]) -> None:

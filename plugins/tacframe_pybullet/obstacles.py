@@ -12,6 +12,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from tacframe.errors import ConfigError
+from tacframe_pybullet.spec import choice, mapping, number, only, vec3
 
 # The keys each shape takes besides shape, position_m, rpy_deg and friction. A cylinder's axis
 # is its local z (rpy_deg turns it); a URDF is loaded with a fixed base, scaled by ``scale``.
@@ -30,38 +31,20 @@ class Obstacle:
     dims: dict = field(default_factory=dict)   # the shape's own values, checked
 
 
-def _num(value, key: str, positive: bool = False) -> float:
-    if value is None:
-        raise ConfigError("missing", key=key)
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) \
-            or (positive and value <= 0):
-        raise ConfigError(f"expected a {'positive ' if positive else ''}number, got {value!r}",
-                          key=key)
-    return float(value)
-
-
-def _vec3(value, key: str, positive: bool = False) -> list[float]:
-    if value is None:
-        raise ConfigError("missing: three numbers", key=key)
-    if not isinstance(value, (list, tuple)) or len(value) != 3:
-        raise ConfigError(f"expected three numbers, got {value!r}", key=key)
-    return [_num(x, f"{key}.{i}", positive) for i, x in enumerate(value)]
-
-
 def _dims(shape: str, ob: dict, key: str) -> dict:
     if shape == "box":
-        return {"size_m": _vec3(ob.get("size_m"), f"{key}.size_m", positive=True)}
+        return {"size_m": vec3(ob.get("size_m"), f"{key}.size_m", positive=True)}
     if shape in ("cylinder", "sphere"):
-        dims = {"radius_m": _num(ob.get("radius_m"), f"{key}.radius_m", positive=True)}
+        dims = {"radius_m": number(ob.get("radius_m"), f"{key}.radius_m", positive=True)}
         if shape == "cylinder":
-            dims["length_m"] = _num(ob.get("length_m"), f"{key}.length_m", positive=True)
+            dims["length_m"] = number(ob.get("length_m"), f"{key}.length_m", positive=True)
         return dims
     path = ob.get("path")                                  # urdf
     if not isinstance(path, str) or not path:
         raise ConfigError("missing: the URDF file's path", key=f"{key}.path")
     if not Path(path).is_file():
         raise ConfigError(f"no URDF file at {path}", key=f"{key}.path")
-    return {"path": path, "scale": _num(ob.get("scale", 1.0), f"{key}.scale", positive=True)}
+    return {"path": path, "scale": number(ob.get("scale", 1.0), f"{key}.scale", positive=True)}
 
 
 def parse(items, prefix: str = "world.obstacles") -> list[Obstacle]:
@@ -69,22 +52,13 @@ def parse(items, prefix: str = "world.obstacles") -> list[Obstacle]:
     out = []
     for i, ob in enumerate(items or []):
         key = f"{prefix}.{i}"
-        if not isinstance(ob, dict):
-            raise ConfigError(f"an obstacle is a mapping, got {ob!r}", key=key)
-        shape = ob.get("shape", "box")
-        if shape not in SHAPE_KEYS:
-            from tacframe.params import did_you_mean
-            raise ConfigError(f"unknown shape {shape!r}{did_you_mean(str(shape), SHAPE_KEYS)}; "
-                              f"shapes: {', '.join(SHAPE_KEYS)}", key=f"{key}.shape")
-        known = (*_COMMON, *SHAPE_KEYS[shape])
-        for k in ob:
-            if k not in known:
-                raise ConfigError(f"unknown key for a {shape} obstacle; keys: "
-                                  f"{', '.join(sorted(known))}", key=f"{key}.{k}")
-        rpy = _vec3(ob.get("rpy_deg", [0.0, 0.0, 0.0]), f"{key}.rpy_deg")
-        out.append(Obstacle(shape, _vec3(ob.get("position_m"), f"{key}.position_m"),
+        mapping(ob, key, "an obstacle")
+        shape = choice(ob.get("shape", "box"), tuple(SHAPE_KEYS), f"{key}.shape", "shape")
+        only(ob, (*_COMMON, *SHAPE_KEYS[shape]), key, f"a {shape} obstacle")
+        rpy = vec3(ob.get("rpy_deg", [0.0, 0.0, 0.0]), f"{key}.rpy_deg")
+        out.append(Obstacle(shape, vec3(ob.get("position_m"), f"{key}.position_m"),
                             [math.radians(x) for x in rpy],
-                            _num(ob.get("friction", 0.6), f"{key}.friction"),
+                            number(ob.get("friction", 0.6), f"{key}.friction", nonnegative=True),
                             _dims(shape, ob, key)))
     return out
 

@@ -19,6 +19,11 @@ def _check_obstacles(items):
     check(items)
 
 
+def _check_disturbances(items):
+    from tacframe_pybullet.disturbances import check
+    check(items)
+
+
 def _factory(name, module="drivers"):
     def make(params, ctx):
         import importlib
@@ -63,7 +68,8 @@ WORLD_PARAMS = (
           "position_m, rpy_deg, friction, and size_m | radius_m, length_m | radius_m | path, "
           "scale}] (docs/simulation.md)", check=_check_obstacles),
     Param("disturbances", _LIST, None, "external loads on the object: [{type: constant|sine|"
-          "impulse|random|cable, force_n, torque_nm, start_s, duration_s, frequency_hz, std_n}]"),
+          "impulse|random|cable, force_n, torque_nm, start_s, duration_s, frequency_hz, std_n}]",
+          check=_check_disturbances),
     Param("charger_cable", bool, True, "the charger's cable as a spring-damper to the table"),
     Param("picture_path", (str, type(None)), None, "write a PNG of the final state on close"),
     Param("object_size_scale", float, 1.0, "scale a built-in object's dimensions", min=0.2, max=3.0),

@@ -405,6 +405,22 @@ def test_a_bad_obstacle_names_its_key(rig, spec, key, message):
     assert err.value.key == key
 
 
+@pytest.mark.parametrize("spec, key, message", [
+    ("{type: constant, forse_n: [0, 0, 1]}", "world.disturbances.0.forse_n", "did you mean 'force_n'"),
+    ("{type: wind}", "world.disturbances.0.type", "unknown type 'wind'"),
+    ("{type: sine, force_n: [0, 1], frequency_hz: 2}", "world.disturbances.0.force_n",
+     "three numbers"),
+    ("{type: random, std_n: -0.1}", "world.disturbances.0.std_n", "number >= 0"),
+    ("{type: cable, stiffness_n_m: 2}", "world.disturbances.0.anchor_m", "missing"),
+    ("{type: random, std_n: 0.1, frequency_hz: 3}", "world.disturbances.0.frequency_hz",
+     "unknown key for a random disturbance"),
+])
+def test_a_bad_disturbance_names_its_key(rig, spec, key, message):
+    with pytest.raises(ConfigError, match=message) as err:
+        rig("air", f"world.disturbances=[{spec}]")
+    assert err.value.key == key
+
+
 def test_tacframe_check_catches_a_bad_obstacle_with_its_line(tmp_path):
     cfg = tmp_path / "scene.yaml"
     text = Path("examples/charger-demo.yaml").read_text().replace(
