@@ -1,7 +1,7 @@
 """Obstacles: fixed bodies in the world (``world.obstacles``), never told to the controller.
 
 Each is a mapping with ``shape`` (default box), ``position_m``, ``rpy_deg`` (default 0),
-``friction`` (default 0.6) and the shape's own keys (:data:`SHAPE_KEYS`). :func:`parse` checks
+``friction`` (default 0.6) and the shape's own keys (:data:`SHAPES`). :func:`parse` checks
 them without PyBullet, so ``tacframe check`` catches a bad one, naming its dotted key;
 :func:`build` makes the body.
 """
@@ -14,10 +14,24 @@ from pathlib import Path
 from tacframe.errors import ConfigError
 from tacframe_pybullet.spec import choice, mapping, number, only, vec3
 
-# The keys each shape takes besides shape, position_m, rpy_deg and friction. A cylinder's axis
-# is its local z (rpy_deg turns it); a URDF is loaded with a fixed base, scaled by ``scale``.
-SHAPE_KEYS = {"box": ("size_m",), "cylinder": ("radius_m", "length_m"), "sphere": ("radius_m",),
-              "urdf": ("path", "scale")}
+def _urdf_path(value, key: str) -> str:
+    if not isinstance(value, str) or not value:
+        raise ConfigError("missing: the URDF file's path", key=key)
+    if not Path(value).is_file():
+        raise ConfigError(f"no URDF file at {value}", key=key)
+    return value
+
+
+_POSITIVE = lambda value, key: number(value, key, positive=True)          # noqa: E731
+# Per shape, its own keys besides shape, position_m, rpy_deg and friction: (reader, default;
+# None: required).
+# A cylinder's axis is its local z (rpy_deg turns it); a URDF is loaded with a fixed base.
+SHAPES = {
+    "box": {"size_m": (lambda value, key: vec3(value, key, positive=True), None)},
+    "cylinder": {"radius_m": (_POSITIVE, None), "length_m": (_POSITIVE, None)},
+    "sphere": {"radius_m": (_POSITIVE, None)},
+    "urdf": {"path": (_urdf_path, None), "scale": (_POSITIVE, 1.0)},
+}
 _COMMON = ("shape", "position_m", "rpy_deg", "friction")
 _GREY = [0.5, 0.5, 0.55, 1]
 
@@ -31,35 +45,20 @@ class Obstacle:
     dims: dict = field(default_factory=dict)   # the shape's own values, checked
 
 
-def _dims(shape: str, ob: dict, key: str) -> dict:
-    if shape == "box":
-        return {"size_m": vec3(ob.get("size_m"), f"{key}.size_m", positive=True)}
-    if shape in ("cylinder", "sphere"):
-        dims = {"radius_m": number(ob.get("radius_m"), f"{key}.radius_m", positive=True)}
-        if shape == "cylinder":
-            dims["length_m"] = number(ob.get("length_m"), f"{key}.length_m", positive=True)
-        return dims
-    path = ob.get("path")                                  # urdf
-    if not isinstance(path, str) or not path:
-        raise ConfigError("missing: the URDF file's path", key=f"{key}.path")
-    if not Path(path).is_file():
-        raise ConfigError(f"no URDF file at {path}", key=f"{key}.path")
-    return {"path": path, "scale": number(ob.get("scale", 1.0), f"{key}.scale", positive=True)}
-
-
 def parse(items, prefix: str = "world.obstacles") -> list[Obstacle]:
     """The obstacles of a config, checked; a ConfigError names the first bad key."""
     out = []
     for i, ob in enumerate(items or []):
         key = f"{prefix}.{i}"
         mapping(ob, key, "an obstacle")
-        shape = choice(ob.get("shape", "box"), tuple(SHAPE_KEYS), f"{key}.shape", "shape")
-        only(ob, (*_COMMON, *SHAPE_KEYS[shape]), key, f"a {shape} obstacle")
+        shape = choice(ob.get("shape", "box"), tuple(SHAPES), f"{key}.shape", "shape")
+        only(ob, (*_COMMON, *SHAPES[shape]), key, f"a {shape} obstacle")
         rpy = vec3(ob.get("rpy_deg", [0.0, 0.0, 0.0]), f"{key}.rpy_deg")
         out.append(Obstacle(shape, vec3(ob.get("position_m"), f"{key}.position_m"),
                             [math.radians(x) for x in rpy],
                             number(ob.get("friction", 0.6), f"{key}.friction", nonnegative=True),
-                            _dims(shape, ob, key)))
+                            {name: read(ob.get(name, default), f"{key}.{name}")
+                             for name, (read, default) in SHAPES[shape].items()}))
     return out
 
 
