@@ -71,6 +71,39 @@ def check(items) -> None:
     parse(items)
 
 
+def _constant(d, world, t, pos, q):
+    return d.force_n, d.torque_nm, pos
+
+
+def _sine(d, world, t, pos, q):
+    s = math.sin(2 * math.pi * d.frequency_hz * (t - d.start_s))
+    return d.force_n * s, d.torque_nm * s, pos
+
+
+def _random(d, world, t, pos, q):
+    return d.force_n + world.rng.normal(0.0, d.std_n, 3), _ZERO, pos
+
+
+def _cable(d, world, t, pos, q):
+    """A spring-damper from the attachment on the object to the anchor, slack below rest."""
+    R = np.array(pb.getMatrixFromQuaternion(q)).reshape(3, 3)
+    at = pos + R @ (world.R_OK.T @ d.attach_m)
+    v, w = pb.getBaseVelocity(world.obj.body, physicsClientId=world.client)
+    vel = np.array(v) + np.cross(np.array(w), at - pos)
+    span = d.anchor_m - at
+    dist = float(np.linalg.norm(span))
+    if dist <= d.rest_length_m:
+        return _ZERO, _ZERO, at
+    u = span / dist
+    return u * (d.stiffness_n_m * (dist - d.rest_length_m) - d.damping_n_s_m * (vel @ u)), _ZERO, at
+
+
+_ZERO = np.zeros(3)
+# Per type: (disturbance, world, t, object position, orientation) -> (force, torque, where).
+LOADS = {"constant": _constant, "impulse": _constant, "sine": _sine, "random": _random,
+         "cable": _cable}
+
+
 def apply(world, items: list[Disturbance]) -> None:
     """Apply every active disturbance to the object for this physics step."""
     c, t = world.client, world.time_s
@@ -79,26 +112,7 @@ def apply(world, items: list[Disturbance]) -> None:
     for d in items:
         if t < d.start_s or t > d.start_s + d.duration_s:
             continue
-        f = np.zeros(3)
-        tq = np.zeros(3)
-        at = pos
-        if d.kind in ("constant", "impulse"):
-            f, tq = d.force_n, d.torque_nm
-        elif d.kind == "sine":
-            s = math.sin(2 * math.pi * d.frequency_hz * (t - d.start_s))
-            f, tq = d.force_n * s, d.torque_nm * s
-        elif d.kind == "random":
-            f = d.force_n + world.rng.normal(0.0, d.std_n, 3)
-        elif d.kind == "cable":
-            R = np.array(pb.getMatrixFromQuaternion(q)).reshape(3, 3)
-            at = pos + R @ (world.R_OK.T @ d.attach_m)
-            v, w = pb.getBaseVelocity(world.obj.body, physicsClientId=c)
-            vel = np.array(v) + np.cross(np.array(w), at - pos)
-            span = d.anchor_m - at
-            dist = float(np.linalg.norm(span))
-            if dist > d.rest_length_m:
-                u = span / dist
-                f = u * (d.stiffness_n_m * (dist - d.rest_length_m) - d.damping_n_s_m * (vel @ u))
+        f, tq, at = LOADS[d.kind](d, world, t, pos, q)
         if np.any(f):
             pb.applyExternalForce(world.obj.body, -1, f.tolist(), at.tolist(), pb.WORLD_FRAME,
                                   physicsClientId=c)
