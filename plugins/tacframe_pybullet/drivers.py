@@ -109,6 +109,7 @@ class SimTactileSensor:
                               shear_stiffness_n_per_mm=params["shear_stiffness_n_per_mm"],
                               contact_radius_mm=params["contact_radius_mm"],
                               friction=params["gel_friction"])
+        self.normals = params["normals"]
         self.period_s = 1.0 / params["rate_hz"]
         self.latency_s = params["latency_s"]
         self.noise_mm = params["noise_mm"]
@@ -129,6 +130,24 @@ class SimTactileSensor:
     def open(self) -> None:
         self._next_t = self.world.time_s
         self.world.add_sampler(self._sample)
+
+    @property
+    def _flat(self) -> np.ndarray:
+        """+z at every marker: the unloaded gel's surface normal."""
+        out = np.zeros((len(self.grid), 3))
+        out[:, 2] = 1.0
+        return out
+
+    def _normals(self, p: np.ndarray, n_C: np.ndarray, weight_n: np.ndarray) -> np.ndarray:
+        """The markers under the patch take the contact's mean normal, out of the gel toward
+        the object (PyBullet's normal on the pad, force-weighted); the others +z. One normal per
+        patch: the manifold has 1-4 points (docs/tactile-model.md, known limits)."""
+        n = weight_n @ n_C
+        size = float(np.linalg.norm(n))
+        out = self._flat
+        if size > 1e-12:
+            out[p > 0.0] = n / size
+        return out
 
     def close(self) -> None:
         self.world.remove_sampler(self._sample)
@@ -170,6 +189,8 @@ class SimTactileSensor:
                      + a[:, 9:12] * a[:, 14:15]) @ R_GC
             pressing = force[:, 2] < 0
             x, force = x[pressing, :2], force[pressing]
+            n_C = a[pressing, 3:6] @ R_GC if self.normals else None   # pad -> object
+            w_n = a[pressing, 12] if self.normals else None
         else:
             x, force = np.zeros((0, 2)), np.zeros((0, 3))
         fn = float(-force[:, 2].sum())
@@ -201,8 +222,11 @@ class SimTactileSensor:
         forces = np.empty((n, 3))
         np.multiply(dt_xy, self.g.shear_stiffness_n_per_mm, out=forces[:, :2])
         forces[:, 2] = p
+        normals = self._normals(p, n_C, w_n) if self.normals and rows and len(x) else \
+            (self._flat if self.normals else None)
         self._index += 1
         frame = TactileFrame(self.role, self._index, t, self.grid3 + d, d, valid, forces_n=forces,
+                             normals=normals,
                              extras={"stuck_fraction": diag["stuck_fraction"],
                                      "normal_force_n": fn, "reference_mm": self.grid3})
         self.compute_s.append(time.perf_counter() - t0)

@@ -101,6 +101,9 @@ TACTILE_PARAMS = (
     Param("contact_radius_mm", float, 3.0, "a0: contact radius the gel adds at 1 N", "mm", min=0.0),
     Param("gel_friction", float, 1.0, "μ of gel on object, as the pad's friction in the physics",
           min=0.0),
+    Param("normals", bool, False, "report per-marker surface normals, as 3D_Normals of newer "
+          "Tac3D SDKs: the markers under the patch take the contact's mean normal (PyBullet's, "
+          "force-weighted over its 1-4 points), the rest +z; off by default, as older SDKs"),
 )
 
 

@@ -328,6 +328,25 @@ def test_object_model_parameters_on_a_urdf_are_refused(rig):
     assert err.value.key == "world.object_com_shift_fraction"
 
 
+def test_emulated_normals_follow_a_curved_contact_and_stay_flat_on_a_face(rig):
+    on = ("tactile.left.normals=true", "tactile.right.normals=true")
+    tilt = {}
+    for obj in ("mouse", "board_eraser"):
+        r = rig("air", f"world.object={obj}", *on)
+        r.world.advance(0.2)
+        for role, sensor in r.tactile():
+            f = sensor.read()
+            assert np.allclose(np.linalg.norm(f.normals, axis=1), 1.0)
+            touch = f.displacements_mm[:, 2] < -0.02
+            assert touch.any() and np.all(f.normals[~touch] == [0.0, 0.0, 1.0])
+            tilt[obj, role] = math.degrees(math.acos(min(1.0, f.normals[touch][:, 2].min())))
+    assert all(tilt["mouse", role] > 2.0 for role in ("tactile.left", "tactile.right"))
+    assert all(tilt["board_eraser", role] < 0.5 for role in ("tactile.left", "tactile.right"))
+    plain = rig("air", "world.object=mouse")
+    plain.world.advance(0.1)
+    assert all(s.read().normals is None for _, s in plain.tactile())   # off by default
+
+
 def test_urdf_objects_load_with_a_derived_grasp(rig):
     import pybullet_data
     path = f"{pybullet_data.getDataPath()}/lego/lego.urdf"
