@@ -38,7 +38,7 @@ PAPER = {
 
 
 # Default ranges of the robustness sweep: uniform draws per episode. Override with
-# `--range KEY=LO,HI` (KEY one of these names). Objects are drawn uniformly from OBJECTS.
+# `--ranges FILE` or `--range KEY=LO,HI` (KEY one of these names). Objects are drawn uniformly from OBJECTS.
 # New keys go last: each episode draws them in this order, so earlier draws stay as they were.
 SWEEP_RANGES = {
     "object_size_scale": (0.9, 1.1),       # ±10 % in every dimension
@@ -76,17 +76,24 @@ def read_ranges(path: str, base: dict) -> dict:
     ranges = dict(base)
     for key, span in section.items():
         dotted = f"ranges.{key}"
-        if key not in base:
-            raise fail(f"unknown range{did_you_mean(str(key), base)}; keys: {', '.join(base)}",
-                       dotted)
         if (not isinstance(span, (list, tuple)) or len(span) != 2
                 or not all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in span)):
             raise fail(f"expected [LO, HI], two numbers, got {span!r}", dotted)
-        lo, hi = float(span[0]), float(span[1])
-        if lo > hi:
-            raise fail(f"LO {lo:g} is above HI {hi:g}", dotted)
-        ranges[key] = (lo, hi)
+        problem = _range_problem(str(key), float(span[0]), float(span[1]), base)
+        if problem:
+            raise fail(problem, dotted)
+        ranges[key] = (float(span[0]), float(span[1]))
     return ranges
+
+
+def _range_problem(key: str, lo: float, hi: float, known) -> str | None:
+    """What is wrong with one range, for the file and for ``--range`` alike, or None."""
+    from tacframe.params import did_you_mean
+    if key not in known:
+        return f"unknown range{did_you_mean(key, known)}; keys: {', '.join(known)}"
+    if lo > hi:
+        return f"LO {lo:g} is above HI {hi:g}"
+    return None
 
 
 def wilson(successes: int, n: int, z: float = 1.96) -> tuple[float, float]:
@@ -375,8 +382,9 @@ def run_sweep(args) -> int:
             lo, hi = (float(x) for x in span.split(","))
         except ValueError:
             raise UsageError(f"--range {item!r}: expected KEY=LO,HI") from None
-        if key not in ranges or lo > hi:
-            raise UsageError(f"--range {item!r}: keys are {', '.join(ranges)}, and LO <= HI")
+        problem = _range_problem(key, lo, hi, ranges)
+        if problem:
+            raise UsageError(f"--range {item!r}: {problem}")
         ranges[key] = (lo, hi)
     configs = {"air": args.config_air, "contact": args.config_contact}
     jobs = []

@@ -131,22 +131,16 @@ class SimTactileSensor:
         self._next_t = self.world.time_s
         self.world.add_sampler(self._sample)
 
-    @property
-    def _flat(self) -> np.ndarray:
-        """+z at every marker: the unloaded gel's surface normal."""
+    def _normals(self, p: np.ndarray, normal_C: np.ndarray) -> np.ndarray:
+        """The markers under the patch take the contact's mean normal, out of the gel toward
+        the object (``normal_C``, PyBullet's normal on the pad times each point's normal force,
+        summed); the others +z, the unloaded gel's. One normal per patch: the manifold has 1-4
+        points (docs/tactile-model.md, known limits)."""
         out = np.zeros((len(self.grid), 3))
         out[:, 2] = 1.0
-        return out
-
-    def _normals(self, p: np.ndarray, n_C: np.ndarray, weight_n: np.ndarray) -> np.ndarray:
-        """The markers under the patch take the contact's mean normal, out of the gel toward
-        the object (PyBullet's normal on the pad, force-weighted); the others +z. One normal per
-        patch: the manifold has 1-4 points (docs/tactile-model.md, known limits)."""
-        n = weight_n @ n_C
-        size = float(np.linalg.norm(n))
-        out = self._flat
+        size = float(np.linalg.norm(normal_C))
         if size > 1e-12:
-            out[p > 0.0] = n / size
+            out[p > 0.0] = normal_C / size
         return out
 
     def close(self) -> None:
@@ -189,10 +183,10 @@ class SimTactileSensor:
                      + a[:, 9:12] * a[:, 14:15]) @ R_GC
             pressing = force[:, 2] < 0
             x, force = x[pressing, :2], force[pressing]
-            n_C = a[pressing, 3:6] @ R_GC if self.normals else None   # pad -> object
-            w_n = a[pressing, 12] if self.normals else None
+            normal_C = (a[pressing, 12] @ a[pressing, 3:6] @ R_GC   # pad -> object, by force
+                        if self.normals else None)
         else:
-            x, force = np.zeros((0, 2)), np.zeros((0, 3))
+            x, force, normal_C = np.zeros((0, 2)), np.zeros((0, 3)), np.zeros(3)
         fn = float(-force[:, 2].sum())
         f_pad_t = force[:, :2].sum(axis=0)
         p = tm.pressure(self.grid, x, fn, self.g)
@@ -222,8 +216,7 @@ class SimTactileSensor:
         forces = np.empty((n, 3))
         np.multiply(dt_xy, self.g.shear_stiffness_n_per_mm, out=forces[:, :2])
         forces[:, 2] = p
-        normals = self._normals(p, n_C, w_n) if self.normals and rows and len(x) else \
-            (self._flat if self.normals else None)
+        normals = self._normals(p, normal_C) if self.normals else None
         self._index += 1
         frame = TactileFrame(self.role, self._index, t, self.grid3 + d, d, valid, forces_n=forces,
                              normals=normals,

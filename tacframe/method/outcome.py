@@ -10,9 +10,8 @@ ST is either no progress (the error improved by less than ``stall_min_progress_d
 instead: success once the object has moved ``insert_depth_mm`` along ``insert_direction``
 (from the pose source's position), ST below 1 mm of progress per stall window.
 
-SL ends the phase at once; when the
-object had also not rotated by ``stall_min_progress_deg`` by then, both modes are reported
-(the paper's "ST&SL").
+SL ends the phase at once; when the object had also not rotated by ``stall_min_progress_deg``
+by then, both modes are reported (the paper's "ST&SL").
 """
 from __future__ import annotations
 
