@@ -108,13 +108,16 @@ class SimTactileSensor:
                               normal_stiffness_n_per_mm=params["normal_stiffness_n_per_mm"],
                               shear_stiffness_n_per_mm=params["shear_stiffness_n_per_mm"],
                               contact_radius_mm=params["contact_radius_mm"],
-                              friction=params["gel_friction"])
+                              friction=params["gel_friction"],
+                              coupling_length_mm=params["coupling_length_mm"])
         self.normals = params["normals"]
         self.period_s = 1.0 / params["rate_hz"]
         self.latency_s = params["latency_s"]
         self.noise_mm = params["noise_mm"]
         self.dropout = params["dropout_fraction"]
         self.grid = tm.marker_grid(self.g)
+        self.K_rows = tm.coupling_matrix(self.g.rows, self.g.pitch_mm, self.g.coupling_length_mm)
+        self.K_cols = tm.coupling_matrix(self.g.cols, self.g.pitch_mm, self.g.coupling_length_mm)
         self.grid3 = np.column_stack([self.grid, np.zeros(len(self.grid))])
         self.R_HC = R_HC[self.side]
         self.rng = np.random.default_rng([ctx.seed, self.side, 7])
@@ -207,9 +210,12 @@ class SimTactileSensor:
             moment = float((r[:, 0] * force[:, 1] - r[:, 1] * force[:, 0]).sum())
         dt_xy, diag = tm.tangential_field(self.grid, p, f_pad_t, moment, self.state, motion, self.g)
         n = len(self.grid)
-        d = self.rng.normal(0.0, self.noise_mm, (n, 3)) if self.noise_mm > 0 else np.zeros((n, 3))
-        d[:, :2] += dt_xy
-        d[:, 2] -= p / self.g.normal_stiffness_n_per_mm
+        d = np.empty((n, 3))
+        d[:, :2] = dt_xy
+        d[:, 2] = p * (-1.0 / self.g.normal_stiffness_n_per_mm)
+        d = tm.couple(d, self.K_rows, self.K_cols)
+        if self.noise_mm > 0:
+            d += self.rng.normal(0.0, self.noise_mm, (n, 3))
         valid = np.ones(n, bool)
         if self.dropout > 0:
             valid &= self.rng.random(n) >= self.dropout

@@ -99,6 +99,9 @@ TACTILE_PARAMS = (
           min=1e-6),
     Param("shear_stiffness_n_per_mm", float, 0.1, "k_t per marker: G A / h for G = 0.15 MPa, A = 1.44 mm², h = 2 mm", "N/mm", min=1e-6),
     Param("contact_radius_mm", float, 3.0, "a0: contact radius the gel adds at 1 N", "mm", min=0.0),
+    Param("coupling_length_mm", float, 1.0, "how far the elastic gel spreads a marker's load "
+          "to its neighbours: σ of a Gaussian, h/2 for the 2 mm layer of k_t's derivation; 0: "
+          "each marker moves under its own load alone", "mm", min=0.0),
     Param("gel_friction", float, 1.0, "μ of gel on object, as the pad's friction in the physics",
           min=0.0),
     Param("normals", bool, False, "report per-marker surface normals, as 3D_Normals of newer "

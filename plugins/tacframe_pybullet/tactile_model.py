@@ -26,6 +26,10 @@ normal toward the object; lengths in mm, forces in N):
    Slip starts where μ p_i is smallest, at the rim, and spreads inward; at gross slip
    (F_t = μ F_N in PyBullet's Coulomb law) every marker is saturated and the field stops growing
    while the object keeps moving.
+5. **Elastic coupling.** Steps 2-4 give each marker's load; the gel's surface shows the elastic
+   layer's response to it, which a bonded layer of thickness h spreads over about h around the
+   load: the reported displacement field is the local one convolved with a Gaussian of
+   σ = ``coupling_length_mm`` (h/2), which keeps a uniform field uniform and the field's sum.
 """
 from __future__ import annotations
 
@@ -44,6 +48,7 @@ class GelParams:
     shear_stiffness_n_per_mm: float = 0.1      # k_t per marker
     contact_radius_mm: float = 3.0             # a0: patch growth at 1 N
     friction: float = 1.0                      # μ between gel and object
+    coupling_length_mm: float = 1.0            # σ of the elastic spreading (h/2, h = 2 mm)
 
 
 def marker_grid(g: GelParams) -> np.ndarray:
@@ -189,3 +194,23 @@ def tangential_field(grid_mm: np.ndarray, p_n: np.ndarray, force_t_n: np.ndarray
         theta = theta + (moment - carried_m) / (kt * max(polar - float(r2[over].sum()), 1e-12))
     _as_complex(out)[idx] = d
     return out, {"stuck_fraction": stuck_fraction, "centroid_mm": np.array([c.real, c.imag])}
+
+
+def coupling_matrix(n: int, pitch_mm: float, length_mm: float) -> np.ndarray:
+    """(n, n) spreading along one grid axis (step 5): column j is a Gaussian of σ =
+    ``length_mm`` centred on marker j, sampled at the pitch and scaled to sum to 1 on an
+    unbounded grid, so near the pad's edge part of a load spreads off the markers. σ = 0: none."""
+    if length_mm <= 0.0:
+        return np.eye(n)
+    x = np.arange(n) * (pitch_mm / length_mm)
+    K = np.exp(-0.5 * (x[:, None] - x[None, :]) ** 2)
+    return K / np.exp(-0.5 * (np.arange(1 - n, n) * (pitch_mm / length_mm)) ** 2).sum()
+
+
+def couple(field: np.ndarray, K_rows: np.ndarray, K_cols: np.ndarray) -> np.ndarray:
+    """The displacement the gel's surface shows for a local field (step 5): (N, C) in grid order
+    (row i = cell (i // cols, i % cols)), spread along y by ``K_rows`` and along x by
+    ``K_cols`` (:func:`coupling_matrix`)."""
+    rows, cols = len(K_rows), len(K_cols)
+    g = (K_rows @ field.reshape(rows, -1)).reshape(rows, cols, -1)
+    return (K_cols @ g).reshape(field.shape)

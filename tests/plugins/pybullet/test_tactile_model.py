@@ -97,3 +97,57 @@ def test_the_field_stays_saturated_while_the_object_keeps_sliding_and_twisting()
     total = G.shear_stiffness_n_per_mm * d.sum(axis=0)
     assert np.linalg.norm(total) <= G.friction * 10.0 + 1e-9
     assert s2[-1] < 0 and abs(s2[-1] - s2[-2]) < 1e-9 and abs(s2[-1]) >= abs(s2[0])
+
+
+# Step 5, the elastic coupling: the field the sensor reports is the local one spread over the
+# gel's thickness.
+K = tm.coupling_matrix(G.rows, G.pitch_mm, G.coupling_length_mm)
+
+
+def coupled_frame(p, dt):
+    d = tm.couple(np.column_stack([dt, -p / G.normal_stiffness_n_per_mm]), K, K)
+    return TactileFrame("s", 0, 0.0, np.column_stack([GRID, np.zeros(len(GRID))]) + d, d,
+                        np.ones(len(GRID), bool))
+
+
+def test_coupling_spreads_a_point_load_over_the_gel_thickness_and_keeps_its_sum():
+    assert np.array_equal(tm.coupling_matrix(20, 1.2, 0.0), np.eye(20))
+    sums = K.sum(axis=0)
+    assert np.allclose(sums[5:15], 1.0) and 0.5 < sums[0] < 0.8  # an edge load spreads partly off
+    local = np.zeros((len(GRID), 3))
+    centre = 9 * G.cols + 9
+    local[centre] = [0.3, -0.1, -0.2]
+    d = tm.couple(local, K, K)
+    assert np.allclose(d.sum(axis=0), local[centre])           # the interior load, all of it
+    dist = np.hypot(*(GRID - GRID[centre]).T)
+    assert d[centre, 0] < 0.3 * 0.25                           # the peak spreads ...
+    assert np.all(np.sign(d[dist < 2.5]) == np.sign(local[centre]))   # ... to its neighbours
+    spread = np.sqrt((np.abs(d[:, 0]) * (GRID[:, 0] - GRID[centre, 0]) ** 2).sum() / d[:, 0].sum())
+    assert spread == pytest.approx(G.coupling_length_mm, rel=0.1)     # σ along each axis
+    uniform = tm.couple(np.tile([0.1, 0.2, -0.05], (len(GRID), 1)), K, K)
+    inner = np.max(np.abs(GRID), axis=1) < 7
+    assert np.allclose(uniform[inner], [0.1, 0.2, -0.05])      # a uniform field stays uniform
+
+
+def test_the_signatures_hold_through_the_coupling():
+    p, d, _ = field([0.8, -0.4])                                # pure shear
+    f = sensor_features(coupled_frame(p, d))
+    assert f.s1_mm[:2] / np.linalg.norm(f.s1_mm[:2]) == pytest.approx(np.array([2, -1]) / 5 ** 0.5)
+    assert abs(f.s2_mm) < 1e-9
+    p, d_pos, _ = field([0.0, 0.0], moment=20.0)                # pure twist
+    fp = sensor_features(coupled_frame(p, d_pos))
+    assert np.linalg.norm(fp.s1_mm[:2]) < 1e-9 and fp.s2_mm < -1e-3
+    _, d_at, _ = field([G.friction * 10.0, 0.0])                # saturation
+    _, d_over, _ = field([3 * G.friction * 10.0, 0.0])
+    assert np.allclose(coupled_frame(p, d_at).displacements_mm, coupled_frame(p, d_over).displacements_mm)
+
+
+def test_a_point_contact_shows_a_wider_patch_and_less_S1_for_the_same_shear():
+    """Why it matters: on a point contact (the mouse, a cylinder's line) the local model put the
+    whole shear on the few markers under the patch; the gel spreads it, so the patch the
+    controller sees is wider and |S1|, the mean over it, is smaller, as on a real gel."""
+    point = np.array([[0.0, 0.0]])
+    p, d, _ = field([0.4, 0.0], fn=3.0, poly=point)
+    local, coupled = sensor_features(frame(p, d)), sensor_features(coupled_frame(p, d))
+    assert coupled.contact_count > 1.3 * local.contact_count
+    assert np.linalg.norm(coupled.s1_mm[:2]) < 0.8 * np.linalg.norm(local.s1_mm[:2])
