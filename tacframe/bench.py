@@ -359,14 +359,29 @@ def sweep_summary(records: list[dict]) -> str:
             lines.append(f"| {s} | {g} | {k}/{n} = {100 * k / n:.1f} % | [{100 * lo:.1f} %, "
                          f"{100 * hi:.1f} %] | {labels['ST']} / {labels['SL']} / "
                          f"{labels['ST&SL']} / {other} |")
-    by_obj = ["", "| scenario | object | success |", "|---|---|---|"]
+    by_obj = ["", f"| scenario | object | success | of which still turning > {SWINGING_DEG_S:g}°/s |",
+              "|---|---|---|---|"]
     for s in SCENARIOS:
         for o in OBJECTS:
             rs = [r for r in records if r["scenario"] == s and r["object"] == o]
             if rs:
-                k = sum(r["outcome"] == "success" for r in rs)
-                by_obj.append(f"| {s} | {o.replace('_', ' ')} | {k}/{len(rs)} |")
+                ok = [r for r in rs if r["outcome"] == "success"]
+                swinging = sum(swinging_through(r) for r in ok)
+                by_obj.append(f"| {s} | {o.replace('_', ' ')} | {len(ok)}/{len(rs)} | {swinging} |")
     return "\n".join(lines + by_obj) + "\n"
+
+
+# A success reached while the object still turns this fast passed through the target rather
+# than stopped at it: 100°/s is 3.3° per 30 Hz cycle, a third of the 10° success window, where
+# a breakaway swing turns 12-17° per cycle (README, "The robustness sweep").
+SWINGING_DEG_S = 100.0
+
+
+def swinging_through(record: dict) -> bool:
+    """Whether an episode ended with the object turning faster than SWINGING_DEG_S in the hand
+    (the last phase's ``final_rate_deg_s``, from the last two pose measurements)."""
+    phases = record.get("phases") or [{}]
+    return phases[-1].get("final_rate_deg_s", 0.0) > SWINGING_DEG_S
 
 
 def run_sweep(args) -> int:

@@ -293,6 +293,7 @@ class Host:
             {"name": name, "outcome": tracker.outcome, "reason": tracker.reason,
              "final_error_deg": tracker.error_deg, "end_s": round(self._now(), 6),
              "rotation_deg": round(tracker.rotation_deg(sample.rotation), 4),
+             "final_rate_deg_s": round(tracker.rate_deg_s, 2),
              **({"inserted_mm": round(tracker.inserted_mm, 3)} if tracker.inserting else {})})
         self.event(self._now(), "outcome", {"phase": index, "outcome": tracker.outcome,
                                             "reason": tracker.reason})

@@ -48,6 +48,10 @@ class OutcomeTracker:
         self.initial_error_deg = self.error_deg
         self._ref_error, self._t_ref = self.error_deg, t_start_s
         self.max_slip_mm = 0.0
+        # The in-hand turn rate between the last two measurements (deg/s): whether a success
+        # was reached at rest or while the object swung through the target.
+        self.rate_deg_s = 0.0
+        self._last = (-math.inf, R_HO_start)
         self.outcome: str | None = None
         self.reason = ""
         self.failure_modes: list[str] = []
@@ -68,6 +72,11 @@ class OutcomeTracker:
             return self.outcome
         p = self.p
         self.error_deg = self._error(sample.rotation)
+        t_last, R_last = self._last
+        if sample.timestamp_s > t_last:     # a new measurement, not the last one again
+            turn = math.degrees(norm(rotvec_from_matrix(sample.rotation @ R_last.T)))
+            self.rate_deg_s = turn / (sample.timestamp_s - t_last)
+            self._last = (sample.timestamp_s, sample.rotation)
         if sample.slip_mm is not None:
             self.max_slip_mm = max(self.max_slip_mm, sample.slip_mm - self.slip_start)
         if self.inserting:

@@ -30,11 +30,12 @@ TASK_PARAMS: tuple[Param, ...] = (
     Param("speed_mm_s", float, 10.0, "v0: the preset gripper speed of the translations", "mm/s",
           min=0.0),
     Param("force_step_n", float, 0.05, "ΔF: the grip-force step per cycle", "N", min=0.0),
-    # d_lim has to sit above the mean shear a held object's own load makes (the mouse: 0.11 mm on
-    # its ~40-marker patch at 6 N) and below the mean shear at gross slip of the widest patch (a
-    # box face over all 400 markers at 10 N: μ F / (k_t N) = 0.22 mm, measured 0.21); 0.15 is
-    # about their geometric mean. Both measured in tests/plugins/pybullet/test_rig.py; a CG sweep
-    # over 0.08-0.18 mm is in README's findings.
+    # d_lim has to sit above the mean shear a held object's own load makes (the mouse at 6 N:
+    # 0.066 mm on its ~60-marker patch with the gel's elastic coupling, 0.110 mm on ~40 markers
+    # before it) and below the mean shear at gross slip of the widest patch (a box face over all
+    # 400 markers at 10 N: μ F / (k_t N) = 0.22 mm, measured 0.21). 0.15 was their geometric mean
+    # before the coupling; with it the mean is 0.12, and 0.12 and 0.15 gave the same benches
+    # (README's findings), so 0.15 stays. Both ends measured in tests/plugins/pybullet/test_rig.py.
     Param("slip_threshold_mm", float, 0.15, "d_lim: the slip threshold on |S1|", "mm", min=0.0),
     Param("coordinating_deadband_mm", float, 0.15,
           "v2 acts only while |S1| exceeds this (default: d_lim): the conflict it resolves exists "

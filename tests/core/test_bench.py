@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from tacframe.bench import PAPER, cell_label, format_tables, summarise
+from tacframe.bench import PAPER, cell_label, format_tables, summarise, sweep_summary
 
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -51,6 +51,17 @@ def test_results_do_not_depend_on_the_worker_count(tmp_path):
         return [{k: x[k] for k in keep} for x in json.loads((out / "results.json").read_text())]
     one, two = bench(1), bench(2)
     assert len(one) == 8 and one == two
+
+
+def test_the_sweep_summary_counts_successes_reached_while_swinging_through():
+    def ep(outcome, rate):
+        r = rec("air", "glue_stick", "CG", outcome, () if outcome == "success" else ("ST",))
+        r["phases"] = [{"final_rate_deg_s": rate}]
+        return r
+    text = sweep_summary([ep("success", 3.0), ep("success", 450.0), ep("stopped", 500.0),
+                          ep("success", 99.0)])
+    assert "| air | CG | 3/4 = 75.0 % |" in text
+    assert "| air | glue stick | 3/4 | 1 |" in text     # the failure's rate does not count
 
 
 def test_wilson_intervals_against_known_values():

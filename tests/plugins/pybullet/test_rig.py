@@ -148,7 +148,7 @@ def test_d_lim_sits_between_own_load_shear_and_gross_slip_shear(rig):
     mouse = rig("air", "world.object=mouse", *quiet)
     mouse.get("gripper").set_force(6.0)
     mouse.world.advance(1.0)
-    assert 0.05 < hand_slip(mouse) < d_lim            # measured 0.110 mm
+    assert 0.05 < hand_slip(mouse) < d_lim            # measured 0.066 mm (0.110 uncoupled)
     eraser = rig("air", "world.object=board_eraser", "world.grasp_offset_fraction=0", *quiet)
     w = eraser.world
     pb.setGravity(0, 0, 0, physicsClientId=w.client)
@@ -157,7 +157,7 @@ def test_d_lim_sits_between_own_load_shear_and_gross_slip_shear(rig):
                         pos.tolist(), physicsClientId=w.client)   # drags the pads over it
     eraser.get("arm").translate(np.array([0.004, 0.0, 0.0]), 0.005)
     w.advance(0.6)
-    assert hand_slip(eraser) > d_lim                  # measured 0.212 mm
+    assert hand_slip(eraser) > d_lim                  # measured 0.214 mm
 
 
 def test_floating_arm_translates_and_rotates_accurately(rig):
