@@ -72,7 +72,7 @@ def test_replay_reproduces_every_command(recorded):
 
 def test_replay_reports_where_a_changed_controller_diverges(recorded):
     path, _, _ = recorded
-    r = replay(path, ["task.force_step_n=0.2"])
+    r = replay(path, ["task.grip_force_n=9.0"])      # the controller starts from another grip
     assert r["mismatches"] > 0
     first = r["first_divergence"]
     assert first["recorded"]["force_n"] != first["replayed"]["force_n"]
