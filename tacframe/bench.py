@@ -344,6 +344,19 @@ def run_ablation(args) -> int:
     return 130 if interrupted else 0
 
 
+# A success reached while the object still turns this fast passed through the target rather
+# than stopped at it: 100°/s is 3.3° per 30 Hz cycle, a third of the 10° success window, where
+# a breakaway swing turns 12-17° per cycle (README, "The robustness sweep").
+SWINGING_DEG_S = 100.0
+
+
+def swinging_through(record: dict) -> bool:
+    """Whether an episode ended with the object turning faster than SWINGING_DEG_S in the hand
+    (the last phase's ``final_rate_deg_s``, from the last two pose measurements)."""
+    phases = record.get("phases") or [{}]
+    return phases[-1].get("final_rate_deg_s", 0.0) > SWINGING_DEG_S
+
+
 def sweep_summary(records: list[dict]) -> str:
     lines = ["| scenario | group | success | 95 % Wilson | failures (ST / SL / ST&SL / other) |",
              "|---|---|---|---|---|"]
@@ -369,19 +382,6 @@ def sweep_summary(records: list[dict]) -> str:
                 swinging = sum(swinging_through(r) for r in ok)
                 by_obj.append(f"| {s} | {o.replace('_', ' ')} | {len(ok)}/{len(rs)} | {swinging} |")
     return "\n".join(lines + by_obj) + "\n"
-
-
-# A success reached while the object still turns this fast passed through the target rather
-# than stopped at it: 100°/s is 3.3° per 30 Hz cycle, a third of the 10° success window, where
-# a breakaway swing turns 12-17° per cycle (README, "The robustness sweep").
-SWINGING_DEG_S = 100.0
-
-
-def swinging_through(record: dict) -> bool:
-    """Whether an episode ended with the object turning faster than SWINGING_DEG_S in the hand
-    (the last phase's ``final_rate_deg_s``, from the last two pose measurements)."""
-    phases = record.get("phases") or [{}]
-    return phases[-1].get("final_rate_deg_s", 0.0) > SWINGING_DEG_S
 
 
 def run_sweep(args) -> int:
