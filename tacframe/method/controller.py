@@ -193,7 +193,7 @@ class Controller:
         force = before
         if self.task_on:
             force = actions.air_task_force(force, feats.slip_mm, p["slip_threshold_mm"],
-                                           p["force_step_n"])
+                                           p["force_step_n"], p["air_force_step_fraction"])
         after_task = force
         # 2. Constraint-based action (Eq. (A2)).
         if self.constraint_on:

@@ -30,6 +30,9 @@ TASK_PARAMS: tuple[Param, ...] = (
     Param("speed_mm_s", float, 10.0, "v0: the preset gripper speed of the translations", "mm/s",
           min=0.0),
     Param("force_step_n", float, 0.05, "ΔF: the grip-force step per cycle", "N", min=0.0),
+    Param("air_force_step_fraction", float, 0.0, "air, task-oriented action: lower the grip by "
+          "this fraction of itself per cycle instead of ΔF (0: the paper's ΔF; a deviation, "
+          "README's robustness sweep)", min=0.0, max=0.5),
     # d_lim has to sit above the mean shear a held object's own load makes (the mouse at 6 N:
     # 0.066 mm on its ~60-marker patch with the gel's elastic coupling, 0.110 mm on ~40 markers
     # before it) and below the mean shear at gross slip of the widest patch (a box face over all

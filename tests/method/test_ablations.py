@@ -109,3 +109,14 @@ def test_air_NOA_rotates_by_the_initial_n_coor():
 def test_speed_headroom_is_checked():
     with pytest.raises(ConfigError, match="task.speed_mm_s|headroom"):
         run("contact", "CG", cycles=1, speed_mm_s=40.0)
+
+
+def test_the_air_task_step_is_dF_or_a_fraction_of_the_grip():
+    """Eq. (A1) steps by ΔF; air_force_step_fraction (a deviation, off by default) by a
+    fraction of the grip, so the step shrinks with it."""
+    _, paper = run("air", "CG", cycles=30)
+    assert {round(x, 9) for x in parts(paper, "task_dn") if x} == {-0.05}
+    _, rel = run("air", "CG", cycles=30, air_force_step_fraction=0.01)
+    steps = [(x, c.grip_force_n) for x, c in zip(parts(rel, "task_dn"), rel) if x]
+    # task_dn = -0.01 F_(n-1), and the command is F_(n-1) + task_dn
+    assert steps and all(x == pytest.approx(-0.01 * (f - x), rel=1e-9) for x, f in steps)
