@@ -30,9 +30,14 @@ TASK_PARAMS: tuple[Param, ...] = (
     Param("speed_mm_s", float, 10.0, "v0: the preset gripper speed of the translations", "mm/s",
           min=0.0),
     Param("force_step_n", float, 0.05, "ΔF: the grip-force step per cycle", "N", min=0.0),
-    Param("air_force_step_fraction", float, 0.0, "air, task-oriented action: lower the grip by "
-          "this fraction of itself per cycle instead of ΔF (0: the paper's ΔF; a deviation, "
-          "README's robustness sweep)", min=0.0, max=0.5),
+    # Near the breakaway force F_b an object held in the air settles where cos θ = F / F_b, so
+    # a fixed ΔF turns a light one (F_b ≈ 0.7 N) through the whole 10° success window in one
+    # step; a step of 1 % of F moves the held angle by (ΔF / F) / tan θ = 1.6° at a 20° target
+    # for any object, and still brings 10 N down to 0.6 N in 280 cycles (9.4 s), inside the
+    # 10 s stall window. 1 % was the one value run (README, "The robustness sweep").
+    Param("air_force_step_fraction", float, 0.01, "air, task-oriented action: lower the grip by "
+          "this fraction of itself per cycle instead of ΔF (a deviation from the paper; 0: the "
+          "paper's fixed ΔF)", min=0.0, max=0.5),
     # d_lim has to sit above the mean shear a held object's own load makes (the mouse at 6 N:
     # 0.066 mm on its ~60-marker patch with the gel's elastic coupling, 0.110 mm on ~40 markers
     # before it) and below the mean shear at gross slip of the widest patch (a box face over all

@@ -112,9 +112,9 @@ def test_speed_headroom_is_checked():
 
 
 def test_the_air_task_step_is_dF_or_a_fraction_of_the_grip():
-    """Eq. (A1) steps by ΔF; air_force_step_fraction (a deviation, off by default) by a
-    fraction of the grip, so the step shrinks with it."""
-    _, paper = run("air", "CG", cycles=30)
+    """Eq. (A1) steps by ΔF (air_force_step_fraction = 0); tacframe's default, a deviation,
+    by a fraction of the grip, so the step shrinks with it."""
+    _, paper = run("air", "CG", cycles=30, air_force_step_fraction=0.0)
     assert {round(x, 9) for x in parts(paper, "task_dn") if x} == {-0.05}
     _, rel = run("air", "CG", cycles=30, air_force_step_fraction=0.01)
     steps = [(x, c.grip_force_n) for x, c in zip(parts(rel, "task_dn"), rel) if x]
