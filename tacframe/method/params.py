@@ -31,7 +31,7 @@ TASK_PARAMS: tuple[Param, ...] = (
           min=0.0),
     Param("force_step_n", float, 0.05, "ΔF: the grip-force step per cycle", "N", min=0.0),
     # Near the breakaway force F_b an object held in the air settles where cos θ = F / F_b, so
-    # a fixed ΔF turns a light one (F_b ≈ 0.7 N) through the whole 10° success window in one
+    # a fixed ΔF turns a light one (F_b 0.4-1 N) through the whole 10° success window in one
     # step; a step of 1 % of F moves the held angle by (ΔF / F) / tan θ = 1.6° at a 20° target
     # for any object, and still brings 10 N down to 0.6 N in 280 cycles (9.4 s), inside the
     # 10 s stall window. 1 % was the one value run (README, "The robustness sweep").
