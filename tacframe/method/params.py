@@ -43,7 +43,8 @@ TASK_PARAMS: tuple[Param, ...] = (
     # before it) and below the mean shear at gross slip of the widest patch (a box face over all
     # 400 markers at 10 N: μ F / (k_t N) = 0.22 mm, measured 0.21). 0.15 was their geometric mean
     # before the coupling; with it the mean is 0.12, and 0.12 and 0.15 gave the same benches
-    # (README's findings), so 0.15 stays. Both ends measured in tests/plugins/pybullet/test_rig.py.
+    # (with the paper's ΔF; README's findings), so 0.15 stays. Both ends measured in
+    # tests/plugins/pybullet/test_rig.py.
     Param("slip_threshold_mm", float, 0.15, "d_lim: the slip threshold on |S1|", "mm", min=0.0),
     Param("coordinating_deadband_mm", float, 0.15,
           "v2 acts only while |S1| exceeds this (default: d_lim): the conflict it resolves exists "
