@@ -62,6 +62,11 @@ def rotvec_from_matrix(R: np.ndarray) -> np.ndarray:
     return w * (angle / sin2)
 
 
+def angle_deg(Ra: np.ndarray, Rb: np.ndarray) -> float:
+    """The angle of the rotation from orientation Ra to Rb (degrees), exact near 0."""
+    return math.degrees(norm(rotvec_from_matrix(Ra.T @ Rb)))
+
+
 def matrix_from_rotvec(v: np.ndarray) -> np.ndarray:
     angle = float(np.linalg.norm(v))
     if angle < 1e-12:

@@ -25,7 +25,7 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
-from tacframe.geometry import rotvec_from_matrix, rpy_world
+from tacframe.geometry import angle_deg, rpy_world
 
 
 @dataclass(frozen=True)
@@ -78,10 +78,6 @@ def make_detector(dictionary: str) -> cv2.aruco.ArucoDetector:
     return cv2.aruco.ArucoDetector(d, params)
 
 
-def _angle_deg(Ra: np.ndarray, Rb: np.ndarray) -> float:
-    return math.degrees(float(np.linalg.norm(rotvec_from_matrix(Ra.T @ Rb))))
-
-
 class BodyTracker:
     """Estimates one body's pose from the markers it carries, with temporal consistency."""
 
@@ -128,7 +124,7 @@ class BodyTracker:
             if self.previous is None:
                 reliable = False
             else:
-                chosen = min(sols[:2], key=lambda s: _angle_deg(s[1], self.previous))
+                chosen = min(sols[:2], key=lambda s: angle_deg(s[1], self.previous))
         if reliable:
             self.previous = chosen[1]
         return BodyEstimate(chosen[1], chosen[2], len(obj), chosen[0], ambiguous, reliable)

@@ -20,7 +20,7 @@ import math
 import numpy as np
 
 from tacframe.errors import DriverError
-from tacframe.geometry import matrix_from_rotvec, norm, rotvec_from_matrix
+from tacframe.geometry import angle_deg, matrix_from_rotvec, norm, rotvec_from_matrix
 from tacframe.interfaces import PoseSample
 
 
@@ -74,8 +74,7 @@ class OutcomeTracker:
         self.error_deg = self._error(sample.rotation)
         t_last, R_last = self._last
         if sample.timestamp_s > t_last:     # a new measurement, not the last one again
-            turn = math.degrees(norm(rotvec_from_matrix(sample.rotation @ R_last.T)))
-            self.rate_deg_s = turn / (sample.timestamp_s - t_last)
+            self.rate_deg_s = angle_deg(R_last, sample.rotation) / (sample.timestamp_s - t_last)
             self._last = (sample.timestamp_s, sample.rotation)
         if sample.slip_mm is not None:
             self.max_slip_mm = max(self.max_slip_mm, sample.slip_mm - self.slip_start)
