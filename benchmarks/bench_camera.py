@@ -10,7 +10,6 @@ Usage: python benchmarks/bench_camera.py [--frames 300]
   would have passed as reliable with the reprojection-ratio test alone).
 """
 import argparse
-import math
 import os
 import platform
 import time
@@ -18,7 +17,7 @@ import time
 import cv2
 import numpy as np
 
-from tacframe.geometry import rotvec_from_matrix, rpy_world
+from tacframe.geometry import angle_deg, rpy_world
 from tacframe_camera import synth as sy
 from tacframe_camera.fiducial import BodyTracker, MarkerPlacement, make_detector, parse_markers
 from tacframe_camera.tracker import MarkerTracker
@@ -86,7 +85,7 @@ def board_accuracy(views=60):
             continue
         R_HO = h.R_CB.T @ o.R_CB
         truth = bodies[0][1].T @ bodies[1][1]
-        errs.append(math.degrees(np.linalg.norm(rotvec_from_matrix(R_HO.T @ truth))))
+        errs.append(angle_deg(R_HO, truth))
     return float(np.median(errs)), float(np.percentile(errs, 95)), float(np.median(t_ms))
 
 
@@ -118,7 +117,7 @@ def single_marker_flips(views=200):
                                              .astype(np.float64), K, np.zeros(5),
                                              flags=cv2.SOLVEPNP_IPPE_SQUARE)
         sols = sorted((cv2.Rodrigues(r)[0] for r in rvecs),
-                      key=lambda R: np.linalg.norm(rotvec_from_matrix(R.T @ truth)))
+                      key=lambda R: angle_deg(R, truth))
         if ratio_only.reliable and np.abs(ratio_only.R_CB - sols[0]).max() > 1e-9:
             ratio_only_bad += 1
     return seen, flagged, ratio_only_bad
