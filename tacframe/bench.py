@@ -1,4 +1,5 @@
-"""``tacframe bench ablation``: the paper's Tables I and II, in simulation, with many seeds.
+"""``tacframe bench ablation`` (the paper's Tables I and II, in simulation, with many seeds) and
+``tacframe bench sweep`` (randomised robustness); the scoring and tables are in bench_tables.py.
 
 Each episode is a full ``tacframe run`` of the scenario's config with ``world.object`` and
 ``task.ablation`` set, in a local process pool. Records do not depend on the worker count: each
@@ -10,32 +11,11 @@ import json
 import os
 import sys
 import time
-from collections import Counter
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 
-OBJECTS = ("board_eraser", "glue_bottle", "glue_stick", "mouse", "stapler")
-GROUPS = ("NTO", "NCB", "NC", "NOA", "CG")
-SCENARIOS = ("contact", "air")
-
-# The paper's results (METHOD.md, Tables I and II): object -> group -> cell.
-PAPER = {
-    "contact": {
-        "board_eraser": ("ST", "ok", "SL", "ST&SL", "ok"),
-        "glue_bottle": ("ST", "ok", "SL", "ST&SL", "ok"),
-        "glue_stick": ("ST", "SL", "SL", "ST&SL", "ok"),
-        "mouse": ("SL", "SL", "SL", "ST&SL", "ok"),
-        "stapler": ("ST", "ok", "ok", "SL", "ok"),
-    },
-    "air": {
-        "board_eraser": ("ST", "ok", "SL", "SL", "ok"),
-        "glue_bottle": ("ok", "ok", "SL", "ST", "ok"),
-        "glue_stick": ("ok", "ok", "SL", "SL", "ok"),
-        "mouse": ("ST", "ok", "SL", "ST", "ok"),
-        "stapler": ("ok", "ok", "ST&SL", "ST", "ok"),
-    },
-}
-
+from tacframe.bench_tables import (GROUPS, OBJECTS, SCENARIOS, format_tables, summarise,
+                                   sweep_summary)
 
 # Default ranges of the robustness sweep: uniform draws per episode. Override with
 # `--ranges FILE` or `--range KEY=LO,HI` (KEY one of these names). Objects are drawn uniformly from OBJECTS.
@@ -96,17 +76,6 @@ def _range_problem(key: str, lo: float, hi: float, known) -> str | None:
     return None
 
 
-def wilson(successes: int, n: int, z: float = 1.96) -> tuple[float, float]:
-    """The Wilson score interval for a binomial proportion (95 % for z = 1.96)."""
-    if n == 0:
-        return (0.0, 1.0)
-    p = successes / n
-    den = 1 + z * z / n
-    centre = (p + z * z / (2 * n)) / den
-    half = z * ((p * (1 - p) / n + z * z / (4 * n * n)) ** 0.5) / den
-    return (max(0.0, centre - half), min(1.0, centre + half))
-
-
 def sweep_draw(i: int, seed: int, ranges: dict) -> tuple[str, dict]:
     """Episode i's object and drawn values, in the order of ``ranges``."""
     import numpy as np
@@ -131,16 +100,6 @@ def sweep_overrides(i: int, seed: int, ranges: dict) -> tuple[str, dict, list[st
     return obj, v, sets
 
 
-def cell_label(record: dict) -> str:
-    """ok, ST, SL or ST&SL for one episode; an abort is its own label."""
-    if record["outcome"] == "success":
-        return "ok"
-    modes = record.get("failure_modes") or []
-    if record["outcome"] in ("aborted", "interrupted"):
-        return "ABORT"
-    return "&".join(m for m in ("ST", "SL") if m in modes) or "ST"
-
-
 def run_episode(job: dict) -> dict:
     """One episode in a worker process."""
     from tacframe import config
@@ -161,43 +120,6 @@ def run_episode(job: dict) -> dict:
     if "draw" in job:
         result["draw"] = job["draw"]
     return result
-
-
-def summarise(records: list[dict], seeds: int) -> dict:
-    """scenario -> object -> group -> label text."""
-    table: dict = {s: {o: {} for o in OBJECTS} for s in SCENARIOS}
-    for s in SCENARIOS:
-        for o in OBJECTS:
-            for g in GROUPS:
-                labels = [cell_label(r) for r in records
-                          if (r["scenario"], r["object"], r["group"]) == (s, o, g)]
-                if not labels:
-                    table[s][o][g] = "-"
-                    continue
-                label, count = Counter(labels).most_common(1)[0]
-                table[s][o][g] = label if seeds == 1 else f"{label} {count}/{len(labels)}"
-    return table
-
-
-def format_tables(table: dict) -> str:
-    out = []
-    for s, title in (("contact", "Table I, with object-environment contact"),
-                     ("air", "Table II, without environment contact")):
-        out.append(f"### {title}\n")
-        out.append("| object | " + " | ".join(GROUPS) + " | | paper: " + " | ".join(GROUPS) + " |")
-        out.append("|---" * (2 * len(GROUPS) + 2) + "|")
-        agree = total = 0
-        for o in OBJECTS:
-            ours = [table[s][o][g] for g in GROUPS]
-            paper = PAPER[s][o]
-            for a, b in zip(ours, paper):
-                if a != "-":
-                    total += 1
-                    agree += a.split(" ")[0] == b
-            out.append(f"| {o.replace('_', ' ')} | " + " | ".join(ours) + " | | " +
-                       " | ".join(paper) + " |")
-        out.append(f"\nAgreement with the paper, cell by cell: {agree}/{total}\n")
-    return "\n".join(out)
 
 
 def configure(p) -> None:
@@ -335,53 +257,18 @@ def run_ablation(args) -> int:
             for s in SCENARIOS for o in objects for g in groups for seed in range(1, args.seeds + 1)]
     _plan_plots(jobs, out, args.plots)
     records, interrupted, wall = _execute(jobs, args.workers, args.ray)
-    (out / "results.json").write_text(json.dumps(records, indent=1, default=str))
-    tables = format_tables(summarise(records, args.seeds))
     header = (f"{len(records)} episodes, {args.seeds} seed(s) per cell, {args.workers} worker(s), "
               f"{wall:.1f} s wall{' (interrupted)' if interrupted else ''}\n\n")
-    (out / "tables.md").write_text(header + tables)
-    print(header + tables)
+    return _report(out, records, header + format_tables(summarise(records, args.seeds)),
+                   interrupted)
+
+
+def _report(out: Path, records: list[dict], text: str, interrupted: bool) -> int:
+    """DIR/results.json and DIR/tables.md, the tables printed; exit 130 if interrupted."""
+    (out / "results.json").write_text(json.dumps(records, indent=1, default=str))
+    (out / "tables.md").write_text(text)
+    print(text)
     return 130 if interrupted else 0
-
-
-# A success reached while the object still turns this fast passed through the target rather
-# than stopped at it: 100°/s is 3.3° per 30 Hz cycle, a third of the 10° success window, where
-# a breakaway swing turns 12-17° per cycle (README, "The robustness sweep").
-SWINGING_DEG_S = 100.0
-
-
-def swinging_through(record: dict) -> bool:
-    """Whether an episode ended with the object turning faster than SWINGING_DEG_S in the hand
-    (the last phase's ``final_rate_deg_s``, from the last two pose measurements)."""
-    phases = record.get("phases") or [{}]
-    return phases[-1].get("final_rate_deg_s", 0.0) > SWINGING_DEG_S
-
-
-def sweep_summary(records: list[dict]) -> str:
-    lines = ["| scenario | group | success | 95 % Wilson | failures (ST / SL / ST&SL / other) |",
-             "|---|---|---|---|---|"]
-    for s in SCENARIOS:
-        for g in GROUPS:
-            rs = [r for r in records if r["scenario"] == s and r["group"] == g]
-            if not rs:
-                continue
-            labels = Counter(cell_label(r) for r in rs)
-            k, n = labels["ok"], len(rs)
-            lo, hi = wilson(k, n)
-            other = n - k - labels["ST"] - labels["SL"] - labels["ST&SL"]
-            lines.append(f"| {s} | {g} | {k}/{n} = {100 * k / n:.1f} % | [{100 * lo:.1f} %, "
-                         f"{100 * hi:.1f} %] | {labels['ST']} / {labels['SL']} / "
-                         f"{labels['ST&SL']} / {other} |")
-    by_obj = ["", f"| scenario | object | success | of which still turning > {SWINGING_DEG_S:g}°/s |",
-              "|---|---|---|---|"]
-    for s in SCENARIOS:
-        for o in OBJECTS:
-            rs = [r for r in records if r["scenario"] == s and r["object"] == o]
-            if rs:
-                ok = [r for r in rs if r["outcome"] == "success"]
-                swinging = sum(swinging_through(r) for r in ok)
-                by_obj.append(f"| {s} | {o.replace('_', ' ')} | {len(ok)}/{len(rs)} | {swinging} |")
-    return "\n".join(lines + by_obj) + "\n"
 
 
 def run_sweep(args) -> int:
@@ -413,10 +300,6 @@ def run_sweep(args) -> int:
     out = Path(args.out)
     _plan_plots(jobs, out, args.plots)
     records, interrupted, wall = _execute(jobs, args.workers, args.ray)
-    (out / "results.json").write_text(json.dumps(records, indent=1, default=str))
     header = (f"robustness sweep: {len(records)} episodes, seed {args.seed}, ranges {ranges}, "
               f"{wall:.1f} s wall{' (interrupted)' if interrupted else ''}\n\n")
-    text = header + sweep_summary(records)
-    (out / "tables.md").write_text(text)
-    print(text)
-    return 130 if interrupted else 0
+    return _report(out, records, header + sweep_summary(records), interrupted)

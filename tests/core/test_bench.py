@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from tacframe.bench import PAPER, cell_label, format_tables, summarise, sweep_summary
+from tacframe.bench_tables import PAPER, cell_label, format_tables, summarise, sweep_summary
 
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -65,7 +65,7 @@ def test_the_sweep_summary_counts_successes_reached_while_swinging_through():
 
 
 def test_wilson_intervals_against_known_values():
-    from tacframe.bench import wilson
+    from tacframe.bench_tables import wilson
     lo, hi = wilson(5, 10)
     assert (round(lo, 4), round(hi, 4)) == (0.2366, 0.7634)
     lo, hi = wilson(95, 100)

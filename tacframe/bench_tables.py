@@ -1,0 +1,125 @@
+"""The bench's scoring and tables: each episode's cell label, Tables I and II beside the paper's
+with their agreement, Wilson intervals, and the sweep's summary (``tacframe bench``)."""
+from __future__ import annotations
+
+from collections import Counter
+
+OBJECTS = ("board_eraser", "glue_bottle", "glue_stick", "mouse", "stapler")
+GROUPS = ("NTO", "NCB", "NC", "NOA", "CG")
+SCENARIOS = ("contact", "air")
+
+# The paper's results (METHOD.md, Tables I and II): object -> group -> cell.
+PAPER = {
+    "contact": {
+        "board_eraser": ("ST", "ok", "SL", "ST&SL", "ok"),
+        "glue_bottle": ("ST", "ok", "SL", "ST&SL", "ok"),
+        "glue_stick": ("ST", "SL", "SL", "ST&SL", "ok"),
+        "mouse": ("SL", "SL", "SL", "ST&SL", "ok"),
+        "stapler": ("ST", "ok", "ok", "SL", "ok"),
+    },
+    "air": {
+        "board_eraser": ("ST", "ok", "SL", "SL", "ok"),
+        "glue_bottle": ("ok", "ok", "SL", "ST", "ok"),
+        "glue_stick": ("ok", "ok", "SL", "SL", "ok"),
+        "mouse": ("ST", "ok", "SL", "ST", "ok"),
+        "stapler": ("ok", "ok", "ST&SL", "ST", "ok"),
+    },
+}
+
+
+def wilson(successes: int, n: int, z: float = 1.96) -> tuple[float, float]:
+    """The Wilson score interval for a binomial proportion (95 % for z = 1.96)."""
+    if n == 0:
+        return (0.0, 1.0)
+    p = successes / n
+    den = 1 + z * z / n
+    centre = (p + z * z / (2 * n)) / den
+    half = z * ((p * (1 - p) / n + z * z / (4 * n * n)) ** 0.5) / den
+    return (max(0.0, centre - half), min(1.0, centre + half))
+
+
+def cell_label(record: dict) -> str:
+    """ok, ST, SL or ST&SL for one episode; an abort is its own label."""
+    if record["outcome"] == "success":
+        return "ok"
+    modes = record.get("failure_modes") or []
+    if record["outcome"] in ("aborted", "interrupted"):
+        return "ABORT"
+    return "&".join(m for m in ("ST", "SL") if m in modes) or "ST"
+
+
+def summarise(records: list[dict], seeds: int) -> dict:
+    """scenario -> object -> group -> label text."""
+    table: dict = {s: {o: {} for o in OBJECTS} for s in SCENARIOS}
+    for s in SCENARIOS:
+        for o in OBJECTS:
+            for g in GROUPS:
+                labels = [cell_label(r) for r in records
+                          if (r["scenario"], r["object"], r["group"]) == (s, o, g)]
+                if not labels:
+                    table[s][o][g] = "-"
+                    continue
+                label, count = Counter(labels).most_common(1)[0]
+                table[s][o][g] = label if seeds == 1 else f"{label} {count}/{len(labels)}"
+    return table
+
+
+def format_tables(table: dict) -> str:
+    out = []
+    for s, title in (("contact", "Table I, with object-environment contact"),
+                     ("air", "Table II, without environment contact")):
+        out.append(f"### {title}\n")
+        out.append("| object | " + " | ".join(GROUPS) + " | | paper: " + " | ".join(GROUPS) + " |")
+        out.append("|---" * (2 * len(GROUPS) + 2) + "|")
+        agree = total = 0
+        for o in OBJECTS:
+            ours = [table[s][o][g] for g in GROUPS]
+            paper = PAPER[s][o]
+            for a, b in zip(ours, paper):
+                if a != "-":
+                    total += 1
+                    agree += a.split(" ")[0] == b
+            out.append(f"| {o.replace('_', ' ')} | " + " | ".join(ours) + " | | " +
+                       " | ".join(paper) + " |")
+        out.append(f"\nAgreement with the paper, cell by cell: {agree}/{total}\n")
+    return "\n".join(out)
+
+
+# A success reached while the object still turns this fast passed through the target rather
+# than stopped at it: 100°/s is 3.3° per 30 Hz cycle, a third of the 10° success window, where
+# a breakaway swing turns 12-17° per cycle (README, "The robustness sweep").
+SWINGING_DEG_S = 100.0
+
+
+def swinging_through(record: dict) -> bool:
+    """Whether an episode ended with the object turning faster than SWINGING_DEG_S in the hand
+    (the last phase's ``final_rate_deg_s``, from the last two pose measurements)."""
+    phases = record.get("phases") or [{}]
+    return phases[-1].get("final_rate_deg_s", 0.0) > SWINGING_DEG_S
+
+
+def sweep_summary(records: list[dict]) -> str:
+    lines = ["| scenario | group | success | 95 % Wilson | failures (ST / SL / ST&SL / other) |",
+             "|---|---|---|---|---|"]
+    for s in SCENARIOS:
+        for g in GROUPS:
+            rs = [r for r in records if r["scenario"] == s and r["group"] == g]
+            if not rs:
+                continue
+            labels = Counter(cell_label(r) for r in rs)
+            k, n = labels["ok"], len(rs)
+            lo, hi = wilson(k, n)
+            other = n - k - labels["ST"] - labels["SL"] - labels["ST&SL"]
+            lines.append(f"| {s} | {g} | {k}/{n} = {100 * k / n:.1f} % | [{100 * lo:.1f} %, "
+                         f"{100 * hi:.1f} %] | {labels['ST']} / {labels['SL']} / "
+                         f"{labels['ST&SL']} / {other} |")
+    by_obj = ["", f"| scenario | object | success | of which still turning > {SWINGING_DEG_S:g}°/s |",
+              "|---|---|---|---|"]
+    for s in SCENARIOS:
+        for o in OBJECTS:
+            rs = [r for r in records if r["scenario"] == s and r["object"] == o]
+            if rs:
+                ok = [r for r in rs if r["outcome"] == "success"]
+                swinging = sum(swinging_through(r) for r in ok)
+                by_obj.append(f"| {s} | {o.replace('_', ' ')} | {len(ok)}/{len(rs)} | {swinging} |")
+    return "\n".join(lines + by_obj) + "\n"
