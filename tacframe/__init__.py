@@ -16,6 +16,8 @@ from tacframe.errors import (  # noqa: E402
     ConfigError,
     DeviceFault,
     DriverError,
+    GraspFailed,
+    ObjectRefused,
     PluginError,
     SensorTimeout,
     TacframeError,
@@ -38,6 +40,7 @@ from tacframe.registry import DriverContext, DriverSpec  # noqa: E402
 __all__ = [
     "PLUGIN_API_VERSION", "__version__", "hookimpl",
     "TacframeError", "ConfigError", "PluginError", "DriverError", "SensorTimeout", "DeviceFault",
+    "GraspFailed", "ObjectRefused",
     "TactileFrame", "TactileSensor", "Gripper", "GripperState", "Arm", "ArmPose",
     "PoseSource", "PoseSample", "World", "Param", "DriverSpec", "DriverContext",
 ]

@@ -78,6 +78,18 @@ HOST_PARAMS = (
           min=0.0),
     Param("settle_s", float, 0.5, "time to settle after the initial grasp, before control", "s",
           min=0.0),
+    # The grasp and drop checks (tacframe/method/grasp_monitor.py) read each pad's normal load
+    # and the gripper's measured force against the command.
+    Param("grasp_min_force_fraction", float, 0.7, "after settling, the gripper must measure this "
+          "share of the commanded force and each pad carry drop_force_fraction of it, else the "
+          "episode aborts: grasp failed", min=0.0, max=1.0),
+    Param("grasp_timeout_s", float, 1.0, "how long after settle_s the grasp may take to reach "
+          "the commanded force before the episode aborts", "s", min=0.0),
+    Param("drop_force_fraction", float, 0.25, "a pad or the gripper carrying less than this "
+          "share of the commanded force for drop_cycles cycles means the object was dropped",
+          min=0.0, max=1.0),
+    Param("drop_cycles", int, 3, "consecutive cycles of too little load before a drop is "
+          "declared (one frame of a stick-slip release is not a drop)", min=1),
 )
 
 

@@ -5,12 +5,14 @@
     TacframeError
     ├── UsageError              bad command line                     exit 2
     ├── ConfigError             bad YAML, key or value (file + key)  exit 2
+    │   └── ObjectRefused       the rig cannot pivot this object (the physics why)
     ├── PluginError             a plugin failed to load or register  exit 2
     │   └── PluginAPIMismatch   it targets another plugin-API version
     ├── UnknownDriver           no driver of that kind and name      exit 2
     └── DriverError             a driver could not do what it was asked   exit 3
         ├── SensorTimeout       no fresh data within the allowed age
-        └── DeviceFault         the device reports a fault, or the link is lost
+        ├── DeviceFault         the device reports a fault, or the link is lost
+        └── GraspFailed         the pads do not hold the object at the commanded force
 
 ``interrupted`` (SIGINT, SIGTERM) is not an error: the host turns it into an outcome, exit 130.
 """
@@ -42,9 +44,15 @@ class ConfigError(TacframeError):
         return f"{where}: {self.detail}"
 
     def located(self, *, file: str | None = None, line: int | None = None) -> "ConfigError":
-        """A copy with the file and line filled in where they were unknown."""
-        return ConfigError(self.detail, file=self.file or file, key=self.key,
+        """A copy, of the same class, with the file and line filled in where they were unknown."""
+        return type(self)(self.detail, file=self.file or file, key=self.key,
                            line=self.line if self.line is not None else line)
+
+
+class ObjectRefused(ConfigError):
+    """The configured object is outside what the rig can do (too wide for the opening, too
+    heavy for the grip, a lever too short): checked before the episode, reported as the outcome
+    ``refused`` with the reason."""
 
 
 class PluginError(TacframeError):
@@ -71,6 +79,11 @@ class DeviceFault(DriverError):
     """The device reports a fault, or the link to it is lost."""
 
 
+class GraspFailed(DriverError):
+    """After the initial grasp, a pad or the gripper does not carry the commanded force: the
+    object is not in the hand, and the method must not run."""
+
+
 EXIT_SUCCESS = 0
 EXIT_FAILED = 1          # the episode ended slipped or stopped
 EXIT_USAGE = 2           # config or usage error
@@ -89,6 +102,7 @@ EXIT_BY_OUTCOME = {
     "success": EXIT_SUCCESS,
     "slipped": EXIT_FAILED,
     "stopped": EXIT_FAILED,
+    "refused": EXIT_USAGE,
     "aborted": EXIT_ABORTED,
     "interrupted": EXIT_INTERRUPTED,
 }

@@ -7,6 +7,11 @@ Two modes (``host.mode``):
   a seed.
 - **paced**: real hardware; each cycle waits for a new frame from every tactile sensor.
 
+Before the method starts, the grasp check (grasp_monitor.py) verifies that both pads hold the
+object at the commanded force, else the episode aborts, "grasp failed"; in every cycle the drop
+check ends the phase as slipped, dropped, once the pads have lost the object. After a success the
+hold check (outcome.py) decides whether it is held.
+
 The watchdog turns a stale sensor (no new frame for ``host.watchdog_periods`` periods) or an invalid
 one (no valid marker) into a safe hold: the arm stops and the grip is kept. A hold that lasts
 ``host.hold_timeout_s`` aborts the episode. A device fault aborts at once. On any end, an
@@ -25,10 +30,12 @@ import numpy as np
 
 from tacframe import __version__
 from tacframe.config import Config
-from tacframe.errors import DeviceFault, DriverError, TacframeError, exit_code_for
+from tacframe.errors import (DeviceFault, DriverError, GraspFailed, ObjectRefused, TacframeError,
+                             exit_code_for)
 from tacframe.interfaces import SteppedWorld, TactileFrame
 from tacframe.method.controller import Command, Controller, Observation
-from tacframe.method.outcome import OutcomeTracker
+from tacframe.method.grasp_monitor import DropDetector, grasp_problem
+from tacframe.method.outcome import HoldCheck, OutcomeTracker
 from tacframe.rig import Rig
 from tacframe.safety import Applied, SafetyLimits
 
@@ -136,6 +143,11 @@ class Host:
                     break
         except KeyboardInterrupt:
             result["outcome"], result["reason"] = "interrupted", "interrupted by signal"
+        except ObjectRefused as exc:
+            # Outside what the rig can do, said with the physics before the episode: not a fault.
+            result["outcome"], result["reason"] = "refused", str(exc)
+            result["exit_code"] = exit_code_for(exc)
+            self.event(self._safe_now(), "refused", exc.detail)
         except TacframeError as exc:
             result["outcome"], result["reason"] = "aborted", str(exc)
             # a config error found while building or opening the drivers is still a config
@@ -150,6 +162,9 @@ class Host:
             self._restore_signals(old_handlers)
         if self.interrupted and result["outcome"] not in ("aborted",):
             result["outcome"], result["reason"] = "interrupted", "interrupted by signal"
+        phases = result.get("phases") or []
+        result["held"] = bool(result["outcome"] == "success" and phases
+                              and all(ph.get("held") for ph in phases))
         scen = [p["scenario"] for p in self.cfg.task["phases"]]
         abl = [p["ablation"] for p in self.cfg.task["phases"]]
         result.update({"cycles": self.cycles, "duration_s": round(self._safe_now(), 6),
@@ -197,8 +212,14 @@ class Host:
                  f"{phase['target_deg']}°")
         force0 = self.safety.clamp_force(phase["grip_force_n"])
         gripper.set_force(force0)
-        if index == 0 and self.cfg.host["settle_s"] > 0:
-            self._wait(self.cfg.host["settle_s"])
+        thresholds = (phase["contact_threshold_mm"], phase["max_displacement_mm"])
+        if index == 0:
+            if self.cfg.host["settle_s"] > 0:
+                self._wait(self.cfg.host["settle_s"])
+            self._check_grasp(sensors, gripper, force0, thresholds)
+        drops = DropDetector(self.cfg.host["drop_force_fraction"], self.cfg.host["drop_cycles"],
+                             thresholds)
+        force_cmd = force0
         ctrl = Controller(phase, self.period_s, R_HC, (self.safety.force_min_n,
                           self.safety.force_max_n), self.cfg.safety["max_rotation_deg_per_cycle"],
                           self.safety.max_speed_m_s)
@@ -269,6 +290,12 @@ class Host:
                     self._optimiser_events(now, ctrl, command)
             sample = self._pose(pose_src)
             outcome = tracker.update(now, sample)
+            if outcome is None and bad is None:
+                lost = drops.update(frames, grip, force_cmd)
+                if lost:
+                    outcome = tracker.dropped(lost)
+            if applied is not None:
+                force_cmd = applied.grip_force_n
             c1 = perf()
             self.cycles += 1
             cycle_ns = c1 - c0
@@ -282,6 +309,8 @@ class Host:
                     hold_since is not None, tracker.error_deg, cycle_ns / 1e3))
             if outcome is not None:
                 break
+        hold = (self._hold_check(phase, tracker, gripper, arm, pose_src, sample)
+                if tracker.outcome == "success" else None)
         result.update({"outcome": tracker.outcome, "reason": tracker.reason,
                        "final_error_deg": tracker.error_deg,
                        "max_slip_mm": round(max(result.get("max_slip_mm", 0.0),
@@ -294,12 +323,50 @@ class Host:
              "final_error_deg": tracker.error_deg, "end_s": round(self._now(), 6),
              "rotation_deg": round(tracker.rotation_deg(sample.rotation), 4),
              "final_rate_deg_s": round(tracker.rate_deg_s, 2),
+             "held": bool(hold and hold.held),
+             **({"held_reason": hold.reason, "hold_max_error_deg": round(hold.max_error_deg, 3),
+                 "hold_max_rate_deg_s": round(hold.max_rate_deg_s, 2)} if hold else {}),
              **({"inserted_mm": round(tracker.inserted_mm, 3)} if tracker.inserting else {})})
         self.event(self._now(), "outcome", {"phase": index, "outcome": tracker.outcome,
                                             "reason": tracker.reason})
         self.say(f"phase {name}: {tracker.outcome} ({tracker.reason}); error "
                  f"{tracker.error_deg:.2f}°, slip {tracker.max_slip_mm:.1f} mm, t={self._now():.2f} s")
         return tracker
+
+    def _check_grasp(self, sensors, gripper, force_n: float, thresholds) -> None:
+        """Abort before the method starts unless both pads hold the object at ``force_n``; a
+        grip still closing is given ``host.grasp_timeout_s`` to get there."""
+        h = self.cfg.host
+        t0 = self._now()
+        while True:
+            frames = [s.read() for s in sensors]
+            why = ("a tactile sensor gave no frame" if any(f is None for f in frames) else
+                   grasp_problem(frames, gripper.state(), force_n, h["drop_force_fraction"],
+                                 h["grasp_min_force_fraction"], thresholds))
+            if why is None:
+                return
+            if self.interrupted:
+                raise KeyboardInterrupt
+            if self._now() - t0 >= h["grasp_timeout_s"]:
+                raise GraspFailed(f"grasp failed: {why} after {h['grasp_timeout_s']} s (each pad "
+                                  f"must carry {h['drop_force_fraction']:.0%} of it, the "
+                                  f"gripper measure {h['grasp_min_force_fraction']:.0%})")
+            self._wait(self.period_s)
+
+    def _hold_check(self, phase: dict, tracker: OutcomeTracker, gripper, arm, pose_src,
+                    sample) -> HoldCheck:
+        """After a success: the grip back to holding, the arm still, then watch the object."""
+        force = phase["hold_force_n"] if phase["hold_force_n"] is not None else phase["grip_force_n"]
+        gripper.set_force(self.safety.clamp_force(force))
+        arm.stop()
+        check = HoldCheck(tracker, self._now(), sample.rotation, sample.timestamp_s)
+        while check.update(self._now(), sample) is None:
+            if self.interrupted:
+                raise KeyboardInterrupt
+            self._wait(self.period_s)
+            sample = self._pose(pose_src)
+        self.event(self._now(), "held", {"held": check.held, "reason": check.reason})
+        return check
 
     def _optimiser_events(self, now: float, ctrl: Controller, command: Command) -> None:
         if not self.hook.tacframe_event.get_hookimpls():

@@ -14,6 +14,7 @@ import pybullet as pb
 import pybullet_data
 
 from tacframe.errors import ConfigError
+from tacframe_pybullet import urdf_object
 
 
 @dataclass(frozen=True)
@@ -79,6 +80,9 @@ class Body:
     size_m: np.ndarray
     spec: ObjectSpec | None
     inner_joint: int | None = None
+    geometry: "urdf_object.ObjectGeometry | None" = None    # a URDF object's measured geometry
+    com_B: np.ndarray = field(default_factory=lambda: np.zeros(3))  # composite centre of mass,
+                                                             # in the base link's frame
 
 
 def scaled(spec: ObjectSpec, size: float = 1.0, mass: float = 1.0, friction: float = 1.0,
@@ -179,21 +183,20 @@ def spawn_builtin(client: int, spec: ObjectSpec, position, orientation,
     return Body(body, np.array(spec.size_m), spec, inner)
 
 
-def spawn_urdf(client: int, path: str, position, orientation) -> Body:
-    p = Path(path)
-    if not p.is_file():
-        raise ConfigError(f"no URDF file at {path}", key="world.object")
-    try:
-        body = pb.loadURDF(str(p), position, orientation, physicsClientId=client)
-    except pb.error as exc:
-        raise ConfigError(f"PyBullet could not load {path}: {exc}", key="world.object") from None
-    lo, hi = pb.getAABB(body, -1, physicsClientId=client)
-    size = np.array(hi) - np.array(lo)
-    if pb.getNumJoints(body, physicsClientId=client) > 0 or np.any(size <= 1e-4):
-        for j in range(pb.getNumJoints(body, physicsClientId=client)):
-            l2, h2 = pb.getAABB(body, j, physicsClientId=client)
-            lo, hi = np.minimum(lo, l2), np.maximum(hi, h2)
-        size = np.array(hi) - np.array(lo)
-    if np.any(size <= 1e-4):
-        raise ConfigError(f"{path}: the object has no extent to grasp", key="world.object")
-    return Body(body, size, None)
+def spawn_urdf(client: int, path: str, position, orientation, *, scale: float = 1.0,
+               length_mm: float | None = None, mass_kg: float | None = None,
+               inertia_from_file: bool = False) -> Body:
+    """A URDF object (urdf_object.py), scaled by ``scale`` or to a long side of ``length_mm``
+    (which wins), its total mass set to ``mass_kg`` where given."""
+    body = urdf_object.load(client, path, position, orientation, scale=scale,
+                            inertia_from_file=inertia_from_file)
+    if length_mm is not None:
+        natural = urdf_object.measure(client, body, path).size_m[0] / scale
+        pb.removeBody(body, physicsClientId=client)
+        scale = length_mm / 1000.0 / natural
+        body = urdf_object.load(client, path, position, orientation, scale=scale,
+                                inertia_from_file=inertia_from_file)
+    if mass_kg is not None:
+        urdf_object.set_total_mass(client, body, mass_kg)
+    geometry = urdf_object.measure(client, body, path)
+    return Body(body, geometry.size_m.copy(), None, geometry=geometry, com_B=geometry.com_B)

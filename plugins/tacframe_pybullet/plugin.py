@@ -72,6 +72,16 @@ WORLD_PARAMS = (
           check=_check_disturbances),
     Param("charger_cable", bool, True, "the charger's cable as a spring-damper to the table"),
     Param("picture_path", (str, type(None)), None, "write a PNG of the final state on close"),
+    Param("object_scale", float, 1.0, "a URDF object: PyBullet's global scaling of it",
+          min=1e-3, max=1e3),
+    Param("object_length_mm", (float, type(None)), None, "a URDF object: scale it uniformly so "
+          "that its long side measures this (wins over object_scale)", "mm", min=1.0),
+    Param("object_mass_kg", (float, type(None)), None, "a URDF object: its total mass, for a "
+          "file whose mass is a placeholder; every link's mass and inertia scale by one factor",
+          "kg", min=1e-4),
+    Param("object_inertia_from_file", bool, False, "a URDF object: use the file's inertia "
+          "tensors; by default PyBullet computes each link's from its collision shape and mass, "
+          "as many files carry a placeholder such as ixx=1"),
     Param("object_size_scale", float, 1.0, "scale a built-in object's dimensions", min=0.2, max=3.0),
     Param("object_mass_scale", float, 1.0, "scale a built-in object's mass", min=0.1, max=10.0),
     Param("object_friction_scale", float, 1.0, "scale a built-in object's friction", min=0.1,

@@ -32,9 +32,9 @@ import numpy as np
 import pybullet as pb
 import pybullet_data
 
-from tacframe.errors import ConfigError, DriverError
+from tacframe.errors import ConfigError, DriverError, ObjectRefused
 from tacframe.geometry import rot_y
-from tacframe_pybullet import disturbances, objects, obstacles
+from tacframe_pybullet import disturbances, grasp, objects, obstacles
 
 PAD_HALF_M = (0.012, 0.004, 0.012)     # x (along the object), y (thickness), z
 PAD_FRICTION = 1.0
@@ -91,6 +91,13 @@ class PyBulletWorld:
         if scenario == "auto":
             scenario = (first or {}).get("scenario") or task.get("scenario") or "air"
         self.scenario = scenario
+        # The grip's safe range (safety.grip_force_n), for the feasibility check.
+        from tacframe.config import SAFETY_PARAMS
+        from tacframe.params import default_of
+        safety = (ctx.config or {}).get("safety") or {}
+        self._force_range_n = safety.get("grip_force_n") or default_of(SAFETY_PARAMS,
+                                                                         "grip_force_n")
+        self.grasp_plan = None
         self.client: int | None = None
         self._step_hooks: list = []       # called before every physics step
         self._samplers: list = []         # called after every physics step, sample when due
@@ -240,7 +247,7 @@ class PyBulletWorld:
             self.com_shift_K = np.array([away * self.p["object_com_shift_fraction"]
                                          * spec.size_m[0], 0.0, 0.0])
             self.obj = objects.spawn_builtin(c, spec, [0, 0, 1.0], [0, 0, 0, 1], self.com_shift_K)
-            self.R_OK = np.eye(3)              # object frame -> canonical (long x, small y)
+            self.R_OK = np.eye(3)   # R_KO: object (base link) frame -> canonical (long x, small y)
         elif name.endswith(".urdf"):
             from tacframe.params import default_of
             from tacframe_pybullet.plugin import WORLD_PARAMS
@@ -249,15 +256,11 @@ class PyBulletWorld:
                     raise ConfigError(f"{key} applies to the built-in objects only; a URDF "
                                       f"object carries its own", key=f"world.{key}")
             self.com_shift_K = np.zeros(3)
-            self.obj = objects.spawn_urdf(c, name, [0, 0, 1.0], [0, 0, 0, 1])
-            order = np.argsort(-self.obj.size_m)          # long, middle, small
-            long_, mid, small = order
-            P = np.zeros((3, 3))
-            P[0, long_], P[1, small], P[2, mid] = 1.0, 1.0, 1.0
-            if np.linalg.det(P) < 0:
-                P[2] *= -1
-            self.R_OK = P
-            self.obj.size_m = self.obj.size_m[[long_, small, mid]]
+            self.obj = objects.spawn_urdf(
+                c, name, [0, 0, 1.0], [0, 0, 0, 1], scale=self.p["object_scale"],
+                length_mm=self.p["object_length_mm"], mass_kg=self.p["object_mass_kg"],
+                inertia_from_file=self.p["object_inertia_from_file"])
+            self.R_OK = self.obj.geometry.axes_B.T
         else:
             known = ", ".join(sorted(objects.BUILTIN))
             from tacframe.params import did_you_mean
@@ -266,9 +269,9 @@ class PyBulletWorld:
                               key="world.object")
         L, W, H = self.obj.size_m
         if W * 1000.0 > self.p["max_opening_mm"] - 2.0:
-            raise ConfigError(f"the object is {W * 1000:.0f} mm across its smallest dimension; "
-                              f"the gripper opens {self.p['max_opening_mm']:.0f} mm",
-                              key="world.object")
+            raise ObjectRefused(f"refused, too wide: the object is {W * 1000:.0f} mm across its "
+                                f"smallest dimension; the gripper opens "
+                                f"{self.p['max_opening_mm']:.0f} mm", key="world.object")
         self.object_body = self.obj.body
 
     def _disturbances(self) -> None:
@@ -283,7 +286,7 @@ class PyBulletWorld:
         from the centre of mass along the long axis by ``grasp_offset_fraction`` of the length,
         so the longer, heavier side is toward +x_H; gravity then turns the object about +y_H."""
         tilt = self.p["contact_tilt_deg"] if self.scenario == "contact" else self.p["air_tilt_deg"]
-        R_HO = rot_y(math.radians(-tilt)) @ self.R_OK.T
+        R_HO = rot_y(math.radians(-tilt)) @ self.R_OK     # R_HK R_KO: O is the base link's frame
         return np.array([0.0, 0.0, 0.3]), np.eye(3), R_HO
 
     def _grasp_x_m(self, length_m: float) -> float:
@@ -297,16 +300,21 @@ class PyBulletWorld:
     def _grasp(self) -> None:
         c = self.client
         hand_pos, R_GH, R_HO = self.initial_layout()
-        L, W, H = self.obj.size_m
-        # The grasp point in the object's canonical frame, relative to the true centre of mass.
-        grasp_K = np.array([self._grasp_x_m(L), 0.0, 0.0]) - self.com_shift_K
         R_GO = R_GH @ R_HO
-        obj_pos = hand_pos - R_GO @ (self.R_OK.T @ grasp_K)
+        if self.obj.geometry is None:
+            # A built-in object is laid out from its model: symmetric about the grasp plane, the
+            # grasp point on its long axis, relative to the true centre of mass.
+            L, W, H = self.obj.size_m
+            grasp_K = np.array([self._grasp_x_m(L), 0.0, 0.0]) - self.com_shift_K
+            obj_pos = hand_pos - R_GO @ (self.R_OK.T @ grasp_K)
+            width = W
+        else:
+            grasp_K, width = self._plan_grasp(hand_pos, R_GH, R_GO)
+            obj_pos = hand_pos - R_GO @ (self.R_OK.T @ grasp_K) - R_GO @ self.obj.com_B
         pb.resetBasePositionAndOrientation(self.obj.body, obj_pos.tolist(), quat(R_GO),
                                            physicsClientId=c)
         if self.scenario == "contact":
-            lo, _ = self._object_aabb()
-            drop = lo[2] - self.p["contact_depth_m"]
+            drop = self._object_lowest_z() - self.p["contact_depth_m"]
             hand_pos = hand_pos - np.array([0, 0, drop])
             obj_pos = obj_pos - np.array([0, 0, drop])
             pb.resetBasePositionAndOrientation(self.obj.body, obj_pos.tolist(), quat(R_GO),
@@ -315,7 +323,7 @@ class PyBulletWorld:
                                            physicsClientId=c)
         pb.changeConstraint(self.hand_constraint, hand_pos.tolist(), quat(R_GH),
                             maxForce=self.p["arm_max_force_n"], physicsClientId=c)
-        half = W / 2 + 0.002
+        half = width / 2 + 0.002
         for j in (LEFT, RIGHT):
             pb.resetJointState(self.hand, j, half, physicsClientId=c)
         # Hold the object where it is while the pads close, then let go of it.
@@ -349,9 +357,38 @@ class PyBulletWorld:
             pb.setJointMotorControl2(self.hand, j, pb.TORQUE_CONTROL, force=-force_n,
                                      physicsClientId=self.client)
 
-    def _object_aabb(self):
-        lo, hi = pb.getAABB(self.obj.body, -1, physicsClientId=self.client)
-        return np.array(lo), np.array(hi)
+    def _object_lowest_z(self) -> float:
+        """The lowest point of the object in the world: a built-in's AABB (its model is exact
+        primitives and hulls), a URDF object's collision points."""
+        if self.obj.geometry is None:
+            return float(pb.getAABB(self.obj.body, -1, physicsClientId=self.client)[0][2])
+        pos, q = pb.getBasePositionAndOrientation(self.obj.body, physicsClientId=self.client)
+        return float((self.obj.geometry.points_B @ matrix(q).T + np.array(pos))[:, 2].min())
+
+    def _plan_grasp(self, hand_pos: np.ndarray, R_GH: np.ndarray,
+                    R_GO: np.ndarray) -> tuple[np.ndarray, float]:
+        """A URDF object's grasp centre in K and its section's width, from ray tests on the
+        object posed as it will be held (grasp.py); an object a pivot cannot turn is refused."""
+        c = self.client
+        g = self.obj.geometry
+        R_GK = R_GO @ self.R_OK.T
+        com_G = hand_pos + np.array([0.0, 0.0, 0.6])     # clear of the hand and the table
+        pb.resetBasePositionAndOrientation(self.obj.body, (com_G - R_GO @ g.com_B).tolist(),
+                                           quat(R_GO), physicsClientId=c)
+        points_K = (g.points_B - g.com_B) @ g.axes_B
+        plan = grasp.plan(c, self.obj.body, com_G, R_GK, points_K, self._grasp_x_m(g.size_m[0]),
+                          R_GH.T @ R_GK, PAD_HALF_M[0], self.p["max_opening_mm"] / 1000.0)
+        self.grasp_plan = plan
+        r = R_GK @ plan.centre_K                          # from the grasp centre to the centre
+        lever = abs(float(np.cross(-r, [0.0, 0.0, -1.0]) @ (R_GH[:, 1])))   # of mass, horizontal
+        friction = PAD_FRICTION * pb.getDynamicsInfo(self.obj.body, -1, physicsClientId=c)[1]
+        why = grasp.refusal(plan, mass_kg=g.mass_kg, friction=friction,
+                            force_range_n=self._force_range_n, lever_m=lever,
+                            spin_m=PAD_SPIN_M * friction / PAD_FRICTION, scenario=self.scenario,
+                            max_opening_m=self.p["max_opening_mm"] / 1000.0)
+        if why:
+            raise ObjectRefused(f"{self.p['object']}: refused, {why}", key="world.object")
+        return plan.centre_K, plan.width_m
 
     # -- per-step physics --------------------------------------------------------------------
     def _apply_disturbances(self) -> None:
@@ -364,9 +401,10 @@ class PyBulletWorld:
         return np.array(pos), matrix(q)
 
     def object_pose(self) -> tuple[np.ndarray, np.ndarray]:
-        """Centre-of-mass position and R_GK (canonical object frame) in the world."""
+        """Centre-of-mass position (of all links) and R_GK (canonical object frame) in the world."""
         pos, q = pb.getBasePositionAndOrientation(self.obj.body, physicsClientId=self.client)
-        return np.array(pos), matrix(q) @ self.R_OK.T
+        R_GB = matrix(q)
+        return np.array(pos) + R_GB @ self.obj.com_B, R_GB @ self.R_OK.T
 
     def pad_pose(self, side: int) -> tuple[np.ndarray, np.ndarray]:
         st = pb.getLinkState(self.hand, side, computeForwardKinematics=1, physicsClientId=self.client)

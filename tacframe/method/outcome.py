@@ -11,7 +11,15 @@ instead: success once the object has moved ``insert_depth_mm`` along ``insert_di
 (from the pose source's position), ST below 1 mm of progress per stall window.
 
 SL ends the phase at once; when the object had also not rotated by ``stall_min_progress_deg``
-by then, both modes are reported (the paper's "ST&SL").
+by then, both modes are reported (the paper's "ST&SL"). A drop (the grasp monitor finds a pad or
+the gripper without load: grasp_monitor.py) is SL too, with a reason that says dropped.
+
+**Held** (:class:`HoldCheck`, beside the paper's score): after a success the grip returns to
+holding and the arm stands still; the phase is held when, for ``hold_check_s``, every pose sample
+is within ``success_tolerance_deg`` of the target (an insert phase: stays inserted) and the turn
+rate between consecutive samples stays below ``hold_max_rate_deg_s``. The rate across the stop
+itself (the last sample of the method and the first of the hold) is not counted: it is the
+method's last motion, and the hold is what follows it.
 """
 from __future__ import annotations
 
@@ -93,8 +101,8 @@ class OutcomeTracker:
             if (self.inserted_mm < 1.0 if self.inserting else
                     self.initial_error_deg - self.error_deg < p["stall_min_progress_deg"]):
                 modes = ["ST", "SL"]
-            return self._end("slipped", f"slip {self.max_slip_mm:.1f} mm > "
-                             f"{p['slip_limit_mm']} mm", modes)
+            return self._end("slipped", f"dropped: it slid {self.max_slip_mm:.1f} mm out of "
+                             f"the grasp (> {p['slip_limit_mm']} mm)", modes)
         if self.inserting:      # progress is depth: 1 mm per stall window
             if self.inserted_mm > self._ref_inserted + 1.0:
                 self._ref_inserted, self._t_ref = self.inserted_mm, t_s
@@ -111,6 +119,67 @@ class OutcomeTracker:
             return self._end("stopped", f"budget of {p['budget_s']} s exhausted", ["ST"])
         return None
 
+    def dropped(self, why: str) -> str:
+        """End the phase as slipped: the object has left the pads (``why``: what showed it)."""
+        modes = ["SL"]
+        if not self.inserting and (self.initial_error_deg - self.error_deg
+                                   < self.p["stall_min_progress_deg"]):
+            modes = ["ST", "SL"]
+        return self._end("slipped", f"dropped: {why}", modes)
+
     def _end(self, outcome: str, reason: str, modes: list[str]) -> str:
         self.outcome, self.reason, self.failure_modes = outcome, reason, modes
         return outcome
+
+
+class HoldCheck:
+    """Whether a success is held (module docstring): feed it the pose samples after the stop."""
+
+    def __init__(self, tracker: OutcomeTracker, t_stop_s: float, R_HO_stop: np.ndarray,
+                 t_sample_s: float):
+        p = tracker.p
+        self.tracker = tracker
+        self.t_end_s = t_stop_s + p["hold_check_s"]
+        self.max_rate = p["hold_max_rate_deg_s"]
+        self.tol = p["success_tolerance_deg"]
+        self._last: tuple[float, np.ndarray] | None = None   # the first sample after the stop
+        self._stop_sample_t = t_sample_s
+        self.max_error_deg = tracker.error_deg
+        self.max_rate_deg_s = 0.0
+        self.held: bool | None = None if p["hold_check_s"] > 0 else True
+        self.reason = ""
+
+    def update(self, t_s: float, sample: PoseSample) -> bool | None:
+        """True or False once decided, else None."""
+        if self.held is not None:
+            return self.held
+        tr = self.tracker
+        if tr.inserting:
+            if sample.position_m is not None:
+                tr.inserted_mm = 1000.0 * float(
+                    (np.asarray(sample.position_m) - tr.position_start) @ tr.insert_dir)
+            if tr.inserted_mm < tr.p["insert_depth_mm"]:
+                return self._decide(False, f"backed out to {tr.inserted_mm:.1f} mm")
+        else:
+            err = tr._error(sample.rotation)
+            self.max_error_deg = max(self.max_error_deg, err)
+            if err >= self.tol:
+                return self._decide(False, f"left the target: error {err:.2f}° >= {self.tol}°")
+        if sample.timestamp_s > self._stop_sample_t:
+            if self._last is not None and sample.timestamp_s > self._last[0]:
+                rate = angle_deg(self._last[1], sample.rotation) / (sample.timestamp_s
+                                                                   - self._last[0])
+                self.max_rate_deg_s = max(self.max_rate_deg_s, rate)
+                if rate >= self.max_rate:
+                    return self._decide(False, f"still turning at {rate:.1f}°/s >= "
+                                               f"{self.max_rate}°/s")
+            if self._last is None or sample.timestamp_s > self._last[0]:
+                self._last = (sample.timestamp_s, sample.rotation)
+        if t_s >= self.t_end_s - 1e-9:
+            return self._decide(True, f"within {self.tol}° and below {self.max_rate}°/s for "
+                                      f"{tr.p['hold_check_s']} s")
+        return None
+
+    def _decide(self, held: bool, reason: str) -> bool:
+        self.held, self.reason = held, reason
+        return held

@@ -92,6 +92,15 @@ TASK_PARAMS: tuple[Param, ...] = (
     Param("stall_min_progress_deg", float, 1.0, "progress that counts within the window", "deg",
           min=0.0),
     Param("budget_s", float, 60.0, "ST when the phase lasts longer than this", "s", min=0.0),
+    # Held success (tacframe/method/outcome.py, HoldCheck): after a success the grip returns to
+    # holding and the object must stay at the target, at rest.
+    Param("hold_check_s", float, 0.5, "after a success, how long the object must stay within "
+          "success_tolerance_deg of the target, turning slower than hold_max_rate_deg_s, for the "
+          "phase to count as held", "s", min=0.0),
+    Param("hold_max_rate_deg_s", float, 5.0, "the turn rate below which the held object counts "
+          "as at rest", "deg/s", min=0.0),
+    Param("hold_force_n", (float, type(None)), None, "the grip during the hold check (default: "
+          "the phase's grip_force_n, the force it was grasped with)", "N", min=0.0),
 )
 
 #: Keys only a phase in ``task.phases`` may carry.

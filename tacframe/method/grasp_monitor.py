@@ -1,0 +1,84 @@
+"""Is the object in the hand? The grasp check before the method starts, and the drop check in
+every cycle. Both read only what a rig measures: each tactile sensor's normal load and the
+gripper's measured force, against the force the host commanded.
+
+A pad's normal load is the sum of its markers' normal forces when the sensor measures them
+(Tac3D's ``3D_Forces``; the simulated gel), else the count of its markers in contact. The load is
+used rather than the contact count because a light grip spread over a flat face indents each
+marker less than ``contact_threshold_mm`` (0.5 N over 400 markers at 40 N/mm: 0.0125 mm) while
+the object is still firmly held.
+
+- **Grasp check** (once, after the grasp has settled): both pads touch the object (each carries
+  at least ``drop_force_fraction`` of the commanded force) and the gripper measures at least
+  ``grasp_min_force_fraction`` of it. Otherwise the episode aborts with "grasp failed": the method
+  never runs on an empty grip. A pad's own load may read below the grip on a slanted face, where
+  the gel measures the part of the contact force along its normal and friction carries the rest.
+- **Drop check** (each cycle): a pad's load, or the gripper's measured force, below
+  ``drop_force_fraction`` of the force commanded for ``drop_cycles`` cycles in a row means the
+  object has left the pads: the phase ends at once as slipped, dropped.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from tacframe.interfaces import GripperState, TactileFrame
+from tacframe.method.features import contact_mask
+
+
+@dataclass
+class PadLoad:
+    load_n: float | None        # the normal load on the pad, when the sensor measures forces
+    contact_count: int
+
+
+def pad_load(frame: TactileFrame, contact_threshold_mm: float,
+             max_displacement_mm: float) -> PadLoad:
+    """The normal load one pad carries (N), from its markers' forces where measured."""
+    mask = contact_mask(frame, contact_threshold_mm, max_displacement_mm)
+    load = None
+    if frame.forces_n is not None:
+        fz = np.where(frame.valid, frame.forces_n[:, 2], 0.0)
+        load = float(np.abs(np.nansum(fz)))
+    return PadLoad(load, int(mask.sum()))
+
+
+def _short(frames: list[TactileFrame], grip: GripperState, force_n: float, fraction: float,
+           thresholds: tuple[float, float], grip_fraction: float | None = None) -> str | None:
+    """Which pad carries less than ``fraction`` of ``force_n``, or whether the gripper measures
+    less than ``grip_fraction`` of it (default: ``fraction``), or None."""
+    floor = fraction * force_n
+    for k, f in enumerate(frames):
+        pl = pad_load(f, *thresholds)
+        if pl.load_n is not None:
+            if pl.load_n < floor:
+                return (f"tactile sensor {k} ({f.sensor_id}) carries {pl.load_n:.2f} N of "
+                        f"{force_n:.2f} N commanded")
+        elif pl.contact_count == 0:
+            return f"tactile sensor {k} ({f.sensor_id}) has no marker in contact"
+    if grip.force_n < (fraction if grip_fraction is None else grip_fraction) * force_n:
+        return f"the gripper measures {grip.force_n:.2f} N of {force_n:.2f} N commanded"
+    return None
+
+
+def grasp_problem(frames: list[TactileFrame], grip: GripperState, force_n: float,
+                  touch_fraction: float, grip_fraction: float,
+                  thresholds: tuple[float, float]) -> str | None:
+    """Why the settled grasp does not hold the object at ``force_n``, or None."""
+    return _short(frames, grip, force_n, touch_fraction, thresholds, grip_fraction)
+
+
+class DropDetector:
+    """Counts consecutive cycles in which a pad or the gripper carries too little of the
+    commanded force; ``update`` returns the reason once they reach ``cycles``."""
+
+    def __init__(self, fraction: float, cycles: int, thresholds: tuple[float, float]):
+        self.fraction, self.cycles, self.thresholds = fraction, int(cycles), thresholds
+        self.count = 0
+
+    def update(self, frames: list[TactileFrame], grip: GripperState,
+               force_n: float) -> str | None:
+        why = _short(frames, grip, force_n, self.fraction, self.thresholds)
+        self.count = self.count + 1 if why else 0
+        return why if self.count >= self.cycles else None

@@ -1,0 +1,199 @@
+"""Objects as users bring them: URDFs measured from their own collision geometry over all links,
+grasped where ray tests find material, refused with the physics when a pivot cannot work, a
+failed grasp aborted, a dropped object reported as dropped, and success held at the target."""
+import json
+import math
+import subprocess
+import sys
+import textwrap
+
+import numpy as np
+import pybullet as pb
+import pybullet_data
+import pytest
+
+from tacframe.errors import ConfigError, ObjectRefused
+
+DATA = pybullet_data.getDataPath()
+
+
+def _box_obj(path, size_m):
+    """A box mesh as an OBJ file: eight vertices, twelve triangles."""
+    hx, hy, hz = (s / 2 for s in size_m)
+    v = [(sx * hx, sy * hy, sz * hz) for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)]
+    faces = [(1, 2, 4), (1, 4, 3), (5, 7, 8), (5, 8, 6), (1, 5, 6), (1, 6, 2), (3, 4, 8),
+             (3, 8, 7), (1, 3, 7), (1, 7, 5), (2, 6, 8), (2, 8, 4)]
+    path.write_text("".join(f"v {a} {b} {c}\n" for a, b, c in v)
+                    + "".join(f"f {a} {b} {c}\n" for a, b, c in faces))
+    return path
+
+
+def _urdf(path, body: str):
+    path.write_text(f"<robot name='t'>{textwrap.dedent(body)}</robot>")
+    return str(path)
+
+
+def _link(name, geometry, xyz="0 0 0", rpy="0 0 0", mass=0.1, inertial_xyz="0 0 0",
+          friction=None, inertia="0.001"):
+    contact = (f"<contact><lateral_friction value='{friction}'/></contact>"
+               if friction is not None else "")
+    return f"""<link name='{name}'>{contact}
+      <inertial><origin xyz='{inertial_xyz}'/><mass value='{mass}'/>
+        <inertia ixx='{inertia}' ixy='0' ixz='0' iyy='{inertia}' iyz='0' izz='{inertia}'/>
+      </inertial>
+      <collision><origin xyz='{xyz}' rpy='{rpy}'/><geometry>{geometry}</geometry></collision>
+    </link>"""
+
+
+@pytest.fixture
+def hammer(tmp_path):
+    """Two links on a fixed joint: a 100 x 30 x 30 mm handle (60 g) and a 30 x 30 x 70 mm
+    head (200 g) at its end, the head's mesh in a collision origin off its link's frame."""
+    head = _box_obj(tmp_path / "head.obj", (0.030, 0.030, 0.070))
+    return _urdf(tmp_path / "hammer.urdf", _link("handle", "<box size='0.1 0.03 0.03'/>",
+                                                   mass=0.06)
+                 + _link("head", f"<mesh filename='{head}'/>", xyz="0.01 0 0", mass=0.2,
+                         inertial_xyz="0.01 0 0")
+                 + """<joint name='j' type='fixed'><parent link='handle'/><child link='head'/>
+                      <origin xyz='0.055 0 0'/></joint>""")
+
+
+def test_size_centre_of_mass_and_axes_come_from_all_links(rig, hammer):
+    w = rig("contact", f"world.object={hammer}").world
+    g = w.obj.geometry
+    # The whole hammer: 100 mm of handle + the 30 mm head beyond it (its centre at 65 mm).
+    assert g.size_m * 1000 == pytest.approx([130.0, 30.0, 70.0], abs=0.5)
+    assert g.mass_kg == pytest.approx(0.26)
+    # The composite centre of mass: (0.06 * 0 + 0.2 * 0.065) / 0.26 = 50 mm from the handle's.
+    assert g.com_B[0] * 1000 == pytest.approx(50.0, abs=0.5)
+    pos, R_GK = w.object_pose()
+    base, q = pb.getBasePositionAndOrientation(w.obj.body, physicsClientId=w.client)
+    assert np.linalg.norm(pos - np.array(base)) * 1000 == pytest.approx(50.0, abs=0.5)
+
+
+def test_a_rotated_mesh_is_measured_from_its_vertices_not_its_aabb(rig, tmp_path):
+    mesh = _box_obj(tmp_path / "box.obj", (0.087, 0.069, 0.073))
+    path = _urdf(tmp_path / "box.urdf", _link("b", f"<mesh filename='{mesh}'/>", rpy="0.5 0.7 0.3"))
+    w = rig("contact", f"world.object={path}").world
+    assert w.obj.size_m * 1000 == pytest.approx([87.0, 69.0, 73.0], abs=0.5)
+    lo, hi = pb.getAABB(w.obj.body, -1, physicsClientId=w.client)
+    assert np.prod(np.array(hi) - np.array(lo)) > 1.5 * np.prod(w.obj.size_m)   # what it replaces
+
+
+def test_placeholder_inertia_is_recomputed_unless_asked_and_mass_can_be_overridden(rig, tmp_path):
+    path = _urdf(tmp_path / "p.urdf", _link("b", "<box size='0.12 0.03 0.05'/>", inertia="1"))
+    w = rig("contact", f"world.object={path}").world
+    mass, _, inertia = pb.getDynamicsInfo(w.obj.body, -1, physicsClientId=w.client)[:3]
+    # From the box and its 100 g: m (b² + c²) / 12 about the long axis, not the file's 1 kg m².
+    assert inertia[0] == pytest.approx(0.1 * (0.03 ** 2 + 0.05 ** 2) / 12, rel=1e-3)
+    w2 = rig("contact", f"world.object={path}", "world.object_inertia_from_file=true").world
+    assert pb.getDynamicsInfo(w2.obj.body, -1, physicsClientId=w2.client)[2][0] == pytest.approx(1.0)
+    w3 = rig("contact", f"world.object={path}", "world.object_mass_kg=0.25").world
+    mass3, _, inertia3 = pb.getDynamicsInfo(w3.obj.body, -1, physicsClientId=w3.client)[:3]
+    assert mass3 == pytest.approx(0.25) and w3.obj.geometry.mass_kg == pytest.approx(0.25)
+    assert inertia3[0] == pytest.approx(2.5 * inertia[0], rel=1e-6)
+
+
+def test_length_scales_the_object_to_its_long_side(rig):
+    w = rig("contact", f"world.object={DATA}/duck_vhacd.urdf", "world.object_length_mm=150").world
+    assert w.obj.size_m[0] * 1000 == pytest.approx(150.0, abs=0.5)
+
+
+def test_a_movable_joint_is_refused_with_its_name(rig, tmp_path):
+    path = _urdf(tmp_path / "hinge.urdf", _link("a", "<box size='0.1 0.03 0.03'/>")
+                 + _link("b", "<box size='0.1 0.03 0.03'/>")
+                 + """<joint name='hinge' type='revolute'><parent link='a'/><child link='b'/>
+                      <origin xyz='0.1 0 0'/><axis xyz='0 1 0'/>
+                      <limit lower='-1' upper='1' effort='1' velocity='1'/></joint>""")
+    with pytest.raises(ConfigError, match="'hinge' is revolute; an object to reorient must be "
+                                          "rigid") as err:
+        rig("air", f"world.object={path}")
+    assert err.value.key == "world.object"
+
+
+def test_the_grasp_lands_on_material_of_a_two_link_object(rig, hammer):
+    """K's +x points along the handle, the end farther from the centre of mass; in contact the
+    requested centre, 25 % of the length from the centre of mass on that side, is on the handle:
+    both pads hold it and it stays for a second."""
+    r = rig("contact", f"world.object={hammer}")
+    w = r.world
+    plan = w.grasp_plan
+    assert plan.fits and plan.moved_m < 0.003 and plan.width_m * 1000 == pytest.approx(30, abs=1)
+    assert plan.centre_K[0] * 1000 == pytest.approx(0.25 * 130, abs=2.5)
+    r.world.advance(1.0)
+    assert r.get("gripper").state().force_n > 8.0
+
+
+def test_where_the_requested_section_is_empty_the_nearest_good_one_is_taken(rig, tmp_path):
+    """A dumbbell: two 30 mm cubes joined by a 1.5 mm wire. At the requested point, on the
+    wire, material covers a few percent of the pad; the nearest section with material over a
+    quarter of it is a cube's edge, 50 - 8 - 6 = 36 mm away (the pad's centre 6 mm past it)."""
+    cube = "<box size='0.03 0.03 0.03'/>"
+    joint = ("<joint name='{0}' type='fixed'><parent link='{1}'/><child link='{2}'/>"
+             "<origin xyz='0.065 0 0'/></joint>")
+    path = _urdf(tmp_path / "db.urdf", _link("a", cube)
+                 + _link("wire", "<box size='0.1 0.0015 0.0015'/>", mass=0.001) + _link("b", cube)
+                 + joint.format("j1", "a", "wire") + joint.format("j2", "wire", "b"))
+    plan = rig("air", f"world.object={path}",          # air: the pads square with K's axes
+               "world.grasp_offset_fraction=0.05").world.grasp_plan
+    assert plan.fits and plan.coverage >= 0.25 and plan.width_m > 0.029
+    assert plan.moved_m * 1000 == pytest.approx(36, abs=3)
+
+
+def _run(tmp_path, scenario, *sets):
+    args = [sys.executable, "-m", "tacframe", "run", f"examples/sim-{scenario}.yaml", "--json"]
+    for s in sets:
+        args += ["--set", s]
+    proc = subprocess.run(args, capture_output=True, text=True, timeout=300)
+    return proc.returncode, json.loads(proc.stdout), proc.stderr
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("sets, why", [
+    (("world.object={DATA}/jenga/jenga.urdf", "world.object_scale=5"), "too wide"),
+    (("world.object={DATA}/jenga/jenga.urdf", "world.object_mass_kg=3.0"), "too heavy"),
+    (("world.object={DATA}/lego/lego.urdf",), "a lever too short"),
+])
+def test_an_object_outside_a_pivot_is_refused_with_the_physics(tmp_path, sets, why):
+    code, res, err = _run(tmp_path, "air", *(s.format(DATA=DATA) for s in sets))
+    assert code == 2 and res["outcome"] == "refused", res
+    assert why in res["reason"] and "world.object" in res["reason"]
+    assert res["held"] is False
+
+
+@pytest.fixture
+def slippery(tmp_path):
+    """A 100 g stick with μ = 0.05 on the pads: held above F = m g / (2 μ) = 9.8 N only."""
+    return _urdf(tmp_path / "slip.urdf", _link("s", "<box size='0.12 0.025 0.025'/>",
+                                               friction=0.05))
+
+
+@pytest.mark.slow
+def test_an_object_the_grip_cannot_hold_aborts_as_grasp_failed(tmp_path, slippery):
+    code, res, err = _run(tmp_path, "air", f"world.object={slippery}", "task.grip_force_n=5")
+    assert code == 3 and res["outcome"] == "aborted", res
+    assert res["reason"].startswith("grasp failed:") and "carries" in res["reason"]
+    assert res["cycles"] == 0                  # the method never ran
+
+
+@pytest.mark.slow
+def test_a_dropped_object_is_reported_as_dropped(tmp_path, slippery):
+    """Held at 15 N, the air task-oriented action lowers the grip until it slides out."""
+    code, res, err = _run(tmp_path, "air", f"world.object={slippery}", "task.grip_force_n=15",
+                          "world.grasp_force_n=15")
+    assert code == 1 and res["outcome"] == "slipped", res
+    assert res["reason"].startswith("dropped:"), res["reason"]
+    assert "SL" in res["failure_modes"] and res["held"] is False
+
+
+@pytest.mark.slow
+def test_success_is_held_at_the_target_or_reported_as_not_held(tmp_path):
+    code, res, _ = _run(tmp_path, "air", "world.object=glue_bottle")
+    assert code == 0 and res["held"] is True and res["phases"][0]["held"] is True
+    assert res["phases"][0]["hold_max_error_deg"] < 5.0
+    assert res["phases"][0]["hold_max_rate_deg_s"] < 5.0
+    # Held at the grip's minimum after the stop, the bottle keeps turning past the window.
+    code, res, _ = _run(tmp_path, "air", "world.object=glue_bottle", "task.hold_force_n=0.5")
+    assert code == 0 and res["outcome"] == "success" and res["held"] is False
+    assert "left the target" in res["phases"][0]["held_reason"] or \
+        "still turning" in res["phases"][0]["held_reason"]
