@@ -1,5 +1,6 @@
 """``tacframe bench ablation`` (the paper's Tables I and II, in simulation, with many seeds) and
-``tacframe bench sweep`` (randomised robustness); the scoring and tables are in bench_tables.py.
+``tacframe bench sweep`` (randomised robustness); ``tacframe bench objects`` is in
+bench_objects.py, the scoring and tables in bench_tables.py.
 
 Each episode is a full ``tacframe run`` of the scenario's config with ``world.object`` and
 ``task.ablation`` set, in a local process pool. Records do not depend on the worker count: each
@@ -14,8 +15,8 @@ import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 
-from tacframe.bench_tables import (GROUPS, OBJECTS, SCENARIOS, format_tables, summarise,
-                                   sweep_summary)
+from tacframe.bench_tables import (GROUPS, OBJECTS, SCENARIOS, format_tables, held_summary,
+                                   summarise, sweep_summary)
 
 # Default ranges of the robustness sweep: uniform draws per episode. Override with
 # `--ranges FILE` or `--range KEY=LO,HI` (KEY one of these names). Objects are drawn uniformly from OBJECTS.
@@ -117,6 +118,11 @@ def run_episode(job: dict) -> dict:
     if job.get("plot") and Path(job["plot"]).exists():
         result["plot"] = job["plot"]
     result.update({k: job[k] for k in ("object", "group", "scenario", "seed")})
+    if "label" in job:                   # the object bench: the manifest's name for the object
+        result.update(object=job["label"], library=job["library"])
+    phases = result.get("phases") or []
+    if phases:
+        result["final_rate_deg_s"] = phases[-1].get("final_rate_deg_s")
     if "draw" in job:
         result["draw"] = job["draw"]
     return result
@@ -154,9 +160,14 @@ def configure(p) -> None:
     w.add_argument("--ray", nargs="?", const="local", default=None, metavar="ADDRESS")
     w.add_argument("--no-plots", dest="plots", action="store_false",
                    help="skip the per-episode plot (DIR/episodes/*.png, about 0.5 s each)")
+    from tacframe import bench_objects
+    bench_objects.configure(sub)
 
 
 def run(args) -> int:
+    if args.bench == "objects":
+        from tacframe import bench_objects
+        return bench_objects.run(args)
     return run_sweep(args) if args.bench == "sweep" else run_ablation(args)
 
 
@@ -259,8 +270,8 @@ def run_ablation(args) -> int:
     records, interrupted, wall = _execute(jobs, args.workers, args.ray)
     header = (f"{len(records)} episodes, {args.seeds} seed(s) per cell, {args.workers} worker(s), "
               f"{wall:.1f} s wall{' (interrupted)' if interrupted else ''}\n\n")
-    return _report(out, records, header + format_tables(summarise(records, args.seeds)),
-                   interrupted)
+    return _report(out, records, header + format_tables(summarise(records, args.seeds))
+                   + "\n### Success and held success\n\n" + held_summary(records), interrupted)
 
 
 def _report(out: Path, records: list[dict], text: str, interrupted: bool) -> int:

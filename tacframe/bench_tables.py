@@ -1,5 +1,6 @@
 """The bench's scoring and tables: each episode's cell label, Tables I and II beside the paper's
-with their agreement, Wilson intervals, and the sweep's summary (``tacframe bench``)."""
+with their agreement, Wilson intervals, held success beside the paper's score, and the sweep's
+and the object bench's summaries (``tacframe bench``)."""
 from __future__ import annotations
 
 from collections import Counter
@@ -98,9 +99,28 @@ def swinging_through(record: dict) -> bool:
     return phases[-1].get("final_rate_deg_s", 0.0) > SWINGING_DEG_S
 
 
+def rate(k: int, n: int) -> str:
+    """``k/n = p % [lo %, hi %]``, with the 95 % Wilson interval."""
+    lo, hi = wilson(k, n)
+    return f"{k}/{n} = {100 * k / max(n, 1):.1f} % [{100 * lo:.1f}, {100 * hi:.1f}]"
+
+
+def held_summary(records: list[dict]) -> str:
+    """Success (the paper's score) and held success per scenario and group."""
+    lines = ["| scenario | group | success [95 % Wilson] | held [95 % Wilson] |", "|---|---|---|---|"]
+    for s in SCENARIOS:
+        for g in GROUPS:
+            rs = [r for r in records if r["scenario"] == s and r["group"] == g]
+            if rs:
+                ok = sum(r["outcome"] == "success" for r in rs)
+                held = sum(bool(r.get("held")) for r in rs)
+                lines.append(f"| {s} | {g} | {rate(ok, len(rs))} | {rate(held, len(rs))} |")
+    return "\n".join(lines) + "\n"
+
+
 def sweep_summary(records: list[dict]) -> str:
-    lines = ["| scenario | group | success | 95 % Wilson | failures (ST / SL / ST&SL / other) |",
-             "|---|---|---|---|---|"]
+    lines = ["| scenario | group | success | 95 % Wilson | held | 95 % Wilson | failures (ST / SL / "
+             "ST&SL / other) |", "|---|---|---|---|---|---|---|"]
     for s in SCENARIOS:
         for g in GROUPS:
             rs = [r for r in records if r["scenario"] == s and r["group"] == g]
@@ -109,17 +129,70 @@ def sweep_summary(records: list[dict]) -> str:
             labels = Counter(cell_label(r) for r in rs)
             k, n = labels["ok"], len(rs)
             lo, hi = wilson(k, n)
+            h = sum(bool(r.get("held")) for r in rs)
+            hlo, hhi = wilson(h, n)
             other = n - k - labels["ST"] - labels["SL"] - labels["ST&SL"]
             lines.append(f"| {s} | {g} | {k}/{n} = {100 * k / n:.1f} % | [{100 * lo:.1f} %, "
-                         f"{100 * hi:.1f} %] | {labels['ST']} / {labels['SL']} / "
+                         f"{100 * hi:.1f} %] | {h}/{n} = {100 * h / n:.1f} % | [{100 * hlo:.1f} %, "
+                         f"{100 * hhi:.1f} %] | {labels['ST']} / {labels['SL']} / "
                          f"{labels['ST&SL']} / {other} |")
-    by_obj = ["", f"| scenario | object | success | of which still turning > {SWINGING_DEG_S:g}°/s |",
-              "|---|---|---|---|"]
+    by_obj = ["", f"| scenario | object | success | held | of which still turning > "
+                  f"{SWINGING_DEG_S:g}°/s at the stop |", "|---|---|---|---|---|"]
     for s in SCENARIOS:
         for o in OBJECTS:
             rs = [r for r in records if r["scenario"] == s and r["object"] == o]
             if rs:
                 ok = [r for r in rs if r["outcome"] == "success"]
                 swinging = sum(swinging_through(r) for r in ok)
-                by_obj.append(f"| {s} | {o.replace('_', ' ')} | {len(ok)}/{len(rs)} | {swinging} |")
+                held = sum(bool(r.get("held")) for r in rs)
+                by_obj.append(f"| {s} | {o.replace('_', ' ')} | {len(ok)}/{len(rs)} | "
+                              f"{held}/{len(rs)} | {swinging} |")
     return "\n".join(lines + by_obj) + "\n"
+
+
+def objects_summary(records: list[dict]) -> str:
+    """The object bench: per library and scenario, success, held success and the refused share,
+    each with its Wilson interval; then every object's counts."""
+    lines = ["| library | scenario | episodes | success [95 % Wilson] | held [95 % Wilson] | "
+             "refused | grasp failed | failures (ST / SL / ST&SL) |", "|---|---|---|---|---|---|---|---|"]
+    libraries = list(dict.fromkeys(r.get("library", "") for r in records))
+    for lib in libraries:
+        for s in SCENARIOS:
+            rs = [r for r in records if r.get("library", "") == lib and r["scenario"] == s]
+            if not rs:
+                continue
+            n = len(rs)
+            labels = Counter(cell_label(r) for r in rs if r["outcome"] in ("slipped", "stopped"))
+            ok = sum(r["outcome"] == "success" for r in rs)
+            held = sum(bool(r.get("held")) for r in rs)
+            refused = sum(r["outcome"] == "refused" for r in rs)
+            failed = sum(r["outcome"] == "aborted" and "grasp failed" in r.get("reason", "")
+                         for r in rs)
+            lines.append(f"| {lib or '-'} | {s} | {n} | {rate(ok, n)} | {rate(held, n)} | "
+                         f"{rate(refused, n)} | {failed} | {labels['ST']} / {labels['SL']} / "
+                         f"{labels['ST&SL']} |")
+    lines += ["", "Of the episodes not refused:", "",
+              "| library | scenario | attempted | success [95 % Wilson] | held [95 % Wilson] |",
+              "|---|---|---|---|---|"]
+    for lib in libraries:
+        for s in SCENARIOS:
+            rs = [r for r in records if r.get("library", "") == lib and r["scenario"] == s
+                  and r["outcome"] != "refused"]
+            if rs:
+                ok = sum(r["outcome"] == "success" for r in rs)
+                held = sum(bool(r.get("held")) for r in rs)
+                lines.append(f"| {lib or '-'} | {s} | {len(rs)} | {rate(ok, len(rs))} | "
+                             f"{rate(held, len(rs))} |")
+    lines += ["", "| object | scenario | success | held | outcomes | a failure's reason |",
+              "|---|---|---|---|---|---|"]
+    groups: dict = {}
+    for r in records:
+        groups.setdefault((r["object"], r["scenario"]), []).append(r)
+    for (obj, s), rs in groups.items():
+        ok = sum(r["outcome"] == "success" for r in rs)
+        held = sum(bool(r.get("held")) for r in rs)
+        outcomes = ", ".join(f"{k} {v}" for k, v in Counter(r["outcome"] for r in rs).items())
+        why = next((str(r.get("reason", "")) for r in rs if r["outcome"] != "success"), "")
+        lines.append(f"| {obj} | {s} | {ok}/{len(rs)} | {held}/{len(rs)} | {outcomes} | "
+                     f"{why.replace('|', '/')} |")
+    return "\n".join(lines) + "\n"

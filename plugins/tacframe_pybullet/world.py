@@ -268,7 +268,9 @@ class PyBulletWorld:
                               f"{did_you_mean(name, objects.BUILTIN)}; built-ins: {known}",
                               key="world.object")
         L, W, H = self.obj.size_m
-        if W * 1000.0 > self.p["max_opening_mm"] - 2.0:
+        # A URDF object's sections are tested by the grasp planner (a neck may fit where the
+        # object's overall width does not).
+        if self.obj.geometry is None and W * 1000.0 > self.p["max_opening_mm"] - 2.0:
             raise ObjectRefused(f"refused, too wide: the object is {W * 1000:.0f} mm across its "
                                 f"smallest dimension; the gripper opens "
                                 f"{self.p['max_opening_mm']:.0f} mm", key="world.object")
