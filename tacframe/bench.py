@@ -34,7 +34,29 @@ SWEEP_RANGES = {
                                            # the length (an uneven fill, a hidden weight): the lever
                                            # the object really has is not the one grasped for
     "object_stiffness_scale": (0.7, 1.3),  # ±30 % contact stiffness (compliant objects)
+    # The method's initial q, off by default (the config's values): n_task_initial tilted off
+    # its default by an angle drawn from this range, toward an azimuth drawn uniformly, and each
+    # component of n_coor_initial_deg (deg per cycle) drawn from its range. With them drawn the
+    # value of the online adjustment (CG against NOA) is measured rather than assumed.
+    "n_task_tilt_deg": (0.0, 0.0),
+    "n_task_azimuth_deg": (0.0, 360.0),
+    "n_coor_theta1_deg": (0.0, 0.0),
+    "n_coor_theta2_deg": (0.0, 0.0),
+    "n_coor_theta3_deg": (0.0, 0.0),
 }
+
+
+def tilted(axis, tilt_deg: float, azimuth_deg: float) -> list[float]:
+    """A unit vector ``tilt_deg`` off ``axis``, toward ``azimuth_deg`` about it."""
+    import numpy as np
+    a = np.asarray(axis, dtype=float)
+    a = a / np.linalg.norm(a)
+    u = np.cross(a, [1.0, 0.0, 0.0] if abs(a[0]) < 0.9 else [0.0, 1.0, 0.0])
+    u /= np.linalg.norm(u)
+    v = np.cross(a, u)
+    t, z = np.radians(tilt_deg), np.radians(azimuth_deg)
+    d = np.cos(t) * a + np.sin(t) * (np.cos(z) * u + np.sin(z) * v)
+    return [float(x) for x in d]
 
 
 def read_ranges(path: str, base: dict) -> dict:
@@ -98,6 +120,15 @@ def sweep_overrides(i: int, seed: int, ranges: dict) -> tuple[str, dict, list[st
             f"tactile.left.noise_mm={v['noise_mm']!r}", f"tactile.right.noise_mm={v['noise_mm']!r}"]
     if v["disturbance_std_n"] > 0:
         sets.append("world.disturbances=[{type: random, std_n: %r}]" % v["disturbance_std_n"])
+    if ranges["n_task_tilt_deg"] != (0.0, 0.0):
+        from tacframe.method.params import TASK_PARAMS
+        from tacframe.params import default_of
+        n = tilted(default_of(TASK_PARAMS, "n_task_initial"), v["n_task_tilt_deg"],
+                   v["n_task_azimuth_deg"])
+        sets.append(f"task.n_task_initial={n!r}")
+    coor = [v[f"n_coor_theta{k}_deg"] for k in (1, 2, 3)]
+    if any(ranges[f"n_coor_theta{k}_deg"] != (0.0, 0.0) for k in (1, 2, 3)):
+        sets.append(f"task.n_coor_initial_deg={coor!r}")
     return obj, v, sets
 
 

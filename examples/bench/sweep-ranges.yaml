@@ -12,3 +12,9 @@ ranges:
   disturbance_std_n: [0, 0.05]              # a random force on the object each step, N
   object_com_shift_fraction: [-0.05, 0.05]  # true vs model centre of mass (+: away from the grasp)
   object_stiffness_scale: [0.7, 1.3]        # contact stiffness of a compliant object (the eraser)
+  # The method's initial q, off by default: examples/bench/sweep-ranges-initial-q.yaml draws it.
+  n_task_tilt_deg: [0, 0]                   # n_task_initial this far off its default, deg
+  n_task_azimuth_deg: [0, 360]              # toward this azimuth about it, deg
+  n_coor_theta1_deg: [0, 0]                 # n_coor_initial_deg's components, deg per cycle
+  n_coor_theta2_deg: [0, 0]
+  n_coor_theta3_deg: [0, 0]

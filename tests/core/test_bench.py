@@ -54,14 +54,16 @@ def test_results_do_not_depend_on_the_worker_count(tmp_path):
 
 
 def test_the_sweep_summary_counts_successes_reached_while_swinging_through():
-    def ep(outcome, rate):
+    def ep(outcome, rate, held=False):
         r = rec("air", "glue_stick", "CG", outcome, () if outcome == "success" else ("ST",))
         r["phases"] = [{"final_rate_deg_s": rate}]
+        r["held"] = held
         return r
-    text = sweep_summary([ep("success", 3.0), ep("success", 450.0), ep("stopped", 500.0),
-                          ep("success", 99.0)])
+    text = sweep_summary([ep("success", 3.0, True), ep("success", 450.0), ep("stopped", 500.0),
+                          ep("success", 99.0, True)])
     assert "| air | CG | 3/4 = 75.0 % |" in text
-    assert "| air | glue stick | 3/4 | 1 |" in text     # the failure's rate does not count
+    assert "| 2/4 = 50.0 % | [15.0 %, 85.0 %] |" in text          # held, beside the score
+    assert "| air | glue stick | 3/4 | 2/4 | 1 |" in text  # the failure's rate does not count
 
 
 def test_wilson_intervals_against_known_values():
@@ -82,14 +84,15 @@ def test_sweep_draws_are_reproducible_and_within_range():
     for obj, draw, sets in a:
         assert all(lo <= draw[k] <= hi for k, (lo, hi) in SWEEP_RANGES.items())
         assert f"task.target_deg={draw['target_deg']!r}" in sets
-        # every drawn value reaches the episode (the noise as tactile.*, the rest by name)
-        for key in SWEEP_RANGES:
+        # every drawn value reaches the episode (the noise as tactile.*, the rest by name; the
+        # initial q only when its ranges are not [0, 0]: test_bench_objects.py)
+        for key in list(SWEEP_RANGES)[:9]:
             assert any(key in item for item in sets) or key == "disturbance_std_n", key
 
 
 def test_adding_a_range_keeps_the_earlier_draws():
     from tacframe.bench import SWEEP_RANGES, sweep_draw
-    fewer = dict(list(SWEEP_RANGES.items())[:-2])     # before the centre of mass and stiffness
+    fewer = dict(list(SWEEP_RANGES.items())[:7])      # before the centre of mass and stiffness
     for i in range(5):
         o_all, d_all = sweep_draw(i, 3, SWEEP_RANGES)
         o_few, d_few = sweep_draw(i, 3, fewer)

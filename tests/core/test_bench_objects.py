@@ -1,0 +1,125 @@
+"""``tacframe bench objects``: manifests, their draws and errors, held-out libraries, the records
+and tables; and the sweep's draw of the method's initial q."""
+import json
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from tacframe.bench import SWEEP_RANGES, sweep_overrides, tilted
+from tacframe.bench_objects import episode_draw, read_manifest
+from tacframe.bench_tables import objects_summary
+from tacframe.errors import ConfigError
+
+ROOT = Path(__file__).resolve().parents[2]
+MANIFEST = ROOT / "examples" / "bench" / "objects-pybullet-data.yaml"
+
+
+def test_the_shipped_manifest_lists_its_libraries_with_their_draws():
+    pytest.importorskip("pybullet_data", reason="the manifest's root is the pybullet package")
+    m = read_manifest(str(MANIFEST))
+    assert [len(m[n]["objects"]) for n in ("named", "random_urdfs_dev", "random_urdfs_heldout")] \
+        == [6, 500, 500]
+    assert m["random_urdfs_heldout"]["held_out"] and not m["random_urdfs_dev"]["held_out"]
+    label, path, draw = m["random_urdfs_heldout"]["objects"][0]
+    assert label == "random_urdfs/500/500.urdf" and Path(path).is_file()
+    assert draw == {"length_mm": (60.0, 220.0), "mass_kg": (0.03, 0.4)}
+
+
+def test_a_draw_depends_on_the_seed_and_object_and_stays_in_its_range():
+    draw = {"length_mm": (60.0, 220.0), "mass_kg": (0.03, 0.4)}
+    a, b = episode_draw(1, 7, draw), episode_draw(1, 7, draw)
+    assert a == b and a != episode_draw(2, 7, draw) and a != episode_draw(1, 8, draw)
+    for i in range(50):
+        d = episode_draw(1, i, draw)
+        assert 60 <= d["length_mm"] <= 220 and 0.03 <= d["mass_kg"] <= 0.4
+
+
+@pytest.mark.parametrize("body, key, message", [
+    ("libraries: {a: {objects: [x.urdf]}}\nroot: .\ndraw: {length: [1, 2]}\n", "draw.length",
+     "did you mean 'length_mm'"),
+    ("libraries: {a: {objects: [missing.urdf]}}\n", "libraries.a", "no URDF file at"),
+    ("libraries: {a: {objects: [x.urdf]}}\ndraw: {mass_kg: [0.4, 0.1]}\n", "draw.mass_kg",
+     "LO <= HI"),
+    ("libraries: {a: {range: {pattern: 'x{}.urdf', first: 0}}}\n", "libraries.a.range",
+     "expected {pattern, first, last}"),
+    ("librarys: {}\n", "librarys", "did you mean 'libraries'"),
+])
+def test_a_bad_manifest_names_the_file_and_key(tmp_path, body, key, message):
+    (tmp_path / "x.urdf").write_text("<robot name='x'/>")
+    f = tmp_path / "m.yaml"
+    f.write_text(body)
+    with pytest.raises(ConfigError, match=message) as err:
+        read_manifest(str(f))
+    assert err.value.key == key and err.value.file == str(f)
+
+
+def test_a_bad_manifest_exits_2_on_the_command_line(tmp_path):
+    f = tmp_path / "m.yaml"
+    f.write_text("libraries: {a: {objects: [nowhere.urdf]}}\n")
+    r = subprocess.run([sys.executable, "-m", "tacframe", "bench", "objects", "--manifest",
+                        str(f), "--out", str(tmp_path / "o")], capture_output=True, text=True,
+                       timeout=60)
+    assert r.returncode == 2 and f"{f}:1: libraries.a" in r.stderr, r.stderr
+
+
+def _record(lib, obj, scenario, outcome, held=False, reason=""):
+    return {"library": lib, "object": obj, "scenario": scenario, "seed": 1, "group": "CG",
+            "outcome": outcome, "held": held, "reason": reason, "failure_modes": ["SL"]}
+
+
+def test_the_tables_count_success_held_and_refused_per_library():
+    records = ([_record("dev", f"o{i}", "air", "success", held=i < 6) for i in range(8)]
+               + [_record("dev", "o8", "air", "refused", reason="refused, too heavy"),
+                  _record("dev", "o9", "air", "slipped", reason="dropped: it slid")])
+    text = objects_summary(records)
+    assert "| dev | air | 10 | 8/10 = 80.0 % [49.0, 94.3] | 6/10 = 60.0 % [31.3, 83.2] | " \
+           "1/10 = 10.0 % [1.8, 40.4] | 0 | 0 / 1 / 0 |" in text
+    assert "| dev | air | 9 | 8/9 = 88.9 %" in text                  # of those not refused
+    assert "| o8 | air | 0/1 | 0/1 | refused 1 | refused, too heavy |" in text
+
+
+@pytest.mark.slow
+def test_the_object_bench_runs_objects_and_leaves_held_out_libraries_alone(tmp_path):
+    pybullet_data = pytest.importorskip("pybullet_data", reason="the simulation extra")
+    data = Path(pybullet_data.getDataPath())
+    f = tmp_path / "m.yaml"
+    f.write_text(f"root: {data}\ndraw: {{length_mm: [120, 140], mass_kg: [0.05, 0.08]}}\n"
+                 "libraries:\n  dev: {objects: [jenga/jenga.urdf]}\n"
+                 "  heldout: {objects: [lego/lego.urdf], held_out: true}\n")
+    out = tmp_path / "o"
+    r = subprocess.run([sys.executable, "-m", "tacframe", "bench", "objects", "--manifest", str(f),
+                        "--scenarios", "air", "--workers", "1", "--out", str(out)],
+                       capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    records = json.loads((out / "results.json").read_text())
+    assert [(x["library"], x["object"], x["scenario"]) for x in records] == \
+        [("dev", "jenga/jenga.urdf", "air")]
+    rec = records[0]
+    for key in ("outcome", "held", "reason", "final_error_deg", "max_slip_mm", "final_rate_deg_s"):
+        assert key in rec
+    assert 120 <= rec["draw"]["length_mm"] <= 140
+    assert "| dev | air | 1 |" in (out / "tables.md").read_text()
+
+
+def test_the_sweep_draws_the_initial_q_only_when_asked():
+    obj, v, sets = sweep_overrides(3, 1, SWEEP_RANGES)
+    assert not any(s.startswith(("task.n_task_initial", "task.n_coor_initial_deg")) for s in sets)
+    ranges = dict(SWEEP_RANGES, n_task_tilt_deg=(10.0, 30.0), n_coor_theta2_deg=(-0.5, 0.5))
+    obj2, v2, sets2 = sweep_overrides(3, 1, ranges)
+    assert obj2 == obj and all(v2[k] == v[k] for k in list(SWEEP_RANGES)[:9])  # earlier draws kept
+    n = np.array(eval(next(s for s in sets2 if s.startswith("task.n_task_initial")).split("=")[1]))
+    angle = math.degrees(math.acos(float(n @ [0, 0, -1])))
+    assert np.linalg.norm(n) == pytest.approx(1.0) and angle == pytest.approx(v2["n_task_tilt_deg"])
+    coor = eval(next(s for s in sets2 if s.startswith("task.n_coor_initial_deg")).split("=")[1])
+    assert coor == [0.0, v2["n_coor_theta2_deg"], 0.0] and -0.5 <= coor[1] <= 0.5
+
+
+def test_tilted_turns_an_axis_by_the_angle_toward_the_azimuth():
+    for az in (0.0, 90.0, 200.0):
+        d = np.array(tilted([0, 0, -1], 25.0, az))
+        assert math.degrees(math.acos(float(d @ [0, 0, -1]))) == pytest.approx(25.0)
+    assert not np.allclose(tilted([0, 0, -1], 25, 0), tilted([0, 0, -1], 25, 90))
