@@ -2,6 +2,10 @@
 
 The grasp is planned with ray tests along the closing axis (the hand's y, the canonical frame K's
 y): a map over the object's long-middle plane of where material is and where its two faces are.
+PyBullet's ray test misses most of a link whose mesh is a compound of convex pieces (a V-HACD
+decomposition: the teddy's rays hit 51 of 1600 cells its vertices cover); the map is checked
+against the collision points, and where rays miss them it is built from the narrow phase instead:
+a thin column along y, moved by bisection, finds each face as the contacts will (``_probe_map``).
 A candidate centre is good when, within the pads' area around it, rays find material on both
 sides over at least ``MIN_COVERAGE`` of the pad and the section (the outermost face point under
 each pad) fits the opening. The requested centre lies on the long axis at the requested offset
@@ -27,6 +31,7 @@ MAP_PITCH_M = 0.002        # the ray map's spacing in the long-middle plane
 MIN_COVERAGE = 0.25        # the share of the pad's area with material on both sides
 GEL_CONFORM_M = 0.001      # face points within this of the outermost one touch the gel
 CLEARANCE_M = 0.002        # the opening must exceed the section by this
+RAYS_AGREE = 0.95          # the share of collision points the ray map must cover
 
 
 @dataclass
@@ -67,16 +72,72 @@ def _ray_map(client: int, body: int, com_G: np.ndarray, R_GK: np.ndarray, lo_K: 
     return xs, zs, faces[0], faces[1], hit
 
 
-def plan(client: int, body: int, com_G: np.ndarray, R_GK: np.ndarray, points_K: np.ndarray,
+def _rays_agree(xs, zs, hit: np.ndarray, points_K: np.ndarray) -> float:
+    """The share of collision points whose map cell, or a neighbour, has material."""
+    near = hit.copy()
+    near[1:] |= hit[:-1]
+    near[:-1] |= hit[1:]
+    near[:, 1:] |= hit[:, :-1]
+    near[:, :-1] |= hit[:, 1:]
+    ix = np.clip(np.round((points_K[:, 0] - xs[0]) / MAP_PITCH_M).astype(int), 0, len(xs) - 1)
+    iz = np.clip(np.round((points_K[:, 2] - zs[0]) / MAP_PITCH_M).astype(int), 0, len(zs) - 1)
+    return float(near[ix, iz].mean())
+
+
+def _probe_map(client: int, body: int, com_G: np.ndarray, R_GK: np.ndarray, q_GK, xs, zs,
+               points_K: np.ndarray):
+    """The same map as :func:`_ray_map`, from the narrow phase: per cell, a 0.4 mm column along
+    y touches the object or not; each face is found by bisection of the column's end (to
+    0.1 mm), so it is where a pad closing along y meets the collision shape, margin included."""
+    y_lo, y_hi = float(points_K[:, 1].min()) - 0.005, float(points_K[:, 1].max()) + 0.005
+    half = y_hi - y_lo
+    shape = pb.createCollisionShape(pb.GEOM_BOX, halfExtents=[0.0002, half, 0.0002],
+                                    physicsClientId=client)
+    probe = pb.createMultiBody(0.0, shape, -1, (com_G + [0.0, 0.0, 5.0]).tolist(), q_GK,
+                               physicsClientId=client)
+    ex, ey, ez = R_GK[:, 0], R_GK[:, 1], R_GK[:, 2]
+
+    def touches(x: float, z: float, y_centre: float) -> bool:
+        pos = com_G + x * ex + y_centre * ey + z * ez
+        pb.resetBasePositionAndOrientation(probe, pos.tolist(), q_GK, physicsClientId=client)
+        return bool(pb.getClosestPoints(body, probe, 0.0, physicsClientId=client))
+
+    def face(x: float, z: float, sign: float) -> float:
+        lo, hi = y_lo, y_hi            # the column's inner end: material beyond lo, none at hi
+        if sign < 0:
+            lo, hi = y_hi, y_lo
+        while abs(hi - lo) > 1e-4:
+            mid = (lo + hi) / 2.0
+            if touches(x, z, mid + sign * half):
+                lo = mid
+            else:
+                hi = mid
+        return lo
+
+    y_plus = np.full((len(xs), len(zs)), np.nan)
+    y_minus = np.full((len(xs), len(zs)), np.nan)
+    try:
+        for i, x in enumerate(xs):
+            for k, z in enumerate(zs):
+                if touches(x, z, (y_lo + y_hi) / 2.0):
+                    y_plus[i, k], y_minus[i, k] = face(x, z, 1.0), face(x, z, -1.0)
+    finally:
+        pb.removeBody(probe, physicsClientId=client)
+    return y_plus, y_minus, ~np.isnan(y_plus)
+
+
+def plan(client: int, body: int, com_G: np.ndarray, R_GK: np.ndarray, q_GK, points_K: np.ndarray,
          x_request_m: float, R_HK: np.ndarray, pad_half_m: float,
          max_opening_m: float) -> GraspPlan:
     """The grasp centre nearest to ``x_request_m`` along the long axis that the pads can hold.
 
-    ``R_HK``: K's orientation in the hand, so that the pad's square (the hand's x-z) is tested as
+    ``q_GK``: R_GK as PyBullet's quaternion; ``R_HK``: K's orientation in the hand, so that the pad's square (the hand's x-z) is tested as
     the pad lies on the object; ``points_K``: the
     collision points in K, which bound the map."""
     xs, zs, y_plus, y_minus, hit = _ray_map(client, body, com_G, R_GK, points_K.min(axis=0),
                                             points_K.max(axis=0))
+    if _rays_agree(xs, zs, hit, points_K) < RAYS_AGREE:
+        y_plus, y_minus, hit = _probe_map(client, body, com_G, R_GK, q_GK, xs, zs, points_K)
     X, Z = np.meshgrid(xs, zs, indexing="ij")
     best_width = math.inf
     columns = np.flatnonzero(hit.any(axis=1))

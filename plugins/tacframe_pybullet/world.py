@@ -378,7 +378,8 @@ class PyBulletWorld:
         pb.resetBasePositionAndOrientation(self.obj.body, (com_G - R_GO @ g.com_B).tolist(),
                                            quat(R_GO), physicsClientId=c)
         points_K = (g.points_B - g.com_B) @ g.axes_B
-        plan = grasp.plan(c, self.obj.body, com_G, R_GK, points_K, self._grasp_x_m(g.size_m[0]),
+        plan = grasp.plan(c, self.obj.body, com_G, R_GK, quat(R_GK), points_K,
+                          self._grasp_x_m(g.size_m[0]),
                           R_GH.T @ R_GK, PAD_HALF_M[0], self.p["max_opening_mm"] / 1000.0)
         self.grasp_plan = plan
         r = R_GK @ plan.centre_K                          # from the grasp centre to the centre

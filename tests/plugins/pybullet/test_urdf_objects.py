@@ -197,3 +197,26 @@ def test_success_is_held_at_the_target_or_reported_as_not_held(tmp_path):
     assert code == 0 and res["outcome"] == "success" and res["held"] is False
     assert "left the target" in res["phases"][0]["held_reason"] or \
         "still turning" in res["phases"][0]["held_reason"]
+
+
+def test_the_narrow_phase_map_agrees_with_the_ray_map(rig, hammer):
+    """Where PyBullet's rays miss a compound mesh the planner maps the faces with a column in
+    the narrow phase instead; on an object both see, the two maps agree to 0.3 mm."""
+    from tacframe_pybullet import grasp
+    from tacframe_pybullet.world import quat
+    w = rig("air", f"world.object={hammer}").world
+    g = w.obj.geometry
+    pb.resetBasePositionAndOrientation(w.obj.body, [0, 0, 1.5], [0, 0, 0, 1],
+                                       physicsClientId=w.client)
+    com, R_GK = w.object_pose()
+    pts = (g.points_B - g.com_B) @ g.axes_B
+    xs, zs, y_plus, y_minus, hit = grasp._ray_map(w.client, w.obj.body, com, R_GK,
+                                                  pts.min(axis=0), pts.max(axis=0))
+    assert grasp._rays_agree(xs, zs, hit, pts) > 0.99
+    xs, zs = xs[::4], zs[::4]                         # a coarser grid keeps the test short
+    p_plus, p_minus, p_hit = grasp._probe_map(w.client, w.obj.body, com, R_GK, quat(R_GK), xs,
+                                              zs, pts)
+    both = hit[::4, ::4] & p_hit
+    assert both.sum() > 0.9 * max(hit[::4, ::4].sum(), p_hit.sum())
+    assert np.nanmax(np.abs(p_plus - y_plus[::4, ::4])[both]) < 5e-4
+    assert np.nanmax(np.abs(p_minus - y_minus[::4, ::4])[both]) < 5e-4
