@@ -203,5 +203,7 @@ def measure(client: int, body: int, path: str = "") -> ObjectGeometry:
     size = np.ptp(pts @ axes, axis=0)
     if np.any(size <= 1e-4):
         raise ConfigError(f"{path}: the object has no extent to grasp "
-                          f"({' x '.join(f'{s * 1000:.1f}' for s in size)} mm)", key=_KEY)
+                          f"({' x '.join(f'{s * 1000:.1f}' for s in size)} mm from the "
+                          f"{len(pts)} collision points PyBullet kept: a degenerate mesh, or "
+                          f"one whose vertices are not numbers)", key=_KEY)
     return ObjectGeometry(pts, mass, com, inertia, axes, size)

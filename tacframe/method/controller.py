@@ -124,6 +124,12 @@ class Controller:
             return None
         return self._R_GH @ self.pivot
 
+    def slip_threshold_mm(self, feats: Features) -> float:
+        """d_lim: the paper's fixed ``slip_threshold_mm``, or ``slip_threshold_ratio`` times the
+        mean indentation (params.py says why)."""
+        ratio = self.p["slip_threshold_ratio"]
+        return self.p["slip_threshold_mm"] if ratio is None else ratio * feats.indentation_mm
+
     # -- one cycle ---------------------------------------------------------------------------
     def step(self, obs: Observation) -> Command:
         self.cycles += 1
@@ -173,7 +179,7 @@ class Controller:
         before = self.force_n
         force = before
         if self.constraint_on:
-            force = actions.constraint_force(force, feats.slip_mm, p["slip_threshold_mm"],
+            force = actions.constraint_force(force, feats.slip_mm, self.slip_threshold_mm(feats),
                                              p["force_step_n"])
         v2 = _ZERO3
         if self.coordinating_on:
@@ -191,14 +197,14 @@ class Controller:
         before = self.force_n
         # 1. Task-oriented action first: lower the force while nothing slips (Eq. (A1)).
         force = before
+        d_lim = self.slip_threshold_mm(feats)
         if self.task_on:
-            force = actions.air_task_force(force, feats.slip_mm, p["slip_threshold_mm"],
-                                           p["force_step_n"], p["air_force_step_fraction"])
+            force = actions.air_task_force(force, feats.slip_mm, d_lim, p["force_step_n"],
+                                           p["air_force_step_fraction"])
         after_task = force
         # 2. Constraint-based action (Eq. (A2)).
         if self.constraint_on:
-            force = actions.constraint_force(force, feats.slip_mm, p["slip_threshold_mm"],
-                                             p["force_step_n"])
+            force = actions.constraint_force(force, feats.slip_mm, d_lim, p["force_step_n"])
         self.force_n = actions.clamp_force(force, self.force_range_n)
         # 3. Coordinating rotation R(n_coor) (Eqs. (A3)-(A4)).
         rpy = _ZERO3

@@ -16,6 +16,9 @@ Choices the paper leaves open, made here:
 - **|S1| in thresholds and the loss** is the tangential magnitude |S1 - (S1·n)n|. S1's normal part is
   the mean indentation, which grows with grip force; counting it would make the constraint-based
   action raise the force because the force is high (a positive feedback).
+- **The mean indentation** |S1·n| of each finger (S1's normal part), averaged over the fingers,
+  is kept beside S1: the ratio |S1_t| / |S1·n| is, for a gel whose shear and normal stiffness per
+  marker are alike, the patch's friction utilisation F_t / F_n (``task.slip_threshold_ratio``).
 - **Combining two fingers** (:func:`hand_features`): S1 is averaged in the hand frame through each
   sensor's R_HC. S2 is turned into a rotation tendency about the hand's pivot axis a_H and signed so
   that **S2 > 0 means rotation in the commanded direction** (the sign of the phase's target).
@@ -57,6 +60,7 @@ class Features:
     normal_hand: np.ndarray    # the contact normal line in H, oriented along the pivot axis
     contact_count: int
     per_sensor: list[SensorFeatures]
+    indentation_mm: float = 0.0    # |S1 · n| per finger, the mean indentation, averaged
 
     @property
     def in_contact(self) -> bool:
@@ -163,7 +167,7 @@ def hand_features(per_sensor: list[SensorFeatures], R_HC: list[np.ndarray],
     """
     count = 0
     s1 = n_sum = None
-    twist = 0.0
+    twist = indentation = 0.0
     k = 0
     for f, R in zip(per_sensor, R_HC):
         if f.contact_count == 0:
@@ -178,10 +182,12 @@ def hand_features(per_sensor: list[SensorFeatures], R_HC: list[np.ndarray],
         s1 = s1_h if s1 is None else s1 + s1_h
         n_sum = n_h if n_sum is None else n_sum + n_h
         twist -= f.s2_mm * along
+        indentation += abs(float(f.s1_mm @ f.normal))
     if k == 0:
         z = np.zeros(3)
         return Features(z, z, 0.0, 0.0, pivot_axis_hand, 0, per_sensor)
     s1 = s1 / k
     n_hand = n_sum / (norm(n_sum) or 1.0)
     s1_t = tangential_part(s1, n_hand)
-    return Features(s1, s1_t, norm(s1_t), direction * twist / k, n_hand, count, per_sensor)
+    return Features(s1, s1_t, norm(s1_t), direction * twist / k, n_hand, count, per_sensor,
+                    indentation / k)

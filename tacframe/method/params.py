@@ -46,6 +46,15 @@ TASK_PARAMS: tuple[Param, ...] = (
     # (with the paper's ΔF; README's findings), so 0.15 stays. Both ends measured in
     # tests/plugins/pybullet/test_rig.py.
     Param("slip_threshold_mm", float, 0.15, "d_lim: the slip threshold on |S1|", "mm", min=0.0),
+    # A fixed d_lim conflates load with slip: a held object's own weight shears a small contact
+    # patch by m g / (2 k_t N) whatever the grip, so on a point contact |S1| can sit above d_lim
+    # while nothing slips, pinning the grip (the air task-oriented action never lowers it). Scaled
+    # by the indentation, d_lim = u |S1·n| compares the tangential to the normal load per marker
+    # (k_t = k_n in the gel's model): the patch's friction utilisation F_t / F_n against u.
+    Param("slip_threshold_ratio", (float, type(None)), None, "if set, d_lim is this fraction of "
+          "the mean indentation |S1·n| instead of slip_threshold_mm (a deviation from the "
+          "paper: a threshold on the friction utilisation F_t / F_n; null: the paper's fixed "
+          "d_lim)", min=0.0),
     Param("coordinating_deadband_mm", float, 0.15,
           "v2 acts only while |S1| exceeds this (default: d_lim): the conflict it resolves exists "
           "only once the constraint-based action is needed, and below it e_tan is noise", "mm",

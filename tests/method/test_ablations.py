@@ -120,3 +120,22 @@ def test_the_air_task_step_is_dF_or_a_fraction_of_the_grip():
     steps = [(x, c.grip_force_n) for x, c in zip(parts(rel, "task_dn"), rel) if x]
     # task_dn = -0.01 F_(n-1), and the command is F_(n-1) + task_dn
     assert steps and all(x == pytest.approx(-0.01 * (f - x), rel=1e-9) for x, f in steps)
+
+
+@pytest.mark.parametrize("scenario", ["air", "contact"])
+def test_the_slip_threshold_is_fixed_or_a_fraction_of_the_indentation(scenario):
+    """The paper's fixed d_lim (0.15 mm) against d_lim = u |S1·n|: with a 1.0 mm indentation and
+    u = 0.5 the 0.3 mm shear of run()'s slipping stretches is under the threshold, so the
+    constraint-based action never raises the grip; with the fixed d_lim it does."""
+    _, paper = run(scenario, "CG", cycles=30)
+    assert any(x > 0 for x in parts(paper, "constraint_dn"))
+    ph = validate_params(TASK_PARAMS, {"scenario": scenario, "target_deg": 20,
+                                       "slip_threshold_ratio": 0.5}, "task")
+    ctrl = Controller(ph, 1 / 30, [R_LEFT, R_RIGHT], (0.5, 20.0), 3.0, 0.05)
+    grip, arm = obs_parts()
+    for indent, raised in ((1.0, False), (0.4, True)):      # d_lim = 0.5 mm, then 0.2 mm
+        frames = [frame(shear_mm=(0.3, 0.0), indent_mm=indent, index=k) for k in (1, 2)]
+        feats = ctrl.features(frames)
+        assert ctrl.slip_threshold_mm(feats) == pytest.approx(0.5 * indent)
+        cmd = ctrl.step(Observation(0.0, frames, grip, arm))
+        assert (cmd.parts["constraint_dn"] > 0) is raised

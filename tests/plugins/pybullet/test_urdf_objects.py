@@ -220,3 +220,12 @@ def test_the_narrow_phase_map_agrees_with_the_ray_map(rig, hammer):
     assert both.sum() > 0.9 * max(hit[::4, ::4].sum(), p_hit.sum())
     assert np.nanmax(np.abs(p_plus - y_plus[::4, ::4])[both]) < 5e-4
     assert np.nanmax(np.abs(p_minus - y_minus[::4, ::4])[both]) < 5e-4
+
+
+def test_a_degenerate_mesh_is_a_clear_error(rig, tmp_path):
+    """As random_urdfs/168 ships: PyBullet keeps no usable vertex of a mesh of NaNs."""
+    mesh = tmp_path / "nan.obj"
+    mesh.write_text("v nan nan nan\nv nan nan nan\nv nan nan nan\nf 1 2 3\n")
+    path = _urdf(tmp_path / "nan.urdf", _link("b", f"<mesh filename='{mesh}'/>"))
+    with pytest.raises(ConfigError, match="no extent to grasp .* a degenerate mesh"):
+        rig("air", f"world.object={path}")
