@@ -186,6 +186,8 @@ def configure(p) -> None:
     w.add_argument("--range", dest="ranges", action="append", default=[], metavar="KEY=LO,HI",
                    help=f"override one range, after --ranges; keys: {', '.join(SWEEP_RANGES)}")
     w.add_argument("--seed", type=int, default=1, help="the sweep's seed")
+    w.add_argument("--scenarios", default=",".join(SCENARIOS),
+                   help="comma-separated (default contact,air)")
     w.add_argument("--config-air", default="examples/sim-air.yaml")
     w.add_argument("--config-contact", default="examples/sim-contact.yaml")
     w.add_argument("--ray", nargs="?", const="local", default=None, metavar="ADDRESS")
@@ -331,8 +333,11 @@ def run_sweep(args) -> int:
             raise UsageError(f"--range {item!r}: {problem}")
         ranges[key] = (lo, hi)
     configs = {"air": args.config_air, "contact": args.config_contact}
+    scenarios = [s for s in args.scenarios.split(",") if s]
+    if not scenarios or any(s not in SCENARIOS for s in scenarios):
+        raise UsageError(f"--scenarios {args.scenarios!r}: expected among {', '.join(SCENARIOS)}")
     jobs = []
-    for s in SCENARIOS:
+    for s in scenarios:
         for g in groups:
             for i in range(args.episodes):
                 obj, draw, sets = sweep_overrides(i, args.seed, ranges)

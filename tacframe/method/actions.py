@@ -34,6 +34,12 @@ def air_task_force(force_n: float, slip_mm: float, slip_threshold_mm: float,
     return force_n * (1.0 - step_fraction) if step_fraction > 0.0 else force_n - force_step_n
 
 
+def brake_force(force_n: float, force_step_n: float, step_fraction: float = 0.0) -> float:
+    """The rotation brake (a deviation from the paper, ``task.air_rotation_brake_ratio``): raise
+    the grip by the air task's step, ΔF or ``step_fraction`` of F_(n-1), mirroring Eq. (A1)."""
+    return force_n * (1.0 + step_fraction) if step_fraction > 0.0 else force_n + force_step_n
+
+
 def tangential_direction(s1_tangential: np.ndarray, deadband_mm: float) -> np.ndarray:
     """e_tan = normalise(S1 - (S1·n) n) (Eq. (5), with METHOD.md's fix: project out n, not S1).
 

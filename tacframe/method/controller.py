@@ -198,13 +198,17 @@ class Controller:
         # 1. Task-oriented action first: lower the force while nothing slips (Eq. (A1)).
         force = before
         d_lim = self.slip_threshold_mm(feats)
-        if self.task_on:
+        brake = p["air_rotation_brake_ratio"]
+        braking = brake is not None and feats.s2_mm > brake * p["lambda0_mm"]
+        if self.task_on and not braking:
             force = actions.air_task_force(force, feats.slip_mm, d_lim, p["force_step_n"],
                                            p["air_force_step_fraction"])
         after_task = force
-        # 2. Constraint-based action (Eq. (A2)).
+        # 2. Constraint-based action (Eq. (A2)), and the brake on a fast rotation.
         if self.constraint_on:
             force = actions.constraint_force(force, feats.slip_mm, d_lim, p["force_step_n"])
+            if braking and force == after_task:
+                force = actions.brake_force(force, p["force_step_n"], p["air_force_step_fraction"])
         self.force_n = actions.clamp_force(force, self.force_range_n)
         # 3. Coordinating rotation R(n_coor) (Eqs. (A3)-(A4)).
         rpy = _ZERO3

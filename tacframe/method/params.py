@@ -55,6 +55,14 @@ TASK_PARAMS: tuple[Param, ...] = (
           "the mean indentation |S1·n| instead of slip_threshold_mm (a deviation from the "
           "paper: a threshold on the friction utilisation F_t / F_n; null: the paper's fixed "
           "d_lim)", min=0.0),
+    # An object held in the air creeps while the grip falls (S2 rises to several λ0) and then
+    # breaks away: kinetic friction is below static, and the swing that follows crosses the 10°
+    # success window in one or two cycles. Holding the grip while S2 exceeds a multiple of λ0,
+    # and raising it, keeps the turn in the creep.
+    Param("air_rotation_brake_ratio", (float, type(None)), None, "air: while S2 exceeds this "
+          "multiple of λ0, the task-oriented action does not lower the grip and the "
+          "constraint-based action raises it by its step (a deviation from the paper; null: off)",
+          min=0.0),
     Param("coordinating_deadband_mm", float, 0.15,
           "v2 acts only while |S1| exceeds this (default: d_lim): the conflict it resolves exists "
           "only once the constraint-based action is needed, and below it e_tan is noise", "mm",

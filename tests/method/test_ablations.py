@@ -139,3 +139,24 @@ def test_the_slip_threshold_is_fixed_or_a_fraction_of_the_indentation(scenario):
         assert ctrl.slip_threshold_mm(feats) == pytest.approx(0.5 * indent)
         cmd = ctrl.step(Observation(0.0, frames, grip, arm))
         assert (cmd.parts["constraint_dn"] > 0) is raised
+
+
+def test_the_rotation_brake_holds_and_raises_the_grip_while_s2_is_high():
+    """air_rotation_brake_ratio: with S2 above the ratio times λ0 the task-oriented action does
+    not lower the grip and the grip rises by the air task's step; below it, the paper's Eq. (A1)
+    lowers it; off (null), the paper's behaviour whatever S2."""
+    grip, arm = obs_parts()
+    frames = [frame(twist_rad=0.008, index=1, sensor="l"), frame(twist_rad=-0.008, index=1)]
+
+    def step(ratio):
+        ph = validate_params(TASK_PARAMS, {"scenario": "air", "target_deg": 20,
+                                           "air_rotation_brake_ratio": ratio}, "task")
+        ctrl = Controller(ph, 1 / 30, [R_LEFT, R_RIGHT], (0.5, 20.0), 3.0, 0.05)
+        s2 = ctrl.features(frames).s2_mm
+        return ctrl.step(Observation(0.0, frames, grip, arm)), s2 / ph["lambda0_mm"]
+    cmd, s2_over_lambda = step(None)
+    assert s2_over_lambda > 1.0 and cmd.parts["task_dn"] < 0 and cmd.parts["constraint_dn"] == 0
+    braked, _ = step(0.5 * s2_over_lambda)
+    assert braked.parts["task_dn"] == 0 and braked.parts["constraint_dn"] == pytest.approx(0.1)
+    free, _ = step(2.0 * s2_over_lambda)
+    assert free.parts["task_dn"] < 0 and free.parts["constraint_dn"] == 0
