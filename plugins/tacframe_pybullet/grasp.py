@@ -17,7 +17,11 @@ Feasibility (:func:`refusal`) states, with the physics, why a pivot cannot work:
 - too wide: no section fits the opening;
 - too heavy: the weight exceeds what two pads hold by friction at the grip's maximum, 2 μ F_max;
 - air only, a lever too short: at the grip's minimum the pads' torsional friction exceeds the
-  torque gravity can put on the grasp, so nothing turns the object.
+  torque gravity can put on the grasp, so nothing turns the object;
+- contact only, a lever too short: the table pushes up at a horizontal distance d from the grasp.
+  The object pivots if that push's torque f d reaches the pads' torsional limit, 2 F (μ r + s),
+  before the push itself reaches their translational limit, 2 μ F: so only if d > r + s / μ,
+  whatever the grip. Closer in, the push slides the object through the grasp instead.
 """
 from __future__ import annotations
 
@@ -171,11 +175,14 @@ def plan(client: int, body: int, com_G: np.ndarray, R_GK: np.ndarray, q_GK, poin
 
 
 def refusal(plan_: GraspPlan, *, mass_kg: float, friction: float, force_range_n, lever_m: float,
-            spin_m: float, scenario: str, max_opening_m: float) -> str | None:
+            table_lever_m: float, spin_m: float, scenario: str,
+            max_opening_m: float) -> str | None:
     """Why a two-finger pivot cannot turn this object, with the numbers, or None.
 
     ``friction``: μ between pad and object (Bullet multiplies the two bodies' coefficients);
     ``lever_m``: the horizontal distance from the pivot axis to the centre of mass at the start;
+    ``table_lever_m``: the horizontal distance from the pivot axis to the object's lowest point
+    (where the table pushes, in contact);
     ``spin_m``: the torsional friction length each contact point adds (the pads' spinning
     friction as Bullet combines it)."""
     f_min, f_max = float(force_range_n[0]), float(force_range_n[1])
@@ -197,4 +204,10 @@ def refusal(plan_: GraspPlan, *, mass_kg: float, friction: float, force_range_n,
                     f"× {lever_m * 1000:.1f} mm = {torque * 1000:.1f} N·mm, does not exceed the "
                     f"pads' torsional friction at the grip's minimum, 2 F_min (μ r + s) = "
                     f"{torsion * 1000:.1f} N·mm, so gravity cannot break it away")
+    if scenario == "contact":
+        needed = plan_.patch_radius_m + spin_m / friction
+        if table_lever_m <= needed:
+            return (f"a lever too short: the table pushes {table_lever_m * 1000:.1f} mm from the "
+                    f"grasp, within r + s / μ = {needed * 1000:.1f} mm, where the push slides the "
+                    f"object through the pads before its torque can turn it")
     return None

@@ -384,9 +384,12 @@ class PyBulletWorld:
         self.grasp_plan = plan
         r = R_GK @ plan.centre_K                          # from the grasp centre to the centre
         lever = abs(float(np.cross(-r, [0.0, 0.0, -1.0]) @ (R_GH[:, 1])))   # of mass, horizontal
+        low = points_K[np.argmin((points_K - plan.centre_K) @ (R_GK.T @ [0.0, 0.0, 1.0]))]
+        table_lever = abs(float((R_GK @ (low - plan.centre_K)) @ R_GH[:, 0]))
         friction = PAD_FRICTION * pb.getDynamicsInfo(self.obj.body, -1, physicsClientId=c)[1]
         why = grasp.refusal(plan, mass_kg=g.mass_kg, friction=friction,
                             force_range_n=self._force_range_n, lever_m=lever,
+                            table_lever_m=table_lever,
                             spin_m=PAD_SPIN_M * friction / PAD_FRICTION, scenario=self.scenario,
                             max_opening_m=self.p["max_opening_mm"] / 1000.0)
         if why:

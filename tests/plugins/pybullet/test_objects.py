@@ -116,8 +116,8 @@ def test_object_model_parameters_on_a_urdf_are_refused(rig):
 
 def test_urdf_objects_load_with_a_derived_grasp(rig):
     import pybullet_data
-    path = f"{pybullet_data.getDataPath()}/lego/lego.urdf"
-    r = rig("contact", f"world.object={path}")      # in the air its lever is too short
+    path = f"{pybullet_data.getDataPath()}/jenga/jenga.urdf"
+    r = rig("air", f"world.object={path}")
     assert r.world.obj.size_m[0] >= r.world.obj.size_m[2] >= r.world.obj.size_m[1]
     r.world.advance(0.2)
     assert r.get("gripper").state().force_n > 1.0

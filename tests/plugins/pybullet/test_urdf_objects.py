@@ -152,7 +152,7 @@ def _run(tmp_path, scenario, *sets):
 @pytest.mark.parametrize("sets, why", [
     (("world.object={DATA}/jenga/jenga.urdf", "world.object_scale=5"), "too wide"),
     (("world.object={DATA}/jenga/jenga.urdf", "world.object_mass_kg=3.0"), "too heavy"),
-    (("world.object={DATA}/lego/lego.urdf",), "a lever too short"),
+    (("world.object={DATA}/lego/lego.urdf",), "a lever too short: gravity's torque"),
 ])
 def test_an_object_outside_a_pivot_is_refused_with_the_physics(tmp_path, sets, why):
     code, res, err = _run(tmp_path, "air", *(s.format(DATA=DATA) for s in sets))
@@ -229,3 +229,15 @@ def test_a_degenerate_mesh_is_a_clear_error(rig, tmp_path):
     path = _urdf(tmp_path / "nan.urdf", _link("b", f"<mesh filename='{mesh}'/>"))
     with pytest.raises(ConfigError, match="no extent to grasp .* a degenerate mesh"):
         rig("air", f"world.object={path}")
+
+
+def test_in_contact_a_push_too_close_to_the_grasp_is_refused(rig, tmp_path):
+    """A squat 60 x 50 x 58 mm block tilted 45°, grasped 14 mm off its centre: its lowest
+    corner is 10.6 mm from the grasp, inside r + s / μ = 8.6 + 3 mm, so the table's push would
+    slide it through the pads; a slender 150 mm jenga block is pushed far from the grasp."""
+    path = _urdf(tmp_path / "squat.urdf", _link("b", "<box size='0.06 0.05 0.058'/>"))
+    with pytest.raises(ObjectRefused, match="a lever too short: the table pushes") as err:
+        rig("contact", f"world.object={path}")
+    assert err.value.key == "world.object"
+    w = rig("contact", f"world.object={DATA}/jenga/jenga.urdf").world
+    assert w.grasp_plan.fits
