@@ -359,11 +359,14 @@ class Host:
         force = phase["hold_force_n"] if phase["hold_force_n"] is not None else phase["grip_force_n"]
         gripper.set_force(self.safety.clamp_force(force))
         arm.stop()
-        check = HoldCheck(tracker, self._now(), sample.rotation, sample.timestamp_s)
+        check = HoldCheck(tracker, self._now(), sample.timestamp_s)
         while check.update(self._now(), sample) is None:
             if self.interrupted:
                 raise KeyboardInterrupt
             self._wait(self.period_s)
+            fault = gripper.state().fault
+            if fault:
+                raise DeviceFault(f"gripper fault: {fault}")
             sample = self._pose(pose_src)
         self.event(self._now(), "held", {"held": check.held, "reason": check.reason})
         return check

@@ -135,8 +135,8 @@ class OutcomeTracker:
 class HoldCheck:
     """Whether a success is held (module docstring): feed it the pose samples after the stop."""
 
-    def __init__(self, tracker: OutcomeTracker, t_stop_s: float, R_HO_stop: np.ndarray,
-                 t_sample_s: float):
+    def __init__(self, tracker: OutcomeTracker, t_stop_s: float, t_sample_s: float):
+        """``t_stop_s``: when the phase stopped; ``t_sample_s``: the stop sample's timestamp."""
         p = tracker.p
         self.tracker = tracker
         self.t_end_s = t_stop_s + p["hold_check_s"]

@@ -28,3 +28,40 @@ def test_the_rate_is_the_turn_between_the_last_two_measurements():
     # A swing through the target: success, at 400°/s.
     assert tr.update(3 / 30, PoseSample(turned(28.0), 2 / 30)) == "success"
     assert tr.rate_deg_s == pytest.approx(26.0 * 30)
+
+
+HOLD = dict(PHASE, hold_check_s=0.5, hold_max_rate_deg_s=5.0)
+
+
+def _hold(angles_deg):
+    """A success at 27°, then pose samples at 30 Hz at the given angles; the HoldCheck's verdict."""
+    from tacframe.method.outcome import HoldCheck
+    tr = OutcomeTracker(HOLD, np.eye(3), 0.0)
+    assert tr.update(0.0, PoseSample(turned(27.0), 0.0)) == "success"
+    check = HoldCheck(tr, 0.0, 0.0)
+    for k, a in enumerate(angles_deg, 1):
+        verdict = check.update(k / 30, PoseSample(turned(a), k / 30))
+        if verdict is not None:
+            return verdict, check
+    return None, check
+
+
+def test_a_success_that_stays_at_rest_is_held():
+    # The first interval, across the stop, turns 1° (30°/s): the grip catching the object.
+    held, check = _hold([28.0] + [28.05] * 15)
+    assert held is True and check.max_error_deg < 5.0 and check.max_rate_deg_s < 5.0
+
+
+def test_a_success_that_swings_out_of_the_window_is_not_held():
+    held, check = _hold([31.0, 35.5, 36.0])
+    assert held is False and "left the target" in check.reason
+
+
+def test_a_success_still_turning_is_not_held():
+    held, check = _hold([28.0, 28.3, 28.6, 28.9])            # 9°/s after the stop
+    assert held is False and "still turning" in check.reason
+
+
+def test_the_check_waits_its_whole_window():
+    held, check = _hold([28.0] * 10)                         # 0.33 s: not decided yet
+    assert held is None and check.held is None
