@@ -4,11 +4,11 @@ PYTHON ?= python3.11
 VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
-EXTRAS := test,can,camera,ur
+EXTRAS := test,can,camera,ur,cluster
 
 .PHONY: run test venv clean
 
-$(STAMP): pyproject.toml examples/third_party_plugin/pyproject.toml
+$(STAMP): pyproject.toml examples/third_party_plugin/pyproject.toml Makefile
 	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV) || python3 -m venv $(VENV)
 	$(BIN)/python -m pip install -q --upgrade pip
 	$(BIN)/python -m pip install -q -e ".[$(EXTRAS)]"

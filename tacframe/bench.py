@@ -262,7 +262,7 @@ def _execute_ray(jobs, workers, address, progress) -> list[dict]:
                  log_to_driver=False)
     else:
         ray.init(address=address, ignore_reinit_error=True, log_to_driver=False)
-    task = ray.remote(run_episode)
+    task = ray.remote(_ray_episode)
     pending = [task.remote(j) for j in jobs]
     records = []
     while pending:
@@ -270,6 +270,14 @@ def _execute_ray(jobs, workers, address, progress) -> list[dict]:
         records.extend(ray.get(done))
         progress(len(records), sum(r["outcome"] == "success" for r in records))
     return records
+
+
+def _ray_episode(job: dict) -> dict:
+    """One episode as a Ray task; the record says which node ran it (``ray_node``)."""
+    import ray
+    record = run_episode(job)
+    record["ray_node"] = ray.get_runtime_context().get_node_id()
+    return record
 
 
 def _plan_plots(jobs: list[dict], out: Path, plots: bool) -> None:

@@ -181,3 +181,30 @@ def test_each_episode_gets_its_plot_and_the_bar_counts(tmp_path):
     assert all(rec["plot"].endswith(".png") for rec in records)
     assert not list((out / "episodes").glob("*.tmp")), "the temporary recordings are removed"
     assert "2/2" in r.stderr and "failed" in r.stderr          # the progress bar, on stderr
+
+
+def test_a_sweep_on_a_two_node_ray_cluster_reproduces_the_local_outcomes(tmp_path):
+    """A local two-node cluster (Ray's own test utility): the sweep's episodes run on both
+    nodes and their records match the process pool's, seed for seed."""
+    pytest = __import__("pytest")
+    pytest.importorskip("ray", reason="Ray is the optional extra [cluster]; not installed here")
+    from ray.cluster_utils import Cluster
+    cluster = Cluster(initialize_head=True, head_node_args={"num_cpus": 1})
+    cluster.add_node(num_cpus=1)
+    try:
+        cluster.wait_for_nodes()
+
+        def sweep(*extra):
+            out = tmp_path / ("ray" if extra else "pool")
+            r = subprocess.run([sys.executable, "-m", "tacframe", "bench", "sweep", "--episodes",
+                                "4", "--scenarios", "air", "--workers", "2", "--no-plots",
+                                "--set", "task.budget_s=3", "--out", str(out), *extra],
+                               capture_output=True, text=True, timeout=600)
+            assert r.returncode == 0, r.stderr
+            return json.loads((out / "results.json").read_text())
+        on_ray, local = sweep("--ray", cluster.address), sweep()
+        keep = ("object", "scenario", "seed", "outcome", "final_error_deg", "cycles", "held")
+        assert [{k: x[k] for k in keep} for x in on_ray] == [{k: x[k] for k in keep} for x in local]
+        assert len({x["ray_node"] for x in on_ray}) == 2
+    finally:
+        cluster.shutdown()
