@@ -87,7 +87,7 @@ def _random(d, world, t, pos, q):
 def _cable(d, world, t, pos, q):
     """A spring-damper from the attachment on the object to the anchor, slack below rest."""
     R = np.array(pb.getMatrixFromQuaternion(q)).reshape(3, 3)
-    at = pos + R @ (world.R_OK.T @ d.attach_m)
+    at = pos + R @ (world.R_KO.T @ d.attach_m)
     v, w = pb.getBaseVelocity(world.obj.body, physicsClientId=world.client)
     vel = np.array(v) + np.cross(np.array(w), at - pos)
     span = d.anchor_m - at

@@ -247,7 +247,7 @@ class PyBulletWorld:
             self.com_shift_K = np.array([away * self.p["object_com_shift_fraction"]
                                          * spec.size_m[0], 0.0, 0.0])
             self.obj = objects.spawn_builtin(c, spec, [0, 0, 1.0], [0, 0, 0, 1], self.com_shift_K)
-            self.R_OK = np.eye(3)   # R_KO: object (base link) frame -> canonical (long x, small y)
+            self.R_KO = np.eye(3)   # object (base link) frame O -> canonical K (long x, small y)
         elif name.endswith(".urdf"):
             from tacframe.params import default_of
             from tacframe_pybullet.plugin import WORLD_PARAMS
@@ -260,7 +260,7 @@ class PyBulletWorld:
                 c, name, [0, 0, 1.0], [0, 0, 0, 1], scale=self.p["object_scale"],
                 length_mm=self.p["object_length_mm"], mass_kg=self.p["object_mass_kg"],
                 inertia_from_file=self.p["object_inertia_from_file"])
-            self.R_OK = self.obj.geometry.axes_B.T
+            self.R_KO = self.obj.geometry.axes_B.T
         else:
             known = ", ".join(sorted(objects.BUILTIN))
             from tacframe.params import did_you_mean
@@ -288,7 +288,7 @@ class PyBulletWorld:
         from the centre of mass along the long axis by ``grasp_offset_fraction`` of the length,
         so the longer, heavier side is toward +x_H; gravity then turns the object about +y_H."""
         tilt = self.p["contact_tilt_deg"] if self.scenario == "contact" else self.p["air_tilt_deg"]
-        R_HO = rot_y(math.radians(-tilt)) @ self.R_OK     # R_HK R_KO: O is the base link's frame
+        R_HO = rot_y(math.radians(-tilt)) @ self.R_KO     # R_HK R_KO: O is the base link's frame
         return np.array([0.0, 0.0, 0.3]), np.eye(3), R_HO
 
     def _grasp_x_m(self, length_m: float) -> float:
@@ -308,11 +308,11 @@ class PyBulletWorld:
             # grasp point on its long axis, relative to the true centre of mass.
             L, W, H = self.obj.size_m
             grasp_K = np.array([self._grasp_x_m(L), 0.0, 0.0]) - self.com_shift_K
-            obj_pos = hand_pos - R_GO @ (self.R_OK.T @ grasp_K)
+            obj_pos = hand_pos - R_GO @ (self.R_KO.T @ grasp_K)
             width = W
         else:
             grasp_K, width = self._plan_grasp(hand_pos, R_GH, R_GO)
-            obj_pos = hand_pos - R_GO @ (self.R_OK.T @ grasp_K) - R_GO @ self.obj.com_B
+            obj_pos = hand_pos - R_GO @ (self.R_KO.T @ grasp_K) - R_GO @ self.obj.com_B
         pb.resetBasePositionAndOrientation(self.obj.body, obj_pos.tolist(), quat(R_GO),
                                            physicsClientId=c)
         if self.scenario == "contact":
@@ -373,7 +373,7 @@ class PyBulletWorld:
         object posed as it will be held (grasp.py); an object a pivot cannot turn is refused."""
         c = self.client
         g = self.obj.geometry
-        R_GK = R_GO @ self.R_OK.T
+        R_GK = R_GO @ self.R_KO.T
         com_G = hand_pos + np.array([0.0, 0.0, 0.6])     # clear of the hand and the table
         pb.resetBasePositionAndOrientation(self.obj.body, (com_G - R_GO @ g.com_B).tolist(),
                                            quat(R_GO), physicsClientId=c)
@@ -382,8 +382,10 @@ class PyBulletWorld:
                           self._grasp_x_m(g.size_m[0]),
                           R_GH.T @ R_GK, PAD_HALF_M[0], self.p["max_opening_mm"] / 1000.0)
         self.grasp_plan = plan
-        r = R_GK @ plan.centre_K                          # from the grasp centre to the centre
-        lever = abs(float(np.cross(-r, [0.0, 0.0, -1.0]) @ (R_GH[:, 1])))   # of mass, horizontal
+        # Gravity's lever about the pivot axis (R_GH y) through the grasp centre, and the table's:
+        # the horizontal distance from the grasp centre to the object's lowest point.
+        r = R_GK @ plan.centre_K
+        lever = abs(float(np.cross(-r, [0.0, 0.0, -1.0]) @ R_GH[:, 1]))
         low = points_K[np.argmin((points_K - plan.centre_K) @ (R_GK.T @ [0.0, 0.0, 1.0]))]
         table_lever = abs(float((R_GK @ (low - plan.centre_K)) @ R_GH[:, 0]))
         friction = PAD_FRICTION * pb.getDynamicsInfo(self.obj.body, -1, physicsClientId=c)[1]
@@ -410,7 +412,7 @@ class PyBulletWorld:
         """Centre-of-mass position (of all links) and R_GK (canonical object frame) in the world."""
         pos, q = pb.getBasePositionAndOrientation(self.obj.body, physicsClientId=self.client)
         R_GB = matrix(q)
-        return np.array(pos) + R_GB @ self.obj.com_B, R_GB @ self.R_OK.T
+        return np.array(pos) + R_GB @ self.obj.com_B, R_GB @ self.R_KO.T
 
     def pad_pose(self, side: int) -> tuple[np.ndarray, np.ndarray]:
         st = pb.getLinkState(self.hand, side, computeForwardKinematics=1, physicsClientId=self.client)
