@@ -206,7 +206,8 @@ def run(args) -> int:
 
 def _execute(jobs: list[dict], workers: int, ray_address: str | None) -> tuple[list[dict], bool, float]:
     """Run the jobs in a process pool (or as Ray tasks); keep what finished on Ctrl-C."""
-    from tqdm import tqdm
+    from tacframe.extras import require
+    tqdm = require("tqdm", "bench").tqdm
     records: list[dict] = []
     t0 = time.perf_counter()
     interrupted = False
@@ -256,7 +257,7 @@ def _execute_ray(jobs, workers, address, progress) -> list[dict]:
     try:
         import ray
     except ImportError:
-        raise UsageError("--ray needs the optional extra: pip install 'tacframe[cluster]'") from None
+        raise UsageError("--ray needs the ray package: pip install 'tacframe[cluster]'") from None
     if address == "local":
         ray.init(num_cpus=workers, include_dashboard=False, ignore_reinit_error=True,
                  log_to_driver=False)

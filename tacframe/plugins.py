@@ -6,6 +6,7 @@ others keep working. Only a run that needs a broken plugin's driver fails.
 """
 from __future__ import annotations
 
+import importlib.util
 import traceback
 from dataclasses import dataclass, field
 from importlib.metadata import EntryPoint, entry_points
@@ -26,7 +27,7 @@ class PluginInfo:
     name: str
     distribution: str
     version: str
-    status: str = "ok"                 # "ok" or "broken"
+    status: str = "ok"                 # "ok", "broken", or "not installed" (an extra is missing)
     error: str | None = None
     drivers: list[tuple[str, str]] = field(default_factory=list)
 
@@ -72,8 +73,26 @@ class PluginManager:
             self.infos.append(info)
 
     def register_module(self, module: Any, info: PluginInfo) -> None:
-        """Register one plugin module (or object); raise PluginError on any problem."""
+        """Register one plugin module (or object); raise PluginError on any problem.
+
+        A plugin whose ``TACFRAME_REQUIRES`` ({importable module: what to install}) names a
+        module that is not installed is recorded as ``not installed``: its hooks are not
+        registered, and a config that names one of its drivers is told what to install."""
         _check_api(module, info.name, info.distribution)
+        missing = {m: need for m, need in (getattr(module, "TACFRAME_REQUIRES", None) or {}).items()
+                   if importlib.util.find_spec(m) is None}
+        if missing:
+            needs = sorted(set(missing.values()))
+            info.status = "not installed"
+            info.error = (f"needs {', '.join(sorted(missing))}: pip install "
+                          f"{' '.join(repr(n) for n in needs)}")
+            specs = self._call_own(module, "tacframe_drivers")
+            info.drivers = [(spec.kind, spec.name) for spec in specs]
+            for spec in specs:
+                self.registry.unavailable[(spec.kind, spec.name)] = (
+                    f"the {spec.kind} driver {spec.name!r} is in plugin {info.name!r}, which is "
+                    f"not installed: it {info.error}")
+            return
         try:
             self.pm.register(module, name=info.name)
             self.pm.check_pending()

@@ -50,6 +50,8 @@ class Registry:
 
     def __init__(self) -> None:
         self._specs: dict[tuple[str, str], DriverSpec] = {}
+        # (kind, name) -> why it cannot be used: its plugin's extra is not installed
+        self.unavailable: dict[tuple[str, str], str] = {}
 
     def add(self, spec: DriverSpec) -> None:
         key = (spec.kind, spec.name)
@@ -66,6 +68,8 @@ class Registry:
         try:
             return self._specs[(kind, name)]
         except KeyError:
+            if (kind, name) in self.unavailable:
+                raise UnknownDriver(self.unavailable[(kind, name)]) from None
             known = self.names(kind)
             hint = did_you_mean(name, known)
             raise UnknownDriver(f"no {kind} driver named {name!r}{hint}; known {kind} drivers: "

@@ -5,6 +5,8 @@ import tacframe
 from tacframe import DriverSpec, Param
 
 TACFRAME_PLUGIN_API = 1
+# What the plugin needs beyond the core, and the extra that installs it.
+TACFRAME_REQUIRES = {"cv2": "tacframe[camera]"}
 
 SOURCE_PARAMS = (
     Param("source", (str, int), doc="a device index, a video file, a stream URL or a folder of "

@@ -5,6 +5,8 @@ import tacframe
 from tacframe import DriverSpec, Param
 
 TACFRAME_PLUGIN_API = 1
+# What the plugin needs beyond the core, and the extra that installs it.
+TACFRAME_REQUIRES = {"pybullet": "tacframe[sim]"}
 
 _LIST = (list, type(None))
 

@@ -419,8 +419,8 @@ class PyBulletWorld:
         return np.array(st[4]), matrix(st[5])
 
     def render_png(self, path: str, width: int = 640, height: int = 480) -> str:
-        import matplotlib
-        matplotlib.use("Agg")
+        from tacframe.extras import require
+        require("matplotlib", "plot").use("Agg")
         import matplotlib.pyplot as plt
         from pathlib import Path
         pos, _ = self.hand_pose()

@@ -21,8 +21,8 @@ def _task_value(task: dict, key: str) -> float:
 
 
 def plot(path: str, out: str) -> dict:
-    import matplotlib
-    matplotlib.use("Agg")
+    from tacframe.extras import require
+    require("matplotlib", "plot").use("Agg")
     import matplotlib.pyplot as plt
     topics, complete = read(path)
     meta = (topics.get("/meta") or [{}])[0]
