@@ -88,7 +88,7 @@ def format_tables(table: dict) -> str:
 
 # A success reached while the object still turns this fast passed through the target rather
 # than stopped at it: 100°/s is 3.3° per 30 Hz cycle, a third of the 10° success window, where
-# a breakaway swing turns 12-17° per cycle (README, "The robustness sweep").
+# a breakaway swing turns 12-17° per cycle (docs/findings.md, "The robustness sweep").
 SWINGING_DEG_S = 100.0
 
 

@@ -3,7 +3,7 @@
 Usage: python tools/trace_episode.py CONFIG [--every N] [--set K=V]... [--seed S]
        python tools/trace_episode.py CONFIG --sweep-episode I [--sweep-seed 1]  (episode I of
        ``tacframe bench sweep``: its object, draw and seed)
-A developer's tool for seeing why an episode ends as it does (the README's mechanisms came
+A developer's tool for seeing why an episode ends as it does (the mechanisms in docs/findings.md came
 from traces like this). Reads the pose source only to print the in-hand angle.
 """
 import argparse

@@ -1,7 +1,7 @@
 # The robustness sweep's default ranges (tacframe bench sweep --ranges FILE): per episode each
 # value is drawn uniformly from [LO, HI]. Copy this file, change what you need, leave out
 # what you don't (it keeps its default); `--range KEY=LO,HI` overrides one on top.
-# README, "The robustness sweep", and docs/simulation.md, "Objects", say what each one does.
+# docs/findings.md, "The robustness sweep", and docs/simulation.md, "Objects", say what each one does.
 ranges:
   object_size_scale: [0.9, 1.1]             # every dimension of the object
   object_mass_scale: [0.7, 1.3]             # its mass (the bottle's liquid too)

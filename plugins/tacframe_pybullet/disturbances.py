@@ -36,7 +36,7 @@ class Disturbance:
 
 
 
-# The keys each type takes besides type, start_s and duration_s (README: disturbances). An
+# The keys each type takes besides type, start_s and duration_s (docs/simulation.md: disturbances). An
 # impulse is a constant load over a short duration_s; random adds N(0, std_n²) per axis and step
 # to force_n; a cable is slack below rest_length_m.
 TYPE_KEYS = {"constant": ("force_n", "torque_nm"), "impulse": ("force_n", "torque_nm"),

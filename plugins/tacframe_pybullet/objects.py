@@ -138,8 +138,8 @@ def spawn_builtin(client: int, spec: ObjectSpec, position, orientation,
     elif spec.shape == "stapler":
         # base plate, the upper arm and a heavy head: the centre of mass is off the middle. The
         # arm's flanks are flush with the base's, as on a desk stapler, so pads closing at
-        # mid-height grip both (until session 4 the arm was 0.9 W wide and the pads held only
-        # the top 5 mm of the base plate, at the pad's edge).
+        # mid-height grip both (with an arm 0.9 W wide the pads would hold only the top 5 mm of
+        # the base plate, at the pad's edge).
         base_h, arm_h = 0.018, 0.026
         halves = [[L / 2, W / 2, base_h / 2], [0.42 * L, W / 2, arm_h / 2]]
         frames = [[0, 0, -H / 2 + base_h / 2], [0.06 * L, 0, H / 2 - arm_h / 2]]

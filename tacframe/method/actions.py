@@ -26,7 +26,7 @@ def air_task_force(force_n: float, slip_mm: float, slip_threshold_mm: float,
     """Air, task-oriented: F_n = F_(n-1) - ΔF if |S1| < d_lim, else F_(n-1) (Eq. (A1)).
 
     ``step_fraction`` > 0 replaces ΔF by that fraction of F_(n-1), a relative step (a deviation
-    from the paper, tacframe's default; README, "The robustness sweep": near the breakaway force
+    from the paper, tacframe's default; docs/findings.md, "The robustness sweep": near the breakaway force
     F_b the held angle follows cos θ = F / F_b, so a fixed ΔF turns a light object through the
     whole success window in one step)."""
     if not slip_mm < slip_threshold_mm:

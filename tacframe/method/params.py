@@ -34,7 +34,7 @@ TASK_PARAMS: tuple[Param, ...] = (
     # a fixed ΔF turns a light one (F_b 0.4-1 N) through the whole 10° success window in one
     # step; a step of 1 % of F moves the held angle by (ΔF / F) / tan θ = 1.6° at a 20° target
     # for any object, and still brings 10 N down to 0.6 N in 280 cycles (9.4 s), inside the
-    # 10 s stall window. 1 % was the one value run (README, "The robustness sweep").
+    # 10 s stall window. 1 % was the one value run (docs/findings.md, "The robustness sweep").
     Param("air_force_step_fraction", float, 0.01, "air, task-oriented action: lower the grip by "
           "this fraction of itself per cycle instead of ΔF (a deviation from the paper; 0: the "
           "paper's fixed ΔF)", min=0.0, max=0.5),
@@ -43,7 +43,7 @@ TASK_PARAMS: tuple[Param, ...] = (
     # before it) and below the mean shear at gross slip of the widest patch (a box face over all
     # 400 markers at 10 N: μ F / (k_t N) = 0.22 mm, measured 0.21). 0.15 was their geometric mean
     # before the coupling; with it the mean is 0.12, and 0.12 and 0.15 gave the same benches
-    # (with the paper's ΔF; README's findings), so 0.15 stays. Both ends measured in
+    # (with the paper's ΔF; docs/findings.md), so 0.15 stays. Both ends measured in
     # tests/plugins/pybullet/test_rig.py.
     Param("slip_threshold_mm", float, 0.15, "d_lim: the slip threshold on |S1|", "mm", min=0.0),
     # A fixed d_lim conflates load with slip: a held object's own weight shears a small contact
@@ -85,7 +85,7 @@ TASK_PARAMS: tuple[Param, ...] = (
     Param("fd_max_step_task", float, 0.3, "the longest step one update may take n_task (a trust "
           "region, ε by default: the central difference describes L only within about ε)",
           min=1e-6),
-    # tacframe's deviation from the paper (README, findings): a push along the pivot axis cannot
+    # tacframe's deviation from the paper (docs/findings.md): a push along the pivot axis cannot
     # turn the object about it, and the loss does not see the off-axis tilt it causes.
     Param("n_task_in_pivot_plane", bool, True, "contact: after each update remove n_task's "
           "component along the pivot axis (in the world, R_GH a_H) before renormalising; false "

@@ -107,7 +107,7 @@ def test_the_stapler_is_held_at_its_coulomb_load(rig):
 def test_the_contact_layout_rests_the_chosen_end_on_the_table(rig, obj, end, lever_min_m,
                                                               lever_max_m):
     """contact_end: long puts the table contact about half the object's length from the grasp
-    (horizontally); short puts it almost under the grasp (the layout before session 3)."""
+    (horizontally); short puts it almost under the grasp."""
     r = rig("contact", f"world.object={obj}", f"world.contact_end={end}")
     w = r.world
     near = pb.getClosestPoints(w.obj.body, w.plane, 0.01, physicsClientId=w.client)
