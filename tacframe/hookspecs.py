@@ -52,7 +52,7 @@ def tacframe_episode_start(info: dict) -> None:
 
 @hookspec
 def tacframe_cycle(record: Any) -> None:
-    """One control cycle finished. ``record`` is a :class:`tacframe.host.CycleRecord`.
+    """One control cycle finished. ``record`` is a :class:`tacframe.records.CycleRecord`.
 
     Called on the control loop: keep it fast, copy what you keep, never raise. An observer that
     raises is unregistered for the rest of the run and the error is reported as an event.

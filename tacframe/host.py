@@ -23,7 +23,6 @@ from __future__ import annotations
 import signal
 import sys
 import time
-from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -32,44 +31,13 @@ from tacframe import __version__
 from tacframe.config import Config
 from tacframe.errors import (DeviceFault, DriverError, GraspFailed, ObjectRefused, TacframeError,
                              exit_code_for)
-from tacframe.interfaces import SteppedWorld, TactileFrame
+from tacframe.interfaces import SteppedWorld
 from tacframe.method.controller import Command, Controller, Observation
 from tacframe.method.grasp_monitor import DropDetector, grasp_problem
 from tacframe.method.outcome import HoldCheck, OutcomeTracker
+from tacframe.records import CycleRecord, Timing
 from tacframe.rig import Rig
-from tacframe.safety import Applied, SafetyLimits
-
-
-@dataclass
-class CycleRecord:
-    """What observers receive each cycle. Arrays are the host's: copy what you keep."""
-
-    cycle: int
-    t_s: float
-    phase: int
-    frames: list[TactileFrame]
-    grip: Any
-    arm: Any
-    pose: Any
-    command: Command | None          # None during a hold
-    applied: Applied | None
-    hold: bool
-    error_deg: float
-    compute_us: float
-
-
-@dataclass
-class _Timing:
-    cycle_us: list[float] = field(default_factory=list)
-    controller_us: list[float] = field(default_factory=list)
-    host_us: list[float] = field(default_factory=list)
-
-    def summary(self) -> dict:
-        def pct(v, q):
-            return round(float(np.percentile(v, q)), 2) if v else 0.0
-        return {"cycle_us_p50": pct(self.cycle_us, 50), "cycle_us_p99": pct(self.cycle_us, 99),
-                "controller_us_p50": pct(self.controller_us, 50),
-                "host_us_p50": pct(self.host_us, 50), "host_us_p99": pct(self.host_us, 99)}
+from tacframe.safety import SafetyLimits
 
 
 class Host:
@@ -84,7 +52,7 @@ class Host:
         self.hook = manager.pm.hook
         self.interrupted = False
         self.handle_signals = handle_signals
-        self.timing = _Timing()
+        self.timing = Timing()
         self.events: list[dict] = []
         self.cycles = 0
         self._t0_s = 0.0

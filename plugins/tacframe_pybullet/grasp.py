@@ -31,6 +31,8 @@ from dataclasses import dataclass
 import numpy as np
 import pybullet as pb
 
+from tacframe.errors import ObjectRefused
+
 MAP_PITCH_M = 0.002        # the ray map's spacing in the long-middle plane
 MIN_COVERAGE = 0.25        # the share of the pad's area with material on both sides
 GEL_CONFORM_M = 0.001      # face points within this of the outermost one touch the gel
@@ -211,3 +213,35 @@ def refusal(plan_: GraspPlan, *, mass_kg: float, friction: float, force_range_n,
                     f"grasp, within r + s / μ = {needed * 1000:.1f} mm, where the push slides the "
                     f"object through the pads before its torque can turn it")
     return None
+
+
+def plan_in_world(world, hand_pos: np.ndarray, R_GH: np.ndarray,
+                  R_GO: np.ndarray) -> tuple[np.ndarray, float]:
+    """A URDF object's grasp centre in K and its section's width, planned on the object posed as
+    it will be held in ``world`` (a PyBullet world); an object a pivot cannot turn is refused."""
+    from tacframe_pybullet.world import PAD_FRICTION, PAD_HALF_M, PAD_SPIN_M, quat
+    c = world.client
+    g = world.obj.geometry
+    R_GK = R_GO @ world.R_KO.T
+    com_G = hand_pos + np.array([0.0, 0.0, 0.6])     # clear of the hand and the table
+    pb.resetBasePositionAndOrientation(world.obj.body, (com_G - R_GO @ g.com_B).tolist(),
+                                       quat(R_GO), physicsClientId=c)
+    points_K = (g.points_B - g.com_B) @ g.axes_B
+    chosen = plan(c, world.obj.body, com_G, R_GK, quat(R_GK), points_K,
+                  world.grasp_x_m(g.size_m[0]), R_GH.T @ R_GK, PAD_HALF_M[0],
+                  world.p["max_opening_mm"] / 1000.0)
+    world.grasp_plan = chosen
+    # Gravity's lever about the pivot axis (R_GH y) through the grasp centre, and the table's:
+    # the horizontal distance from the grasp centre to the object's lowest point.
+    r = R_GK @ chosen.centre_K
+    lever = abs(float(np.cross(-r, [0.0, 0.0, -1.0]) @ R_GH[:, 1]))
+    low = points_K[np.argmin((points_K - chosen.centre_K) @ (R_GK.T @ [0.0, 0.0, 1.0]))]
+    table_lever = abs(float((R_GK @ (low - chosen.centre_K)) @ R_GH[:, 0]))
+    friction = PAD_FRICTION * pb.getDynamicsInfo(world.obj.body, -1, physicsClientId=c)[1]
+    why = refusal(chosen, mass_kg=g.mass_kg, friction=friction,
+                  force_range_n=world.force_range_n, lever_m=lever, table_lever_m=table_lever,
+                  spin_m=PAD_SPIN_M * friction / PAD_FRICTION, scenario=world.scenario,
+                  max_opening_m=world.p["max_opening_mm"] / 1000.0)
+    if why:
+        raise ObjectRefused(f"{world.p['object']}: refused, {why}", key="world.object")
+    return chosen.centre_K, chosen.width_m

@@ -95,7 +95,7 @@ class PyBulletWorld:
         from tacframe.config import SAFETY_PARAMS
         from tacframe.params import default_of
         safety = (ctx.config or {}).get("safety") or {}
-        self._force_range_n = safety.get("grip_force_n") or default_of(SAFETY_PARAMS,
+        self.force_range_n = safety.get("grip_force_n") or default_of(SAFETY_PARAMS,
                                                                          "grip_force_n")
         self.grasp_plan = None
         self.client: int | None = None
@@ -130,7 +130,8 @@ class PyBulletWorld:
             return
         if self.p["picture_path"]:
             try:
-                self.last_picture = self.render_png(self.p["picture_path"])
+                from tacframe_pybullet.picture import render_png
+                self.last_picture = render_png(self, self.p["picture_path"])
             except Exception as exc:  # a picture must never fail a run
                 print(f"tacframe_pybullet: could not render the picture: {exc}")
         pb.disconnect(physicsClientId=self.client)
@@ -242,7 +243,7 @@ class PyBulletWorld:
                                   self.p["object_stiffness_scale"])
             # The true centre of mass, shifted along the long axis away from the grasp (or
             # toward it, negative) from where the model, and so the grasp, puts it.
-            grasp_x = self._grasp_x_m(spec.size_m[0])
+            grasp_x = self.grasp_x_m(spec.size_m[0])
             away = -1.0 if grasp_x > 0 else 1.0
             self.com_shift_K = np.array([away * self.p["object_com_shift_fraction"]
                                          * spec.size_m[0], 0.0, 0.0])
@@ -291,7 +292,7 @@ class PyBulletWorld:
         R_HO = rot_y(math.radians(-tilt)) @ self.R_KO     # R_HK R_KO: O is the base link's frame
         return np.array([0.0, 0.0, 0.3]), np.eye(3), R_HO
 
-    def _grasp_x_m(self, length_m: float) -> float:
+    def grasp_x_m(self, length_m: float) -> float:
         """The grasp point along the long axis from the model's centre of mass (m): on the -x
         side, which the tilt lowers; in contact with the long end down, on the +x side."""
         offset = self.p["grasp_offset_fraction"] * length_m
@@ -307,11 +308,11 @@ class PyBulletWorld:
             # A built-in object is laid out from its model: symmetric about the grasp plane, the
             # grasp point on its long axis, relative to the true centre of mass.
             L, W, H = self.obj.size_m
-            grasp_K = np.array([self._grasp_x_m(L), 0.0, 0.0]) - self.com_shift_K
+            grasp_K = np.array([self.grasp_x_m(L), 0.0, 0.0]) - self.com_shift_K
             obj_pos = hand_pos - R_GO @ (self.R_KO.T @ grasp_K)
             width = W
         else:
-            grasp_K, width = self._plan_grasp(hand_pos, R_GH, R_GO)
+            grasp_K, width = grasp.plan_in_world(self, hand_pos, R_GH, R_GO)
             obj_pos = hand_pos - R_GO @ (self.R_KO.T @ grasp_K) - R_GO @ self.obj.com_B
         pb.resetBasePositionAndOrientation(self.obj.body, obj_pos.tolist(), quat(R_GO),
                                            physicsClientId=c)
@@ -367,37 +368,6 @@ class PyBulletWorld:
         pos, q = pb.getBasePositionAndOrientation(self.obj.body, physicsClientId=self.client)
         return float((self.obj.geometry.points_B @ matrix(q).T + np.array(pos))[:, 2].min())
 
-    def _plan_grasp(self, hand_pos: np.ndarray, R_GH: np.ndarray,
-                    R_GO: np.ndarray) -> tuple[np.ndarray, float]:
-        """A URDF object's grasp centre in K and its section's width, from ray tests on the
-        object posed as it will be held (grasp.py); an object a pivot cannot turn is refused."""
-        c = self.client
-        g = self.obj.geometry
-        R_GK = R_GO @ self.R_KO.T
-        com_G = hand_pos + np.array([0.0, 0.0, 0.6])     # clear of the hand and the table
-        pb.resetBasePositionAndOrientation(self.obj.body, (com_G - R_GO @ g.com_B).tolist(),
-                                           quat(R_GO), physicsClientId=c)
-        points_K = (g.points_B - g.com_B) @ g.axes_B
-        plan = grasp.plan(c, self.obj.body, com_G, R_GK, quat(R_GK), points_K,
-                          self._grasp_x_m(g.size_m[0]),
-                          R_GH.T @ R_GK, PAD_HALF_M[0], self.p["max_opening_mm"] / 1000.0)
-        self.grasp_plan = plan
-        # Gravity's lever about the pivot axis (R_GH y) through the grasp centre, and the table's:
-        # the horizontal distance from the grasp centre to the object's lowest point.
-        r = R_GK @ plan.centre_K
-        lever = abs(float(np.cross(-r, [0.0, 0.0, -1.0]) @ R_GH[:, 1]))
-        low = points_K[np.argmin((points_K - plan.centre_K) @ (R_GK.T @ [0.0, 0.0, 1.0]))]
-        table_lever = abs(float((R_GK @ (low - plan.centre_K)) @ R_GH[:, 0]))
-        friction = PAD_FRICTION * pb.getDynamicsInfo(self.obj.body, -1, physicsClientId=c)[1]
-        why = grasp.refusal(plan, mass_kg=g.mass_kg, friction=friction,
-                            force_range_n=self._force_range_n, lever_m=lever,
-                            table_lever_m=table_lever,
-                            spin_m=PAD_SPIN_M * friction / PAD_FRICTION, scenario=self.scenario,
-                            max_opening_m=self.p["max_opening_mm"] / 1000.0)
-        if why:
-            raise ObjectRefused(f"{self.p['object']}: refused, {why}", key="world.object")
-        return plan.centre_K, plan.width_m
-
     # -- per-step physics --------------------------------------------------------------------
     def _apply_disturbances(self) -> None:
         if self.disturbances:
@@ -417,19 +387,3 @@ class PyBulletWorld:
     def pad_pose(self, side: int) -> tuple[np.ndarray, np.ndarray]:
         st = pb.getLinkState(self.hand, side, computeForwardKinematics=1, physicsClientId=self.client)
         return np.array(st[4]), matrix(st[5])
-
-    def render_png(self, path: str, width: int = 640, height: int = 480) -> str:
-        from tacframe.extras import require
-        require("matplotlib", "plot").use("Agg")
-        import matplotlib.pyplot as plt
-        from pathlib import Path
-        pos, _ = self.hand_pose()
-        view = pb.computeViewMatrixFromYawPitchRoll(pos.tolist(), 0.45, 35, -25, 0, 2,
-                                                    physicsClientId=self.client)
-        proj = pb.computeProjectionMatrixFOV(50, width / height, 0.01, 5.0, physicsClientId=self.client)
-        img = pb.getCameraImage(width, height, view, proj, renderer=pb.ER_TINY_RENDERER,
-                                physicsClientId=self.client)
-        rgb = np.reshape(np.array(img[2], dtype=np.uint8), (height, width, 4))[:, :, :3]
-        Path(path).parent.mkdir(parents=True, exist_ok=True)
-        plt.imsave(path, rgb)
-        return str(path)
