@@ -116,9 +116,14 @@ def cmd_run(args, manager) -> int:
     if args.json:
         print(json.dumps(result, default=_jsonable))
     else:
+        held = ""
+        if result["outcome"] == "success":
+            why = "; ".join(ph.get("held_reason", "") for ph in result.get("phases", []))
+            held = f"; held: {'yes' if result.get('held') else 'no'} ({why})"
         print(f"{result['outcome']}: {result['reason']} (error {result['final_error_deg']}°, "
               f"slip {result['max_slip_mm']} mm, {result['cycles']} cycles, "
-              f"{result['duration_s']} s simulated/controller time, {result['wall_s']} s wall)")
+              f"{result['duration_s']} s simulated/controller time, {result['wall_s']} s wall)"
+              f"{held}")
     return result.get("exit_code", EXIT_BY_OUTCOME[result["outcome"]])
 
 
