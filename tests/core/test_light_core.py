@@ -4,6 +4,7 @@ with what to install, rather than broken. The real rig (examples/ur-rig.yaml: Ta
 gripper, UR arm, a camera on fiducials) says it needs the camera's extra; with that one added,
 it checks."""
 import json
+import shutil
 import subprocess
 import sys
 import venv
@@ -16,10 +17,14 @@ ROOT = Path(__file__).resolve().parents[2]
 
 @pytest.mark.slow
 def test_the_core_alone_runs_a_real_rig_config_and_names_the_missing_extras(tmp_path):
+    # Installed from a copy, so that the build leaves nothing in the tree.
+    src = tmp_path / "src"
+    shutil.copytree(ROOT, src, ignore=shutil.ignore_patterns(
+        ".git", ".venv", "out", "build", "*.egg-info", "__pycache__", ".pytest_cache"))
     env_dir = tmp_path / "core"
     venv.create(env_dir, with_pip=True)
     py, tacframe = env_dir / "bin" / "python", env_dir / "bin" / "tacframe"
-    r = subprocess.run([str(py), "-m", "pip", "install", "-q", str(ROOT)], capture_output=True,
+    r = subprocess.run([str(py), "-m", "pip", "install", "-q", str(src)], capture_output=True,
                        text=True, timeout=900)
     assert r.returncode == 0, r.stderr[-2000:]
     listed = subprocess.run([str(py), "-m", "pip", "list", "--format=json"], capture_output=True,
@@ -46,7 +51,7 @@ def test_the_core_alone_runs_a_real_rig_config_and_names_the_missing_extras(tmp_
     sim = check("examples/sim-air.yaml")
     assert sim.returncode == 2 and "pip install 'tacframe[sim]'" in sim.stderr, sim.stderr
 
-    r = subprocess.run([str(py), "-m", "pip", "install", "-q", f"{ROOT}[camera]"],
+    r = subprocess.run([str(py), "-m", "pip", "install", "-q", f"{src}[camera]"],
                        capture_output=True, text=True, timeout=900)
     assert r.returncode == 0, r.stderr[-2000:]
     rig = check("examples/ur-rig.yaml")
