@@ -14,7 +14,7 @@ import pybullet as pb
 from tacframe import GripperState, PoseSample, TactileFrame
 from tacframe.errors import ConfigError
 from tacframe.geometry import matrix_from_rotvec
-from tacframe_pybullet import tactile_model as tm
+from tacframe.sim import gel
 from tacframe_pybullet.world import LEFT, R_HC, RIGHT, PyBulletWorld
 
 
@@ -96,55 +96,36 @@ class SimGripper:
 class SimTactileSensor:
     """A Tac3D-like gel on one pad: 20 x 20 markers, frames at ``rate_hz`` with latency and noise.
 
-    The field comes from the contact mechanics in tactile_model.py, fed by PyBullet's contact
-    manifold on the pad and the object's motion relative to the pad.
+    The field comes from the engine-independent gel model (tacframe.sim.gel), fed with
+    PyBullet's contact manifold on the pad and the object's pose relative to the pad.
     """
 
     def __init__(self, params: dict, ctx):
         self.world = _world(ctx, ctx.role)
         self.side = {"left": LEFT, "right": RIGHT}[params["pad"]]
         self.role = ctx.role
-        self.g = tm.GelParams(rows=params["rows"], cols=params["cols"], pitch_mm=params["pitch_mm"],
-                              normal_stiffness_n_per_mm=params["normal_stiffness_n_per_mm"],
-                              shear_stiffness_n_per_mm=params["shear_stiffness_n_per_mm"],
-                              contact_radius_mm=params["contact_radius_mm"],
-                              friction=params["gel_friction"],
-                              coupling_length_mm=params["coupling_length_mm"])
+        g = gel.GelParams(rows=params["rows"], cols=params["cols"], pitch_mm=params["pitch_mm"],
+                          normal_stiffness_n_per_mm=params["normal_stiffness_n_per_mm"],
+                          shear_stiffness_n_per_mm=params["shear_stiffness_n_per_mm"],
+                          contact_radius_mm=params["contact_radius_mm"],
+                          friction=params["gel_friction"],
+                          coupling_length_mm=params["coupling_length_mm"])
+        self.pad = gel.GelPad(g, np.random.default_rng([ctx.seed, self.side, 7]),
+                              params["noise_mm"], params["dropout_fraction"], params["normals"])
         self.normals = params["normals"]
         self.period_s = 1.0 / params["rate_hz"]
         self.latency_s = params["latency_s"]
-        self.noise_mm = params["noise_mm"]
-        self.dropout = params["dropout_fraction"]
-        self.grid = tm.marker_grid(self.g)
-        self.K_rows = tm.coupling_matrix(self.g.rows, self.g.pitch_mm, self.g.coupling_length_mm)
-        self.K_cols = tm.coupling_matrix(self.g.cols, self.g.pitch_mm, self.g.coupling_length_mm)
-        self.grid3 = np.column_stack([self.grid, np.zeros(len(self.grid))])
+        self.grid3 = np.column_stack([self.pad.grid, np.zeros(len(self.pad.grid))])
         self.R_HC = R_HC[self.side]
-        self.rng = np.random.default_rng([ctx.seed, self.side, 7])
-        self.state = tm.TangentialState()
         self._queue: deque = deque()
         self._latest: TactileFrame | None = None
         self._index = 0
         self._next_t = 0.0
-        self._R_CO_prev = None
-        self._p_CO_prev = None
         self.compute_s: list[float] = []
 
     def open(self) -> None:
         self._next_t = self.world.time_s
         self.world.add_sampler(self._sample)
-
-    def _normals(self, p: np.ndarray, normal_C: np.ndarray) -> np.ndarray:
-        """The markers under the patch take the contact's mean normal, out of the gel toward
-        the object (``normal_C``, PyBullet's normal on the pad times each point's normal force,
-        summed); the others +z, the unloaded gel's. One normal per patch: the manifold has 1-4
-        points (docs/tactile-model.md, known limits)."""
-        out = np.zeros((len(self.grid), 3))
-        out[:, 2] = 1.0
-        size = float(np.linalg.norm(normal_C))
-        if size > 1e-12:
-            out[p > 0.0] = normal_C / size
-        return out
 
     def close(self) -> None:
         self.world.remove_sampler(self._sample)
@@ -190,44 +171,16 @@ class SimTactileSensor:
                         if self.normals else None)
         else:
             x, force, normal_C = np.zeros((0, 2)), np.zeros((0, 3)), np.zeros(3)
-        fn = float(-force[:, 2].sum())
-        f_pad_t = force[:, :2].sum(axis=0)
-        p = tm.pressure(self.grid, x, fn, self.g)
-        # The object's rigid motion relative to the pad since the last frame, in C (mm).
         pos_K, R_GK = w.object_pose()
-        R_CO = R_GC.T @ R_GK
-        p_CO = R_GC.T @ (pos_K - o_C) * 1000.0
-        if self._R_CO_prev is None or not fn:
-            motion = np.zeros((len(self.grid), 2))
-        else:
-            R_d = R_CO @ self._R_CO_prev.T
-            motion = tm.relative_surface_motion(self.grid, R_d, p_CO - R_d @ self._p_CO_prev)
-        self._R_CO_prev, self._p_CO_prev = R_CO, p_CO
-        moment = 0.0
-        total = p.sum()
-        if len(x) and fn > 0 and total > 0:
-            r = x - (p @ self.grid) / total          # from the pressure centroid
-            moment = float((r[:, 0] * force[:, 1] - r[:, 1] * force[:, 0]).sum())
-        dt_xy, diag = tm.tangential_field(self.grid, p, f_pad_t, moment, self.state, motion, self.g)
-        n = len(self.grid)
-        d = np.empty((n, 3))
-        d[:, :2] = dt_xy
-        d[:, 2] = p * (-1.0 / self.g.normal_stiffness_n_per_mm)
-        d = tm.couple(d, self.K_rows, self.K_cols)
-        if self.noise_mm > 0:
-            d += self.rng.normal(0.0, self.noise_mm, (n, 3))
-        valid = np.ones(n, bool)
-        if self.dropout > 0:
-            valid &= self.rng.random(n) >= self.dropout
-        forces = np.empty((n, 3))
-        np.multiply(dt_xy, self.g.shear_stiffness_n_per_mm, out=forces[:, :2])
-        forces[:, 2] = p
-        normals = self._normals(p, normal_C) if self.normals else None
+        reading = self.pad.measure(x, force, R_GC.T @ R_GK, R_GC.T @ (pos_K - o_C) * 1000.0,
+                                   normal_C)
         self._index += 1
-        frame = TactileFrame(self.role, self._index, t, self.grid3 + d, d, valid, forces_n=forces,
-                             normals=normals,
-                             extras={"stuck_fraction": diag["stuck_fraction"],
-                                     "normal_force_n": fn, "reference_mm": self.grid3})
+        d = reading.displacements_mm
+        frame = TactileFrame(self.role, self._index, t, self.grid3 + d, d, reading.valid,
+                             forces_n=reading.forces_n, normals=reading.normals,
+                             extras={"stuck_fraction": reading.stuck_fraction,
+                                     "normal_force_n": reading.normal_force_n,
+                                     "reference_mm": self.grid3})
         self.compute_s.append(time.perf_counter() - t0)
         return frame
 

@@ -1,10 +1,12 @@
-"""The emulated Tac3D-like gel: from PyBullet's contact wrench to a marker displacement field.
+"""The emulated Tac3D-like gel: from a physics engine's contacts to a marker displacement field.
 
-Pure numpy; the PyBullet driver feeds it. The equations and their limits are in
+Pure numpy and engine-independent: an engine's tactile driver feeds a :class:`GelPad` each frame
+with the contacts on its pad and the object's pose in the pad's frame. The equations and their limits are in
 ``docs/tactile-model.md``. In short, per frame and per pad (pad frame C: x, y in the face, +z the
 normal toward the object; lengths in mm, forces in N):
 
-1. **Contact region.** PyBullet's contact manifold on the pad (<= 4 points) spans a polygon P.
+1. **Contact region.** The engine's contact manifold on the pad (PyBullet: <= 4 points) spans a
+   polygon P.
    The gel spreads it by a contact radius a = a0 (F_N / 1 N)^(1/3) (Hertz-like growth).
    For marker i, e_i = a - s(x_i, P) is its depth inside the widened patch, s the signed
    distance to P's boundary (negative inside).
@@ -214,3 +216,82 @@ def couple(field: np.ndarray, K_rows: np.ndarray, K_cols: np.ndarray) -> np.ndar
     rows, cols = len(K_rows), len(K_cols)
     g = (K_rows @ field.reshape(rows, -1)).reshape(rows, cols, -1)
     return (K_cols @ g).reshape(field.shape)
+
+
+@dataclass
+class GelReading:
+    """One frame of one pad, in the pad frame C (mm, N)."""
+
+    displacements_mm: np.ndarray      # (N, 3), noise included
+    forces_n: np.ndarray              # (N, 3) per marker: k_t times the local shear, and p_i
+    valid: np.ndarray                 # (N,) bool: False for a dropped-out marker
+    normals: np.ndarray | None        # (N, 3) when the pad reports normals
+    normal_force_n: float
+    stuck_fraction: float
+
+
+class GelPad:
+    """One pad's gel between frames: its slip state and the object's last pose in the pad frame.
+
+    ``measure`` takes the contacts the engine reports on the pad, pressing ones only (the
+    positions in the pad's face, mm, and each point's whole contact force on the pad, N, both in
+    C), and the object's pose in C. Noise and dropouts draw from ``rng`` in that order."""
+
+    def __init__(self, g: GelParams, rng: np.random.Generator, noise_mm: float = 0.0,
+                 dropout_fraction: float = 0.0, normals: bool = False):
+        self.g, self.rng = g, rng
+        self.noise_mm, self.dropout = noise_mm, dropout_fraction
+        self.normals = normals
+        self.grid = marker_grid(g)
+        self.K_rows = coupling_matrix(g.rows, g.pitch_mm, g.coupling_length_mm)
+        self.K_cols = coupling_matrix(g.cols, g.pitch_mm, g.coupling_length_mm)
+        self.state = TangentialState()
+        self._R_CO_prev = None
+        self._p_CO_prev = None
+
+    def marker_normals(self, p: np.ndarray, normal_C: np.ndarray) -> np.ndarray:
+        """The markers under the patch take the contact's mean normal, out of the gel toward
+        the object (``normal_C``, the engine's normal on the pad times each point's normal force,
+        summed); the others +z, the unloaded gel's. One normal per patch (docs/tactile-model.md,
+        known limits)."""
+        out = np.zeros((len(self.grid), 3))
+        out[:, 2] = 1.0
+        size = float(np.linalg.norm(normal_C))
+        if size > 1e-12:
+            out[p > 0.0] = normal_C / size
+        return out
+
+    def measure(self, contact_xy_mm: np.ndarray, force_C_n: np.ndarray, R_CO: np.ndarray,
+                p_CO_mm: np.ndarray, normal_C: np.ndarray | None = None) -> GelReading:
+        g = self.g
+        fn = float(-force_C_n[:, 2].sum())
+        f_pad_t = force_C_n[:, :2].sum(axis=0)
+        p = pressure(self.grid, contact_xy_mm, fn, g)
+        # The object's rigid motion relative to the pad since the last frame, in C (mm).
+        if self._R_CO_prev is None or not fn:
+            motion = np.zeros((len(self.grid), 2))
+        else:
+            R_d = R_CO @ self._R_CO_prev.T
+            motion = relative_surface_motion(self.grid, R_d, p_CO_mm - R_d @ self._p_CO_prev)
+        self._R_CO_prev, self._p_CO_prev = R_CO, p_CO_mm
+        moment = 0.0
+        total = p.sum()
+        if len(contact_xy_mm) and fn > 0 and total > 0:
+            r = contact_xy_mm - (p @ self.grid) / total          # from the pressure centroid
+            moment = float((r[:, 0] * force_C_n[:, 1] - r[:, 1] * force_C_n[:, 0]).sum())
+        dt_xy, diag = tangential_field(self.grid, p, f_pad_t, moment, self.state, motion, g)
+        n = len(self.grid)
+        d = np.empty((n, 3))
+        d[:, :2] = dt_xy
+        d[:, 2] = p * (-1.0 / g.normal_stiffness_n_per_mm)
+        d = couple(d, self.K_rows, self.K_cols)
+        if self.noise_mm > 0:
+            d += self.rng.normal(0.0, self.noise_mm, (n, 3))
+        valid = np.ones(n, bool)
+        if self.dropout > 0:
+            valid &= self.rng.random(n) >= self.dropout
+        forces = np.empty((n, 3))
+        np.multiply(dt_xy, g.shear_stiffness_n_per_mm, out=forces[:, :2])
+        forces[:, 2] = p
+        normals = self.marker_normals(p, normal_C) if self.normals else None
+        return GelReading(d, forces, valid, normals, fn, diag["stuck_fraction"])

@@ -1,10 +1,11 @@
-"""The gel model's signatures: pure shear, pure twist, slip onset at the rim, saturation at μN."""
+"""The engine-independent gel model (tacframe.sim.gel): pure shear, pure twist, slip onset at the
+rim, saturation at μN, the elastic coupling."""
 import numpy as np
 import pytest
 
 from tacframe import TactileFrame
 from tacframe.method.features import sensor_features
-from tacframe_pybullet import tactile_model as tm
+from tacframe.sim import gel as tm
 
 # Signatures hold for any parameters; these are a softer, less grippy gel than the defaults.
 G = tm.GelParams(shear_stiffness_n_per_mm=0.05, contact_radius_mm=2.0, friction=0.8)
