@@ -35,13 +35,13 @@ class PadLoad:
 
 def pad_load(frame: TactileFrame, contact_threshold_mm: float,
              max_displacement_mm: float) -> PadLoad:
-    """The normal load one pad carries (N), from its markers' forces where measured."""
-    mask = contact_mask(frame, contact_threshold_mm, max_displacement_mm)
-    load = None
+    """The normal load one pad carries (N), from its markers' forces where measured; else the
+    count of its markers in contact (-1 when the load is known: not computed, on the hot path)."""
     if frame.forces_n is not None:
         fz = np.where(frame.valid, frame.forces_n[:, 2], 0.0)
-        load = float(np.abs(np.nansum(fz)))
-    return PadLoad(load, int(mask.sum()))
+        return PadLoad(float(np.abs(np.nansum(fz))), -1)
+    mask = contact_mask(frame, contact_threshold_mm, max_displacement_mm)
+    return PadLoad(None, int(mask.sum()))
 
 
 def _short(frames: list[TactileFrame], grip: GripperState, force_n: float, fraction: float,

@@ -1,0 +1,45 @@
+"""The grasp and drop checks read each pad's load (or, without forces, its contact) and the
+gripper's measured force against the command."""
+import numpy as np
+
+
+from tacframe.interfaces import GripperState, TactileFrame
+from tacframe.method.grasp_monitor import DropDetector, grasp_problem, pad_load
+from tests.method.synth import frame
+
+TH = (0.02, 5.0)
+
+
+def loaded(load_n, sensor="s"):
+    f = frame(indent_mm=0.2, sensor=sensor)
+    forces = np.zeros((400, 3))
+    forces[:, 2] = load_n / 400
+    return TactileFrame(f.sensor_id, 0, 0.0, f.positions_mm, f.displacements_mm, f.valid,
+                        forces_n=forces)
+
+
+def grip(force_n):
+    return GripperState(30.0, force_n, 0.0)
+
+
+def test_a_pad_load_is_its_markers_normal_forces_or_its_contact():
+    assert abs(pad_load(loaded(6.0), *TH).load_n - 6.0) < 1e-9
+    untouched = frame(indent_mm=0.0)
+    assert pad_load(untouched, *TH).load_n is None and pad_load(untouched, *TH).contact_count == 0
+    assert pad_load(frame(indent_mm=0.2), *TH).contact_count == 400
+
+
+def test_the_grasp_check_names_what_falls_short():
+    assert grasp_problem([loaded(9.0), loaded(9.5)], grip(9.2), 10.0, 0.25, 0.7, TH) is None
+    why = grasp_problem([loaded(9.0), loaded(0.0, "right")], grip(4.5), 10.0, 0.25, 0.7, TH)
+    assert "tactile sensor 1 (right) carries 0.00 N of 10.00 N" in why
+    # both pads touch, but the gripper measures too little: a slanted contact alone passes
+    assert "the gripper measures 5.00 N" in grasp_problem([loaded(4.0), loaded(4.0)], grip(5.0),
+                                                         10.0, 0.25, 0.7, TH)
+
+
+def test_a_drop_is_declared_after_its_cycles_in_a_row_only():
+    d = DropDetector(0.25, 3, TH)
+    held, lost = [loaded(2.0), loaded(2.0)], [loaded(2.0), loaded(0.1)]
+    assert [d.update(f, grip(2.0), 2.0) for f in (lost, lost, held, lost, lost)] == [None] * 5
+    assert "carries 0.10 N" in d.update(lost, grip(1.0), 2.0)
