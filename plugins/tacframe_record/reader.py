@@ -20,9 +20,10 @@ def read(path: str) -> tuple[dict[str, list[dict]], bool]:
             try:
                 for record in StreamReader(f).records:
                     kind = type(record).__name__
-                    if kind == "Channel":
-                        channels[record.id] = record.topic
-                    elif kind == "Message":
+                    if kind == "Channel":           # tacframe's own channels are JSON; the
+                        if record.message_encoding == "json":    # Foxglove views are not read
+                            channels[record.id] = record.topic
+                    elif kind == "Message" and record.channel_id in channels:
                         out[channels[record.channel_id]].append(json.loads(record.data))
                     elif kind == "Footer":
                         complete = True

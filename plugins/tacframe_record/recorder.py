@@ -9,6 +9,10 @@ CPU's caches warm: benchmarks/bench_record.py).
 Crash safety: messages go into uncompressed chunks of ``CHUNK_BYTES``, so a process killed with
 SIGKILL leaves every chunk finished by the last flush on disk, readable with the ``mcap`` stream
 reader. A kill loses at most the last ``FLUSH_CYCLES`` cycles (0.5 s at 30 Hz) and the summary.
+
+With the ``viz`` extra (foxglove-sdk) the recording also carries Foxglove's well-known messages,
+transforms, marker clouds, S1 arrows and logs (foxglove_scene.py), so that it opens in
+Foxglove's 3D panel; without it, the same recording without them.
 """
 from __future__ import annotations
 
@@ -19,7 +23,7 @@ import numpy as np
 
 import tacframe
 from mcap.writer import CompressionType, IndexType, Writer
-from tacframe_record import codec
+from tacframe_record import codec, foxglove_scene
 
 CHUNK_BYTES = 256 * 1024
 FLUSH_CYCLES = 15
@@ -58,6 +62,7 @@ class McapRecorder:
         self._closed = False
         self._refs: dict = {}
         self._queue: list[tuple[int, int, bytes | _FrameCopy]] = []   # channel, ns, data
+        self._scene: foxglove_scene.Scene | None = None
 
     def _channel(self, topic: str) -> int:
         cid = self._channels.get(topic)
@@ -73,6 +78,20 @@ class McapRecorder:
             self._channels[topic] = cid
         return cid
 
+    def _foxglove_channel(self, topic: str) -> int:
+        """A protobuf channel of one of Foxglove's well-known schemas (by the topic's family)."""
+        cid = self._channels.get(topic)
+        if cid is None:
+            family = "/" + topic.strip("/").split("/")[0]
+            sid = self._schemas.get(family)
+            if sid is None:
+                schema = foxglove_scene.Scene.schemas()[family].get_schema()
+                sid = self._w.register_schema(schema.name, schema.encoding, schema.data)
+                self._schemas[family] = sid
+            cid = self._w.register_channel(topic, "protobuf", sid)
+            self._channels[topic] = cid
+        return cid
+
     def _write(self, topic: str, t_s: float, payload: dict) -> None:
         self._queue.append((self._channel(topic), int(round(t_s * 1e9)), codec.dumps(payload)))
 
@@ -82,6 +101,8 @@ class McapRecorder:
         for cid, ns, data in self._queue:
             if type(data) is _FrameCopy:
                 data = codec.tactile_json(data.t_s, data, data.reference)
+            elif type(data) is not bytes:          # one of Foxglove's messages
+                data = data.encode()
             add(cid, ns, data, ns)
         self._queue.clear()
         self._f.flush()
@@ -90,6 +111,11 @@ class McapRecorder:
     def tacframe_episode_start(self, info: dict) -> None:
         t0 = time.perf_counter()
         self._write("/meta", 0.0, info)
+        if foxglove_scene.available():
+            tactile = (info.get("config") or {}).get("tactile") or {}
+            self._scene = foxglove_scene.Scene(
+                [(f"tactile.{role}", np.asarray(spec.get("R_HC") or np.eye(3), dtype=float))
+                 for role, spec in tactile.items()])
         self.encode_s += time.perf_counter() - t0
 
     @tacframe.hookimpl
@@ -129,6 +155,9 @@ class McapRecorder:
                                     "rotate_rpy_rad": codec.vec(ap.rotate_rpy_rad),
                                     "speed_m_s": ap.speed_m_s, "clamped": list(ap.clamped)}})
         self._write("/command", t, cmd)
+        if self._scene is not None:
+            for topic, msg in self._scene.cycle(record):
+                self._queue.append((self._foxglove_channel(topic), ns, msg))
         self._cycles += 1
         if self._cycles % FLUSH_CYCLES == 0:
             self._drain()
@@ -155,6 +184,9 @@ class McapRecorder:
     def tacframe_event(self, event: dict) -> None:
         t0 = time.perf_counter()
         self._write("/events", event["t_s"], event)
+        if self._scene is not None:
+            self._queue.append((self._foxglove_channel("/log"), int(round(event["t_s"] * 1e9)),
+                                self._scene.log(event)))
         self.encode_s += time.perf_counter() - t0
 
     @tacframe.hookimpl

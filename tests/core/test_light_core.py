@@ -30,7 +30,8 @@ def test_the_core_alone_runs_a_real_rig_config_and_names_the_missing_extras(tmp_
     listed = subprocess.run([str(py), "-m", "pip", "list", "--format=json"], capture_output=True,
                             text=True, timeout=120)
     names = {p["name"].lower() for p in json.loads(listed.stdout)}
-    assert "tacframe" in names and not names & {"pybullet", "matplotlib", "ray", "tqdm"}
+    assert "tacframe" in names and not names & {"pybullet", "matplotlib", "ray", "tqdm",
+                                                   "foxglove-sdk"}
 
     plugins = subprocess.run([str(tacframe), "plugins", "--json"], capture_output=True,
                              text=True, timeout=120, cwd=ROOT)

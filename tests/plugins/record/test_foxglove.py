@@ -1,0 +1,79 @@
+"""A recording opens in Foxglove's 3D panel: Foxglove's well-known channels (transforms, marker
+clouds, S1 arrows, logs) carry the SDK's schemas and decode to what the episode did."""
+import math
+
+import numpy as np
+import pytest
+
+from tacframe import config
+from tacframe.host import Host
+from tacframe.method.params import PHASE_PARAMS, TASK_PARAMS
+from tacframe.plugins import default_manager
+
+messages = pytest.importorskip("foxglove.messages", reason="the viz extra (foxglove-sdk)")
+descriptor_pb2 = pytest.importorskip("google.protobuf.descriptor_pb2", reason="protobuf")
+
+
+def _decoder(schema_data: bytes, name: str):
+    from google.protobuf import descriptor_pool, message_factory
+    pool = descriptor_pool.DescriptorPool()
+    for f in descriptor_pb2.FileDescriptorSet.FromString(schema_data).file:
+        pool.Add(f)
+    return message_factory.GetMessageClass(pool.FindMessageTypeByName(name))
+
+
+@pytest.fixture(scope="module")
+def recording(tmp_path_factory):
+    from mcap.reader import make_reader
+    m = default_manager()
+    path = tmp_path_factory.mktemp("fx") / "air.mcap"
+    cfg = config.load("examples/sim-air.yaml", m.registry, ["world.object=glue_bottle"],
+                      task_params=TASK_PARAMS, phase_params=PHASE_PARAMS)
+    result = Host(cfg, m, observers=m.observers_for({"record": str(path)}), quiet=True).run()
+    by_topic = {}
+    with open(path, "rb") as f:
+        for schema, channel, message in make_reader(f).iter_messages():
+            by_topic.setdefault(channel.topic, []).append((schema, channel, message))
+    return result, by_topic
+
+
+def test_the_well_known_channels_carry_the_sdk_schemas(recording):
+    result, by_topic = recording
+    expect = {"/tf": messages.FrameTransforms, "/markers/tactile.left": messages.PointCloud,
+              "/markers/tactile.right": messages.PointCloud, "/s1/tactile.left": messages.SceneUpdate,
+              "/log": messages.Log}
+    for topic, cls in expect.items():
+        schema, channel, _ = by_topic[topic][0]
+        sdk = cls.get_schema()
+        assert (schema.name, schema.encoding, channel.message_encoding) == \
+            (sdk.name, "protobuf", "protobuf")
+        assert schema.data == sdk.data
+    assert len(by_topic["/tf"]) == result["cycles"]
+
+
+def test_the_transforms_place_the_hand_the_pads_and_the_object(recording):
+    _, by_topic = recording
+    schema, _, message = by_topic["/tf"][-1]
+    tf = _decoder(schema.data, schema.name).FromString(message.data)
+    frames = {t.child_frame_id: t for t in tf.transforms}
+    assert set(frames) == {"hand", "tactile.left", "tactile.right", "object"}
+    assert frames["hand"].parent_frame_id == "world" and frames["object"].parent_frame_id == "hand"
+    left, right = frames["tactile.left"].translation, frames["tactile.right"].translation
+    # the pads face each other across the hand's y axis, the object's width apart (32 mm)
+    assert left.y > 0 > right.y and (left.y - right.y) * 1000 == pytest.approx(32, abs=3)
+    q = frames["object"].rotation
+    assert math.isclose(q.x ** 2 + q.y ** 2 + q.z ** 2 + q.w ** 2, 1.0, rel_tol=1e-6)
+
+
+def test_the_marker_cloud_has_every_marker_and_the_log_the_outcome(recording):
+    _, by_topic = recording
+    schema, _, message = by_topic["/markers/tactile.left"][-1]
+    cloud = _decoder(schema.data, schema.name).FromString(message.data)
+    assert cloud.frame_id == "tactile.left" and len(cloud.data) == 400 * cloud.point_stride
+    xyz = np.frombuffer(cloud.data, dtype=[("x", "<f4"), ("y", "<f4"), ("z", "<f4"),
+                                           ("rgba", "4u1")])
+    assert np.ptp(xyz["x"]) == pytest.approx(0.0228, abs=1e-3)     # 20 markers at 1.2 mm
+    schema, _, _ = by_topic["/log"][0]
+    Log = _decoder(schema.data, schema.name)
+    texts = [Log.FromString(m.data).message for _, _, m in by_topic["/log"]]
+    assert any(t.startswith("outcome: ") and "success" in t for t in texts)
