@@ -74,3 +74,22 @@ def matrix_from_rotvec(v: np.ndarray) -> np.ndarray:
     k = np.asarray(v, dtype=float) / angle
     K = np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]])
     return np.eye(3) + math.sin(angle) * K + (1.0 - math.cos(angle)) * (K @ K)
+
+
+def quaternion_xyzw(R: np.ndarray) -> list[float]:
+    """A rotation matrix as a unit quaternion [x, y, z, w] (PyBullet's and Foxglove's order),
+    from the trace, or from the largest diagonal element near a half turn."""
+    m = R
+    w = math.sqrt(max(0.0, 1.0 + m[0, 0] + m[1, 1] + m[2, 2])) / 2.0
+    if w > 1e-6:
+        return [(m[2, 1] - m[1, 2]) / (4 * w), (m[0, 2] - m[2, 0]) / (4 * w),
+                (m[1, 0] - m[0, 1]) / (4 * w), w]
+    i = int(np.argmax(np.diag(m)))
+    j, k = (i + 1) % 3, (i + 2) % 3
+    s = math.sqrt(max(0.0, 1.0 + m[i, i] - m[j, j] - m[k, k])) * 2.0
+    q = [0.0, 0.0, 0.0, 0.0]
+    q[i] = s / 4.0
+    q[j] = (m[j, i] + m[i, j]) / s
+    q[k] = (m[k, i] + m[i, k]) / s
+    q[3] = (m[k, j] - m[j, k]) / s
+    return q

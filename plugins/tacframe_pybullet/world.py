@@ -33,7 +33,7 @@ import pybullet as pb
 import pybullet_data
 
 from tacframe.errors import ConfigError, DriverError, ObjectRefused
-from tacframe.geometry import rot_y
+from tacframe.geometry import quaternion_xyzw, rot_y
 from tacframe_pybullet import disturbances, grasp, objects, obstacles
 
 PAD_HALF_M = (0.012, 0.004, 0.012)     # x (along the object), y (thickness), z
@@ -56,20 +56,7 @@ R_HC = {LEFT: np.array([[1.0, 0, 0], [0, 0, -1], [0, 1, 0]]),
 
 def quat(R: np.ndarray) -> list[float]:
     """Rotation matrix -> PyBullet quaternion [x, y, z, w]."""
-    m = R
-    w = math.sqrt(max(0.0, 1.0 + m[0, 0] + m[1, 1] + m[2, 2])) / 2.0
-    if w > 1e-6:
-        return [(m[2, 1] - m[1, 2]) / (4 * w), (m[0, 2] - m[2, 0]) / (4 * w),
-                (m[1, 0] - m[0, 1]) / (4 * w), w]
-    i = int(np.argmax(np.diag(m)))
-    j, k = (i + 1) % 3, (i + 2) % 3
-    s = math.sqrt(max(0.0, 1.0 + m[i, i] - m[j, j] - m[k, k])) * 2.0
-    q = [0.0, 0.0, 0.0, 0.0]
-    q[i] = s / 4.0
-    q[j] = (m[j, i] + m[i, j]) / s
-    q[k] = (m[k, i] + m[i, k]) / s
-    q[3] = (m[k, j] - m[j, k]) / s
-    return q
+    return quaternion_xyzw(R)
 
 
 def matrix(q) -> np.ndarray:

@@ -22,6 +22,8 @@ import math
 
 import numpy as np
 
+from tacframe.geometry import quaternion_xyzw
+
 FULL_SCALE_MM = 0.3          # a marker displaced this far in its face is drawn full red
 ARROW_PER_MM = 0.05          # an S1 of 1 mm draws a 50 mm arrow (the patch is 24 mm across)
 
@@ -35,19 +37,9 @@ def available() -> bool:
 
 
 def _quat(R: np.ndarray):
-    """A rotation matrix as Foxglove's quaternion (w, x, y, z from the trace)."""
     from foxglove.messages import Quaternion
-    m = np.asarray(R, dtype=float)
-    w = math.sqrt(max(0.0, 1.0 + m[0, 0] + m[1, 1] + m[2, 2])) / 2.0
-    if w > 1e-6:
-        return Quaternion(x=(m[2, 1] - m[1, 2]) / (4 * w), y=(m[0, 2] - m[2, 0]) / (4 * w),
-                          z=(m[1, 0] - m[0, 1]) / (4 * w), w=w)
-    i = int(np.argmax(np.diag(m)))
-    j, k = (i + 1) % 3, (i + 2) % 3
-    s = math.sqrt(max(0.0, 1.0 + m[i, i] - m[j, j] - m[k, k])) * 2.0
-    q = [0.0, 0.0, 0.0]
-    q[i], q[j], q[k] = s / 4.0, (m[j, i] + m[i, j]) / s, (m[k, i] + m[i, k]) / s
-    return Quaternion(x=q[0], y=q[1], z=q[2], w=(m[k, j] - m[j, k]) / s)
+    x, y, z, w = quaternion_xyzw(np.asarray(R, dtype=float))
+    return Quaternion(x=x, y=y, z=z, w=w)
 
 
 def _stamp(t_s: float):
