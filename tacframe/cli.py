@@ -35,6 +35,9 @@ def build_parser(manager) -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=0, help="seed for simulation and noise (default 0)")
     p.add_argument("--json", action="store_true", help="print exactly one JSON object on stdout")
     p.add_argument("--record", metavar="PATH", help="record the episode (needs a recorder plugin)")
+    p.add_argument("--live", nargs="?", type=int, const=8765, default=None, metavar="PORT",
+                   help="serve the episode live to Foxglove over WebSocket (extra [viz]; "
+                        "port 8765 by default)")
     p.add_argument("--quiet", action="store_true", help="no progress on stderr")
     p.set_defaults(func=cmd_run)
 
@@ -104,7 +107,7 @@ def cmd_plugins(args, manager) -> int:
 def cmd_run(args, manager) -> int:
     from tacframe.host import Host
     cfg = _load(args, manager, RUN_REQUIRES)
-    options = {"record": args.record, "config": cfg}
+    options = {"record": args.record, "live": args.live, "config": cfg}
     observers = manager.observers_for(options)
     if args.record and not observers:
         raise UsageError("--record needs a recorder plugin; none is installed")

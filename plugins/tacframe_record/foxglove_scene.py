@@ -48,6 +48,14 @@ def _stamp(t_s: float):
     return Timestamp(sec, int(round((t_s - sec) * 1e9)) % 1_000_000_000)
 
 
+def roles_of(info: dict) -> list[tuple[str, np.ndarray]]:
+    """The tactile roles of an episode's config (``info`` as the host starts it), in the host's
+    order, each with its R_HC (identity where the config gives none)."""
+    tactile = (info.get("config") or {}).get("tactile") or {}
+    return [(f"tactile.{role}", np.asarray(spec.get("R_HC") or np.eye(3), dtype=float))
+            for role, spec in tactile.items()]
+
+
 class Scene:
     """Builds one cycle's messages. ``roles``: the tactile roles in the host's order, with their
     R_HC (identity where the config gives none)."""

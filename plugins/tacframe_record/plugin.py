@@ -13,12 +13,17 @@ TACFRAME_PLUGIN_API = 1
 @tacframe.hookimpl
 def tacframe_observers(options):
     """``record``: an MCAP path. ``plot``: a PNG to draw when the episode ends (from the
-    recording, or from a temporary one that is removed afterwards)."""
-    path, png = options.get("record"), options.get("plot")
-    if not path and not png:
-        return []
-    from tacframe_record.recorder import McapRecorder, PlottingRecorder
-    return [PlottingRecorder(path, png) if png else McapRecorder(path)]
+    recording, or from a temporary one that is removed afterwards). ``live``: a port for
+    Foxglove's WebSocket server (live.py)."""
+    path, png, live = options.get("record"), options.get("plot"), options.get("live")
+    out = []
+    if path or png:
+        from tacframe_record.recorder import McapRecorder, PlottingRecorder
+        out.append(PlottingRecorder(path, png) if png else McapRecorder(path))
+    if live is not None:
+        from tacframe_record.live import LiveView
+        out.append(LiveView(live))
+    return out
 
 
 def _plot_args(p):

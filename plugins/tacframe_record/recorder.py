@@ -112,10 +112,7 @@ class McapRecorder:
         t0 = time.perf_counter()
         self._write("/meta", 0.0, info)
         if foxglove_scene.available():
-            tactile = (info.get("config") or {}).get("tactile") or {}
-            self._scene = foxglove_scene.Scene(
-                [(f"tactile.{role}", np.asarray(spec.get("R_HC") or np.eye(3), dtype=float))
-                 for role, spec in tactile.items()])
+            self._scene = foxglove_scene.Scene(foxglove_scene.roles_of(info))
         self.encode_s += time.perf_counter() - t0
 
     @tacframe.hookimpl

@@ -77,3 +77,60 @@ def test_the_marker_cloud_has_every_marker_and_the_log_the_outcome(recording):
     Log = _decoder(schema.data, schema.name)
     texts = [Log.FromString(m.data).message for _, _, m in by_topic["/log"]]
     assert any(t.startswith("outcome: ") and "success" in t for t in texts)
+
+
+@pytest.mark.slow
+def test_live_serves_the_transforms_to_a_websocket_client(tmp_path):
+    """`tacframe run --live PORT` in a subprocess; a client speaking Foxglove's WebSocket
+    protocol subscribes to /tf and receives FrameTransforms with the hand in them."""
+    import asyncio
+    import json
+    import socket
+    import struct
+    import subprocess
+    import sys
+    websockets = pytest.importorskip("websockets", reason="the test extra (websockets)")
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    # A long episode (a target it cannot reach), so that the client has time to connect.
+    proc = subprocess.Popen([sys.executable, "-m", "tacframe", "run", "examples/sim-air.yaml",
+                             "--live", str(port), "--set", "task.target_deg=170",
+                             "--set", "task.stall_window_s=60", "--set", "task.budget_s=60"],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+
+    async def first_transforms():
+        for _ in range(200):                      # the server starts with the episode
+            try:
+                ws = await websockets.connect(f"ws://127.0.0.1:{port}",
+                                              subprotocols=["foxglove.sdk.v1",
+                                                            "foxglove.websocket.v1"])
+                break
+            except OSError:
+                await asyncio.sleep(0.05)
+        else:
+            raise AssertionError("no server on the port")
+        async with ws:
+            channel = None
+            while True:
+                msg = await asyncio.wait_for(ws.recv(), 30)
+                if isinstance(msg, str):
+                    data = json.loads(msg)
+                    if data.get("op") == "advertise" and channel is None:
+                        tf = [c for c in data["channels"] if c["topic"] == "/tf"]
+                        if tf:
+                            channel = tf[0]
+                            await ws.send(json.dumps({"op": "subscribe", "subscriptions": [
+                                {"id": 7, "channelId": channel["id"]}]}))
+                elif msg[0] == 1:                  # message data: op, subscription, time, payload
+                    sub = struct.unpack_from("<I", msg, 1)[0]
+                    return channel, sub, msg[13:]
+    try:
+        channel, sub, payload = asyncio.run(first_transforms())
+    finally:
+        proc.terminate()
+        proc.wait(timeout=30)
+    assert sub == 7 and channel["schemaName"] == "foxglove.FrameTransforms"
+    FrameTransforms = _decoder(messages.FrameTransforms.get_schema().data, "foxglove.FrameTransforms")
+    frames = {t.child_frame_id for t in FrameTransforms.FromString(payload).transforms}
+    assert {"hand", "object", "tactile.left", "tactile.right"} <= frames
