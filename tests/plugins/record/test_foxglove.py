@@ -34,11 +34,11 @@ def recording(tmp_path_factory):
     with open(path, "rb") as f:
         for schema, channel, message in make_reader(f).iter_messages():
             by_topic.setdefault(channel.topic, []).append((schema, channel, message))
-    return result, by_topic
+    return result, by_topic, str(path)
 
 
 def test_the_well_known_channels_carry_the_sdk_schemas(recording):
-    result, by_topic = recording
+    result, by_topic, _ = recording
     expect = {"/tf": messages.FrameTransforms, "/markers/tactile.left": messages.PointCloud,
               "/markers/tactile.right": messages.PointCloud, "/s1/tactile.left": messages.SceneUpdate,
               "/log": messages.Log}
@@ -52,7 +52,7 @@ def test_the_well_known_channels_carry_the_sdk_schemas(recording):
 
 
 def test_the_transforms_place_the_hand_the_pads_and_the_object(recording):
-    _, by_topic = recording
+    _, by_topic, _ = recording
     schema, _, message = by_topic["/tf"][-1]
     tf = _decoder(schema.data, schema.name).FromString(message.data)
     frames = {t.child_frame_id: t for t in tf.transforms}
@@ -66,7 +66,7 @@ def test_the_transforms_place_the_hand_the_pads_and_the_object(recording):
 
 
 def test_the_marker_cloud_has_every_marker_and_the_log_the_outcome(recording):
-    _, by_topic = recording
+    _, by_topic, _ = recording
     schema, _, message = by_topic["/markers/tactile.left"][-1]
     cloud = _decoder(schema.data, schema.name).FromString(message.data)
     assert cloud.frame_id == "tactile.left" and len(cloud.data) == 400 * cloud.point_stride
@@ -134,3 +134,26 @@ def test_live_serves_the_transforms_to_a_websocket_client(tmp_path):
     FrameTransforms = _decoder(messages.FrameTransforms.get_schema().data, "foxglove.FrameTransforms")
     frames = {t.child_frame_id for t in FrameTransforms.FromString(payload).transforms}
     assert {"hand", "object", "tactile.left", "tactile.right"} <= frames
+
+
+def test_the_shipped_layout_is_the_sdks_and_plots_what_a_recording_has(recording):
+    import json
+    from pathlib import Path
+    from tacframe_record.foxglove_layout import build
+    from tacframe_record.reader import read
+    shipped = Path(__file__).resolve().parents[3] / "examples" / "foxglove-layout.json"
+    assert shipped.read_text().strip() == build().to_json()
+    layout = json.loads(shipped.read_text())
+
+    def panels(node):
+        if node.get("type") == "panel":
+            yield node
+        for item in node.get("items", []):
+            yield from panels(item["content"])
+    found = list(panels(layout["content"]))
+    assert {"ThreeDee", "Plot", "Log"} <= {p["panelType"] for p in found}
+    paths = [s["value"] for p in found if p["panelType"] == "Plot" for s in p["config"]["paths"]]
+    topics, _ = read(recording[2])
+    for path in paths:
+        topic, field = path.rsplit(".", 1)
+        assert any(field in m for m in topics[topic]), path
