@@ -201,10 +201,6 @@ def run(args) -> int:
             index += 1
     out = Path(args.out)
     _plan_plots(jobs, out, args.plots)
-    for j in jobs:
-        if "plot" in j:
-            j["plot"] = str(out / "episodes" / f"{j['scenario']}-{Path(j['label']).stem}-"
-                                               f"s{j['seed']}.png")
     records, interrupted, wall = _execute(jobs, args.workers, args.ray)
     held_out = [n for n, lib in libraries.items() if lib["held_out"]]
     header = (f"object bench: {len(records)} episodes, libraries {', '.join(libraries)}"
