@@ -259,8 +259,9 @@ def _execute_ray(jobs, workers, address, progress) -> list[dict]:
     except ImportError:
         raise UsageError("--ray needs the ray package: pip install 'tacframe[cluster]'") from None
     if address == "local":
-        ray.init(num_cpus=workers, include_dashboard=False, ignore_reinit_error=True,
-                 log_to_driver=False)
+        # address="local": a new Ray of its own, never a cluster already running on the machine
+        ray.init(address="local", num_cpus=workers, include_dashboard=False,
+                 ignore_reinit_error=True, log_to_driver=False)
     else:
         ray.init(address=address, ignore_reinit_error=True, log_to_driver=False)
     task = ray.remote(_ray_episode)
@@ -287,9 +288,9 @@ def _plan_plots(jobs: list[dict], out: Path, plots: bool) -> None:
     if not plots:
         return
     (out / "episodes").mkdir(exist_ok=True)
-    for j in jobs:
-        j["plot"] = str(out / "episodes" / f"{j['scenario']}-{j['object']}-{j['group']}-"
-                                          f"s{j['seed']}.png")
+    for j in jobs:      # the object bench's objects by their file's stem
+        name = Path(j.get("label", j["object"])).stem
+        j["plot"] = str(out / "episodes" / f"{j['scenario']}-{name}-{j['group']}-s{j['seed']}.png")
 
 
 def _check(groups, *counts):
