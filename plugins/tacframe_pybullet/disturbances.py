@@ -1,118 +1,26 @@
-"""External loads on the object: constant, sinusoidal, impulse, random, and a cable.
-
-A cable is a spring-damper from an attachment point on the object to an anchor in the world,
-slack below its rest length.
-"""
+"""The disturbances (tacframe.sim.disturbances) applied to the object in PyBullet."""
 from __future__ import annotations
-
-import math
-from dataclasses import dataclass
 
 import numpy as np
 import pybullet as pb
 
-from tacframe_pybullet.spec import choice, mapping, number, only, vec3
-
-# About the pull of 30 cm of USB cable hanging from the plug (~0.1-0.2 N), plus damping, to an
-# anchor on the table behind the plug.
-CHARGER_CABLE = {"type": "cable", "anchor_m": [-0.25, 0.0, 0.0], "attach_m": [-0.03, 0, 0],
-                 "stiffness_n_m": 2.0, "damping_n_s_m": 0.2, "rest_length_m": 0.30}
-
-
-@dataclass
-class Disturbance:
-    kind: str
-    force_n: np.ndarray
-    torque_nm: np.ndarray
-    start_s: float
-    duration_s: float
-    frequency_hz: float
-    std_n: float
-    anchor_m: np.ndarray | None = None
-    stiffness_n_m: float = 0.0
-    damping_n_s_m: float = 0.0
-    rest_length_m: float = 0.0
-    attach_m: np.ndarray | None = None
-
-
-
-# The keys each type takes besides type, start_s and duration_s (docs/simulation.md: disturbances). An
-# impulse is a constant load over a short duration_s; random adds N(0, std_n²) per axis and step
-# to force_n; a cable is slack below rest_length_m.
-TYPE_KEYS = {"constant": ("force_n", "torque_nm"), "impulse": ("force_n", "torque_nm"),
-             "sine": ("force_n", "torque_nm", "frequency_hz"), "random": ("force_n", "std_n"),
-             "cable": ("anchor_m", "attach_m", "stiffness_n_m", "damping_n_s_m",
-                       "rest_length_m")}
-
-
-def parse(items, prefix: str = "world.disturbances") -> list[Disturbance]:
-    """The disturbances of a config, checked; a ConfigError names the first bad key."""
-    out = []
-    zero = [0.0, 0.0, 0.0]
-    for i, d in enumerate(items or []):
-        key = f"{prefix}.{i}"
-        mapping(d, key, "a disturbance")
-        kind = choice(d.get("type"), tuple(TYPE_KEYS), f"{key}.type", "type")
-        only(d, ("type", "start_s", "duration_s", *TYPE_KEYS[kind]), key, f"a {kind} disturbance")
-        vec = lambda name, default=zero: np.array(vec3(d.get(name, default), f"{key}.{name}"))
-        num = lambda name, default=0.0, **kw: number(d.get(name, default), f"{key}.{name}", **kw)
-        out.append(Disturbance(
-            kind, vec("force_n"), vec("torque_nm"), num("start_s"),
-            num("duration_s", math.inf, nonnegative=True), num("frequency_hz", 1.0),
-            num("std_n", nonnegative=True),
-            vec("anchor_m", None) if kind == "cable" else None,
-            num("stiffness_n_m", nonnegative=True), num("damping_n_s_m", nonnegative=True),
-            num("rest_length_m", nonnegative=True), vec("attach_m")))
-    return out
-
-
-def check(items) -> None:
-    """The ``world.disturbances`` parameter's check."""
-    parse(items)
-
-
-def _constant(d, world, t, pos, q):
-    return d.force_n, d.torque_nm, pos
-
-
-def _sine(d, world, t, pos, q):
-    s = math.sin(2 * math.pi * d.frequency_hz * (t - d.start_s))
-    return d.force_n * s, d.torque_nm * s, pos
-
-
-def _random(d, world, t, pos, q):
-    return d.force_n + world.rng.normal(0.0, d.std_n, 3), _ZERO, pos
-
-
-def _cable(d, world, t, pos, q):
-    """A spring-damper from the attachment on the object to the anchor, slack below rest."""
-    R = np.array(pb.getMatrixFromQuaternion(q)).reshape(3, 3)
-    at = pos + R @ (world.R_KO.T @ d.attach_m)
-    v, w = pb.getBaseVelocity(world.obj.body, physicsClientId=world.client)
-    vel = np.array(v) + np.cross(np.array(w), at - pos)
-    span = d.anchor_m - at
-    dist = float(np.linalg.norm(span))
-    if dist <= d.rest_length_m:
-        return _ZERO, _ZERO, at
-    u = span / dist
-    return u * (d.stiffness_n_m * (dist - d.rest_length_m) - d.damping_n_s_m * (vel @ u)), _ZERO, at
-
-
-_ZERO = np.zeros(3)
-# Per type: (disturbance, world, t, object position, orientation) -> (force, torque, where).
-LOADS = {"constant": _constant, "impulse": _constant, "sine": _sine, "random": _random,
-         "cable": _cable}
+from tacframe.sim.disturbances import (CHARGER_CABLE, BodyState, Disturbance,  # noqa: F401
+                                       check, load, parse)
 
 
 def apply(world, items: list[Disturbance]) -> None:
     """Apply every active disturbance to the object for this physics step."""
     c, t = world.client, world.time_s
     pos, q = pb.getBasePositionAndOrientation(world.obj.body, physicsClientId=c)
-    pos = np.array(pos)
+    state = None
     for d in items:
-        if t < d.start_s or t > d.start_s + d.duration_s:
+        if not d.active(t):
             continue
-        f, tq, at = LOADS[d.kind](d, world, t, pos, q)
+        if state is None:
+            v, w = pb.getBaseVelocity(world.obj.body, physicsClientId=c)
+            state = BodyState(np.array(pos), np.array(pb.getMatrixFromQuaternion(q)).reshape(3, 3),
+                              np.array(v), np.array(w), world.R_KO)
+        f, tq, at = load(d, t, world.rng, state)
         if np.any(f):
             pb.applyExternalForce(world.obj.body, -1, f.tolist(), at.tolist(), pb.WORLD_FRAME,
                                   physicsClientId=c)

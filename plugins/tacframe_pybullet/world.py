@@ -34,6 +34,7 @@ import pybullet_data
 
 from tacframe.errors import ConfigError, DriverError, ObjectRefused
 from tacframe.geometry import quaternion_xyzw, rot_y
+from tacframe.sim import objects as sim_objects
 from tacframe_pybullet import disturbances, grasp, objects, obstacles
 
 PAD_HALF_M = (0.012, 0.004, 0.012)     # x (along the object), y (thickness), z
@@ -44,9 +45,6 @@ PAD_FRICTION = 1.0
 # scales it by the object's friction.
 PAD_SPIN_M = 0.003
 LEFT, RIGHT = 0, 1                      # link indices of the pads (left at +y, right at -y)
-# World parameters that change a built-in object's model (their defaults change nothing).
-BUILTIN_ONLY = ("object_size_scale", "object_mass_scale", "object_friction_scale",
-                "object_stiffness_scale", "object_com_shift_fraction")
 FINGER_COUPLING_MAX_N = 1000.0          # what the finger linkage bears along the closing axis
 
 # Sensor frame C of each pad in the hand frame: x_C = x_H, z_C toward the object, y_C = z_C × x_C.
@@ -237,12 +235,7 @@ class PyBulletWorld:
             self.obj = objects.spawn_builtin(c, spec, [0, 0, 1.0], [0, 0, 0, 1], self.com_shift_K)
             self.R_KO = np.eye(3)   # object (base link) frame O -> canonical K (long x, small y)
         elif name.endswith(".urdf"):
-            from tacframe.params import default_of
-            from tacframe_pybullet.plugin import WORLD_PARAMS
-            for key in BUILTIN_ONLY:
-                if self.p[key] != default_of(WORLD_PARAMS, key):
-                    raise ConfigError(f"{key} applies to the built-in objects only; a URDF "
-                                      f"object carries its own", key=f"world.{key}")
+            sim_objects.check_file_object(self.p)
             self.com_shift_K = np.zeros(3)
             self.obj = objects.spawn_urdf(
                 c, name, [0, 0, 1.0], [0, 0, 0, 1], scale=self.p["object_scale"],

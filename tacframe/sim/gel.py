@@ -45,7 +45,7 @@ class GelParams:
     rows: int = 20
     cols: int = 20
     pitch_mm: float = 1.2
-    # The driver's defaults (plugin.py TACTILE_PARAMS), documented in docs/tactile-model.md.
+    # The drivers' defaults (tacframe.sim.params TACTILE_PARAMS), in docs/tactile-model.md.
     normal_stiffness_n_per_mm: float = 0.1     # k_n per marker
     shear_stiffness_n_per_mm: float = 0.1      # k_t per marker
     contact_radius_mm: float = 3.0             # a0: patch growth at 1 N

@@ -153,3 +153,20 @@ SHAPES = {"box": _box, "cylinder_x": _prism, "ellipsoid": _ellipsoid, "stapler":
 def parts(spec: ObjectSpec) -> list[Part]:
     """The collision shape of a built-in object, in its frame O."""
     return SHAPES[spec.shape](spec)
+
+
+# World parameters that change a built-in object's model (their defaults change nothing).
+BUILTIN_ONLY = ("object_size_scale", "object_mass_scale", "object_friction_scale",
+                "object_stiffness_scale", "object_com_shift_fraction")
+
+
+def check_file_object(params: dict) -> None:
+    """A URDF object carries its own size, mass and friction: a ConfigError if ``params`` sets
+    one of the built-ins' model parameters for it."""
+    from tacframe.errors import ConfigError
+    from tacframe.params import default_of
+    from tacframe.sim.params import OBJECT_PARAMS
+    for key in BUILTIN_ONLY:
+        if params[key] != default_of(OBJECT_PARAMS, key):
+            raise ConfigError(f"{key} applies to the built-in objects only; a URDF object "
+                              f"carries its own", key=f"world.{key}")

@@ -11,7 +11,7 @@ import pytest
 
 from tacframe.geometry import rotvec_from_matrix
 from tacframe.method.features import hand_features, sensor_features
-from tacframe_pybullet.disturbances import Disturbance
+from tacframe.sim.disturbances import Disturbance
 from tacframe_pybullet.world import R_HC
 
 OBJECTS = ["board_eraser", "glue_bottle", "glue_stick", "mouse", "stapler"]

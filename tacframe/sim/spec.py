@@ -1,4 +1,4 @@
-"""Checks for the world's list parameters (obstacles, disturbances), without PyBullet: each
+"""Checks for the simulated world's list parameters (obstacles, disturbances), engine-free: each
 raises a ConfigError naming the dotted key, so ``tacframe check`` reports the file's line."""
 from __future__ import annotations
 
