@@ -5,79 +5,20 @@ differ in what makes the hand follow: a constraint to the world, or a Panda's jo
 """
 from __future__ import annotations
 
-import math
 import os
 
 import numpy as np
 import pybullet as pb
 
-from tacframe import ArmPose
 from tacframe.errors import ConfigError
-from tacframe.geometry import matrix_from_rotvec, norm, rotvec_from_matrix, rpy_world
+from tacframe.sim.base import TrackingArm
 from tacframe_pybullet.drivers import _world
 from tacframe_pybullet.world import quat
 
 
-class _TrackingArm:
-    """An arm whose commanded hand pose moves toward a goal at the commanded speeds, one physics
-    step at a time; subclasses make the hand follow that pose (``_follow``)."""
-
+class _TrackingArm(TrackingArm):
     def __init__(self, params: dict, ctx):
-        self.world = _world(ctx, ctx.role)
-        self.max_ang_rad_s = math.radians(params["max_angular_speed_deg_s"])
-        self.max_speed_m_s = params["max_speed_m_s"]
-        self.speed_m_s = 0.0
-
-    def open(self) -> None:
-        pos, R = self.world.hand_pose0
-        self.pos, self.R = pos.copy(), R.copy()             # the commanded pose, now
-        self.goal_pos, self.goal_R = pos.copy(), R.copy()
-        self._at_goal = True
-        self.world.add_step_hook(self._step)
-
-    def close(self) -> None:
-        self.world.remove_step_hook(self._step)     # the hand stays at its last commanded pose
-
-    def _step(self, dt: float) -> None:
-        if self._at_goal:
-            return
-        moved = False
-        step = self.goal_pos - self.pos
-        dist = norm(step)
-        if dist > 0:
-            lim = self.speed_m_s * dt
-            self.pos = self.goal_pos.copy() if dist <= lim else self.pos + step * (lim / dist)
-            moved = True
-        rel = rotvec_from_matrix(self.goal_R @ self.R.T)
-        ang = norm(rel)
-        if ang > 0:
-            lim = self.max_ang_rad_s * dt
-            self.R = self.goal_R.copy() if ang <= lim else matrix_from_rotvec(rel * (lim / ang)) @ self.R
-            moved = True
-        if moved:
-            self._follow(self.pos, self.R)
-        else:
-            self._at_goal = True
-
-    def _follow(self, pos: np.ndarray, R: np.ndarray) -> None:  # pragma: no cover - abstract
-        raise NotImplementedError
-
-    def pose(self) -> ArmPose:
-        pos, R = self.world.hand_pose()
-        return ArmPose(pos, R, self.world.time_s)
-
-    def translate(self, delta_m: np.ndarray, speed_m_s: float) -> None:
-        self.goal_pos = self.goal_pos + np.asarray(delta_m, dtype=float)
-        self.speed_m_s = min(abs(float(speed_m_s)), self.max_speed_m_s)
-        self._at_goal = False
-
-    def rotate(self, rpy_rad: np.ndarray) -> None:
-        self.goal_R = rpy_world(np.asarray(rpy_rad, dtype=float)) @ self.goal_R
-        self._at_goal = False
-
-    def stop(self) -> None:
-        self.goal_pos, self.goal_R = self.pos.copy(), self.R.copy()
-        self._at_goal = True
+        super().__init__(params, ctx, _world(ctx, ctx.role))
 
 
 class FloatingArm(_TrackingArm):

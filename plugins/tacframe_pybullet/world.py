@@ -20,36 +20,23 @@ Physics parameters and why (``docs/simulation.md`` has the full table):
   mouse) has no torsional grip at all.
 - **table**: PyBullet's plane, μ = 0.6 (laminate).
 
-The hand frame H has its origin at the grasp centre between the pads; the fingers close along
-H's y axis (the pivot axis), x is along the object's long axis at the start and z is "up" at the
-start. The palm carries no collision shape: it is not an obstacle in these scenes.
+The hand and its frames are tacframe.sim.hand's, as in every engine.
 """
 from __future__ import annotations
-
-import math
 
 import numpy as np
 import pybullet as pb
 import pybullet_data
 
 from tacframe.errors import ConfigError, DriverError, ObjectRefused
-from tacframe.geometry import quaternion_xyzw, rot_y
+from tacframe.geometry import quaternion_xyzw
 from tacframe.sim import objects as sim_objects
+from tacframe.sim.base import SimWorld
+from tacframe.sim.hand import (LEFT, PAD_FRICTION, PAD_HALF_M, PAD_SPIN_M, R_HC,  # noqa: F401
+                               RIGHT)
 from tacframe_pybullet import disturbances, grasp, objects, obstacles
 
-PAD_HALF_M = (0.012, 0.004, 0.012)     # x (along the object), y (thickness), z
-PAD_FRICTION = 1.0
-# Torsional friction of the gel patch around each contact point, as a length: (2/3) a for a
-# uniformly loaded patch of radius a = 4.5 mm (the soft gel conforming to a curved surface at a
-# few newtons; the tactile model's contact_radius_mm grows the patch to the same size). Bullet
-# scales it by the object's friction.
-PAD_SPIN_M = 0.003
-LEFT, RIGHT = 0, 1                      # link indices of the pads (left at +y, right at -y)
 FINGER_COUPLING_MAX_N = 1000.0          # what the finger linkage bears along the closing axis
-
-# Sensor frame C of each pad in the hand frame: x_C = x_H, z_C toward the object, y_C = z_C × x_C.
-R_HC = {LEFT: np.array([[1.0, 0, 0], [0, 0, -1], [0, 1, 0]]),
-        RIGHT: np.array([[1.0, 0, 0], [0, 0, 1], [0, -1, 0]])}
 
 
 def quat(R: np.ndarray) -> list[float]:
@@ -61,33 +48,12 @@ def matrix(q) -> np.ndarray:
     return np.array(pb.getMatrixFromQuaternion(q)).reshape(3, 3)
 
 
-class PyBulletWorld:
+class PyBulletWorld(SimWorld):
     """The shared resource of the PyBullet plugin (kind ``world``, name ``pybullet``)."""
 
     def __init__(self, params: dict, ctx) -> None:
-        self.p = params
-        self.seed = int(ctx.seed)
-        self.rng = np.random.default_rng(self.seed)
-        self.time_s = 0.0
-        self.dt = float(params["time_step_s"])
-        task = (ctx.config or {}).get("task") or {}
-        first = (task.get("phases") or [task])[0] if isinstance(task, dict) else {}
-        scenario = params["scenario"]
-        if scenario == "auto":
-            scenario = (first or {}).get("scenario") or task.get("scenario") or "air"
-        self.scenario = scenario
-        # The grip's safe range (safety.grip_force_n), for the feasibility check.
-        from tacframe.config import SAFETY_PARAMS
-        from tacframe.params import default_of
-        safety = (ctx.config or {}).get("safety") or {}
-        self.force_range_n = safety.get("grip_force_n") or default_of(SAFETY_PARAMS,
-                                                                         "grip_force_n")
-        self.grasp_plan = None
+        super().__init__(params, ctx)
         self.client: int | None = None
-        self._step_hooks: list = []       # called before every physics step
-        self._samplers: list = []         # called after every physics step, sample when due
-        self.last_picture: str | None = None
-        self.steps = 0
 
     # -- lifecycle -------------------------------------------------------------------------
     def open(self) -> None:
@@ -123,32 +89,9 @@ class PyBulletWorld:
         self.client = None
 
     # -- time ------------------------------------------------------------------------------
-    def advance(self, dt_s: float) -> None:
-        n = max(1, int(round(dt_s / self.dt)))
-        c = self.client
-        for _ in range(n):
-            for hook in self._step_hooks:
-                hook(self.dt)
-            self._apply_disturbances()
-            pb.stepSimulation(physicsClientId=c)
-            self.steps += 1
-            self.time_s = self.steps * self.dt
-            for sampler in self._samplers:
-                sampler(self.time_s)
-
-    def add_step_hook(self, fn) -> None:
-        self._step_hooks.append(fn)
-
-    def add_sampler(self, fn) -> None:
-        self._samplers.append(fn)
-
-    def remove_sampler(self, fn) -> None:
-        if fn in self._samplers:
-            self._samplers.remove(fn)
-
-    def remove_step_hook(self, fn) -> None:
-        if fn in self._step_hooks:
-            self._step_hooks.remove(fn)
+    def _physics_step(self) -> None:
+        self._apply_disturbances()
+        pb.stepSimulation(physicsClientId=self.client)
 
     # -- building ----------------------------------------------------------------------------
     def _obstacles(self) -> None:
@@ -264,22 +207,6 @@ class PyBulletWorld:
         self.disturbances = disturbances.parse(items)
 
     # -- the initial grasp -------------------------------------------------------------------
-    def initial_layout(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(hand position, R_GH, R_HO) at the start, for the scenario. The grasp point is offset
-        from the centre of mass along the long axis by ``grasp_offset_fraction`` of the length,
-        so the longer, heavier side is toward +x_H; gravity then turns the object about +y_H."""
-        tilt = self.p["contact_tilt_deg"] if self.scenario == "contact" else self.p["air_tilt_deg"]
-        R_HO = rot_y(math.radians(-tilt)) @ self.R_KO     # R_HK R_KO: O is the base link's frame
-        return np.array([0.0, 0.0, 0.3]), np.eye(3), R_HO
-
-    def grasp_x_m(self, length_m: float) -> float:
-        """The grasp point along the long axis from the model's centre of mass (m): on the -x
-        side, which the tilt lowers; in contact with the long end down, on the +x side."""
-        offset = self.p["grasp_offset_fraction"] * length_m
-        if self.scenario == "contact" and self.p["contact_end"] == "long":
-            offset = -offset
-        return -offset
-
     def _grasp(self) -> None:
         c = self.client
         hand_pos, R_GH, R_HO = self.initial_layout()
