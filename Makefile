@@ -4,7 +4,7 @@ PYTHON ?= python3.11
 VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
-EXTRAS := test,sim,plot,bench,viz,camera,ur,cluster
+EXTRAS := test,sim,mujoco,plot,bench,viz,camera,ur,cluster
 
 .PHONY: run test venv clean
 

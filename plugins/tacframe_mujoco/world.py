@@ -1,0 +1,275 @@
+"""The simulated world on MuJoCo: a table, an object, the hand (scene.py has the model).
+
+Physics parameters and why (``docs/simulation.md``, MuJoCo, has the study):
+
+- **time step 1 ms**, implicit-fast integration, elliptic friction cones, ``impratio`` 10:
+  MuJoCo's soft contacts let a held object creep at a speed that falls as 1/impratio (a 60 g
+  box at 10 N: 0.44 mm/s at 1, 0.04 mm/s at 10).
+- **contact softness** ``solref`` (5 ms, 1): the contacts' time constant, at least two steps;
+  a held object sinks 0.16 mm into each pad at 10 N.
+
+The drivers' behaviour is tacframe.sim.base's; this is MuJoCo's side of it.
+"""
+from __future__ import annotations
+
+import os
+
+if not os.environ.get("DISPLAY"):
+    os.environ.setdefault("MUJOCO_GL", "egl")     # headless rendering for picture_path
+
+import mujoco  # noqa: E402
+import numpy as np  # noqa: E402
+
+from tacframe.errors import ConfigError, DriverError, ObjectRefused  # noqa: E402
+from tacframe.sim import disturbances, obstacles  # noqa: E402
+from tacframe.sim import objects as sim_objects  # noqa: E402
+from tacframe.sim.base import SimWorld  # noqa: E402
+from tacframe.sim.hand import LEFT, RIGHT  # noqa: E402
+from tacframe_mujoco import scene  # noqa: E402
+
+CLOSING_S = 0.25          # how long the pads take to close on the object
+
+
+class MuJoCoWorld(SimWorld):
+    """The shared resource of the MuJoCo plugin (kind ``world``, name ``mujoco``)."""
+
+    def __init__(self, params: dict, ctx) -> None:
+        super().__init__(params, ctx)
+        self.model = None
+        self.data = None
+        self.viewer = None
+
+    # -- lifecycle -------------------------------------------------------------------------
+    def open(self) -> None:
+        b = scene.Built(scene.new_spec(self.p))
+        frictions = scene.add_obstacles(b, obstacles.parse(self.p["obstacles"]))
+        scene.add_hand(b.spec, self.p["max_opening_mm"], [self.p["arm_time_constant_s"], 1.0])
+        self._object(b, frictions)
+        try:
+            self.model = b.spec.compile()
+        except ValueError as exc:
+            raise ConfigError(f"MuJoCo could not build the scene: {exc}", key="world") from None
+        self.data = mujoco.MjData(self.model)
+        m = self.model
+        self.body_object = m.body(scene.OBJECT).id
+        self.body_hand = m.body("hand").id
+        self.mocap = m.body_mocapid[m.body("hand_target").id]
+        hand_free = m.body_jntadr[self.body_hand]
+        self.hand_qpos = m.jnt_qposadr[hand_free]
+        self.hand_dof = m.jnt_dofadr[hand_free]
+        self.pad_bodies = {s: m.body(scene.PAD_NAMES[s]).id for s in (LEFT, RIGHT)}
+        self.pad_geoms = {s: m.geom(scene.PAD_NAMES[s]).id for s in (LEFT, RIGHT)}
+        self.pad_qpos = {s: m.joint(scene.PAD_NAMES[s]).qposadr[0] for s in (LEFT, RIGHT)}
+        self.pad_dof = {s: m.joint(scene.PAD_NAMES[s]).dofadr[0] for s in (LEFT, RIGHT)}
+        self.pad_act = {s: m.actuator(scene.PAD_NAMES[s]).id for s in (LEFT, RIGHT)}
+        self.object_geom_ids = {m.geom(g).id for g in b.object_geoms}
+        free = m.body_jntadr[self.body_object]
+        self.obj_qpos = m.jnt_qposadr[free]
+        self.obj_dof = m.jnt_dofadr[free]
+        items = list(self.p["disturbances"] or [])
+        if self.spec is not None and self.spec.name == "charger" and self.p["charger_cable"]:
+            items.append(disturbances.CHARGER_CABLE)
+        self.disturbances = disturbances.parse(items)
+        self._grasp()
+        if self.p["gui"]:
+            from mujoco import viewer
+            try:
+                self.viewer = viewer.launch_passive(self.model, self.data)
+            except Exception as exc:
+                raise DriverError(f"mujoco: could not open the viewer (needs a display): "
+                                  f"{exc}") from None
+
+    def close(self) -> None:
+        if self.data is None:
+            return
+        if self.p["picture_path"]:
+            try:
+                from tacframe_mujoco.picture import render_png
+                self.last_picture = render_png(self, self.p["picture_path"])
+            except Exception as exc:  # a picture must never fail a run
+                print(f"tacframe_mujoco: could not render the picture: {exc}")
+        if self.viewer is not None:
+            self.viewer.close()
+            self.viewer = None
+        self.data = None
+
+    # -- building ----------------------------------------------------------------------------
+    def _object(self, b: scene.Built, obstacle_frictions: list[float]) -> None:
+        name = self.p["object"]
+        if name in sim_objects.BUILTIN:
+            spec = sim_objects.scaled(sim_objects.BUILTIN[name], self.p["object_size_scale"],
+                                      self.p["object_mass_scale"], self.p["object_friction_scale"],
+                                      self.p["object_stiffness_scale"])
+            grasp_x = self.grasp_x_m(spec.size_m[0])
+            away = -1.0 if grasp_x > 0 else 1.0
+            self.com_shift_K = np.array([away * self.p["object_com_shift_fraction"]
+                                         * spec.size_m[0], 0.0, 0.0])
+            scene.add_builtin(b, spec, self.com_shift_K)
+            self.spec = spec
+            self.R_KO = np.eye(3)
+            self.size_m = np.array(spec.size_m)
+            self.points_O = np.concatenate([_part_points(pt) for pt in sim_objects.parts(spec)])
+            self.com_O = np.asarray(sim_objects.nominal_com_m(spec)) + self.com_shift_K
+        elif name.endswith(".urdf"):
+            raise ConfigError("URDF objects are not built in the MuJoCo world yet; use the "
+                              "pybullet world for them", key="world.object")
+        else:
+            from tacframe.params import did_you_mean
+            known = ", ".join(sorted(sim_objects.BUILTIN))
+            raise ConfigError(f"{name!r} is neither a built-in object nor a .urdf path"
+                              f"{did_you_mean(name, sim_objects.BUILTIN)}; built-ins: {known}",
+                              key="world.object")
+        W = self.size_m[1]
+        if W * 1000.0 > self.p["max_opening_mm"] - 2.0:
+            raise ObjectRefused(f"refused, too wide: the object is {W * 1000:.0f} mm across its "
+                                f"smallest dimension; the gripper opens "
+                                f"{self.p['max_opening_mm']:.0f} mm", key="world.object")
+        friction = spec.friction
+        slide = friction * (min(spec.anisotropic_friction) if spec.anisotropic_friction else 1.0)
+        if spec.contact_stiffness_n_m is not None:
+            solref = [-spec.contact_stiffness_n_m / spec.mass_kg,
+                      -spec.contact_damping / spec.mass_kg]
+        else:
+            solref = [self.p["contact_time_constant_s"], self.p["contact_damping_ratio"]]
+        scene.object_pairs(b, self.p, slide, friction, solref, obstacle_frictions)
+
+    # -- the initial grasp -------------------------------------------------------------------
+    def _set_object(self, com_G: np.ndarray, R_GO: np.ndarray) -> None:
+        d = self.data
+        origin = com_G - R_GO @ self.com_O
+        d.qpos[self.obj_qpos:self.obj_qpos + 3] = origin
+        d.qpos[self.obj_qpos + 3:self.obj_qpos + 7] = scene.wxyz(R_GO)
+        d.qvel[self.obj_dof:self.obj_dof + 6] = 0.0
+
+    def set_hand_target(self, pos: np.ndarray, R: np.ndarray) -> None:
+        """Where the arm puts the hand: the weld's mocap target."""
+        self.data.mocap_pos[self.mocap] = pos
+        self.data.mocap_quat[self.mocap] = scene.wxyz(R)
+
+    def _place_hand(self, pos: np.ndarray, R: np.ndarray) -> None:
+        """The hand and its target at a pose, at rest."""
+        d = self.data
+        self.set_hand_target(pos, R)
+        d.qpos[self.hand_qpos:self.hand_qpos + 3] = pos
+        d.qpos[self.hand_qpos + 3:self.hand_qpos + 7] = scene.wxyz(R)
+        d.qvel[self.hand_dof:self.hand_dof + 6] = 0.0
+
+    def _grasp(self) -> None:
+        m, d = self.model, self.data
+        hand_pos, R_GH, R_HO = self.initial_layout()
+        R_GO = R_GH @ R_HO
+        L, W, H = self.size_m
+        grasp_K = np.array([self.grasp_x_m(L), 0.0, 0.0]) - self.com_shift_K
+        com_G = hand_pos - R_GO @ (self.R_KO.T @ grasp_K)
+        if self.scenario == "contact":
+            lowest = float((self.points_O @ R_GO.T)[:, 2].min()
+                           + (com_G - R_GO @ self.com_O)[2])
+            drop = np.array([0.0, 0.0, lowest - self.p["contact_depth_m"]])
+            hand_pos, com_G = hand_pos - drop, com_G - drop
+        self._place_hand(hand_pos, R_GH)
+        self._set_object(com_G, R_GO)
+        held = d.qpos[self.obj_qpos:self.obj_qpos + 7].copy()
+        for s in (LEFT, RIGHT):
+            d.qpos[self.pad_qpos[s]] = W / 2 + 0.002
+        mujoco.mj_forward(m, d)
+        self.grasp_force_n = float(self.p["grasp_force_n"])
+        self.hand_pose0 = (hand_pos, R_GH)
+        # The pads approach at a gripper's closing speed, pushing with at most the grasp force:
+        # a damper F / v on each joint while the drive pushes with F, the object held in place.
+        v = self.p["closing_speed_mm_s"] / 1000.0
+        for s in (LEFT, RIGHT):
+            m.dof_damping[self.pad_dof[s]] = self.grasp_force_n / v
+        for _ in range(int(round(CLOSING_S / self.dt))):
+            for hook in self._step_hooks:
+                hook(self.dt)
+            self._drive_pads(self.grasp_force_n)
+            mujoco.mj_step(m, d)
+            d.qpos[self.obj_qpos:self.obj_qpos + 7] = held
+            d.qvel[self.obj_dof:self.obj_dof + 6] = 0.0
+        for s in (LEFT, RIGHT):
+            m.dof_damping[self.pad_dof[s]] = 0.0
+        mujoco.mj_forward(m, d)
+
+    def _drive_pads(self, force_n: float) -> None:
+        """Both pads pushed toward the object with ``force_n`` (N); closed on nothing, a drive
+        stops at its travel end rather than push on."""
+        d = self.data
+        for s in (LEFT, RIGHT):
+            closed = d.qpos[self.pad_qpos[s]] <= 0.0005 and force_n > 0
+            d.ctrl[self.pad_act[s]] = 0.0 if closed else -force_n
+
+    # -- per-step physics --------------------------------------------------------------------
+    def _physics_step(self) -> None:
+        d = self.data
+        if self.disturbances:
+            self._apply_disturbances()
+        mujoco.mj_step(self.model, d)
+        if self.viewer is not None:
+            self.viewer.sync()
+
+    def _apply_disturbances(self) -> None:
+        d, b = self.data, self.body_object
+        d.xfrc_applied[b] = 0.0
+        state = None
+        for dist in self.disturbances:
+            if not dist.active(self.time_s):
+                continue
+            if state is None:
+                vel = d.qvel[self.obj_dof:self.obj_dof + 6]
+                R_GB = d.xmat[b].reshape(3, 3)
+                state = disturbances.BodyState(d.xipos[b].copy(), R_GB.copy(), vel[:3].copy(),
+                                               R_GB @ vel[3:], self.R_KO)
+            f, tq, at = disturbances.load(dist, self.time_s, self.rng, state)
+            d.xfrc_applied[b, :3] += f
+            d.xfrc_applied[b, 3:] += tq + np.cross(at - state.position_m, f)
+
+    # -- reading -----------------------------------------------------------------------------
+    def hand_pose(self) -> tuple[np.ndarray, np.ndarray]:
+        d = self.data
+        return d.xpos[self.body_hand].copy(), d.xmat[self.body_hand].reshape(3, 3).copy()
+
+    def object_pose(self) -> tuple[np.ndarray, np.ndarray]:
+        """Centre-of-mass position and R_GK (canonical object frame) in the world."""
+        d, b = self.data, self.body_object
+        return d.xipos[b].copy(), d.xmat[b].reshape(3, 3) @ self.R_KO.T
+
+    def pad_pose(self, side: int) -> tuple[np.ndarray, np.ndarray]:
+        d, b = self.data, self.pad_bodies[side]
+        return d.xpos[b].copy(), d.xmat[b].reshape(3, 3).copy()
+
+    def pad_contacts(self, side: int):
+        """The contacts between one pad and the object: (positions (K, 3) m, normals (K, 3)
+        from the pad to the object, forces on the pad (K, 3) N, normal forces (K,) N), world
+        frame."""
+        m, d = self.model, self.data
+        pad = self.pad_geoms[side]
+        rows = []
+        f6 = np.zeros(6)
+        for i in range(d.ncon):
+            c = d.contact[i]
+            if c.geom1 == pad and c.geom2 in self.object_geom_ids:
+                mujoco.mj_contactForce(m, d, i, f6)
+                if f6[0] > 0:
+                    frame = c.frame.reshape(3, 3)
+                    rows.append((c.pos.copy(), frame[0].copy(), -(frame.T @ f6[:3]), f6[0]))
+        if not rows:
+            return np.zeros((0, 3)), np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(0)
+        pos, normal, force, fn = zip(*rows)
+        return np.array(pos), np.array(normal), np.array(force), np.array(fn)
+
+    def pad_normal_force(self, side: int) -> float:
+        return float(self.pad_contacts(side)[3].sum())
+
+    def opening_m(self) -> float:
+        d = self.data
+        return float(d.qpos[self.pad_qpos[LEFT]] + d.qpos[self.pad_qpos[RIGHT]])
+
+
+def _part_points(part: sim_objects.Part) -> np.ndarray:
+    """A collision part's extreme points in O (a box's corners, a hull's vertices)."""
+    if part.kind == "box":
+        h = np.asarray(part.half_m)
+        corners = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)])
+        return corners * h + np.asarray(part.position_m)
+    return np.asarray(part.vertices_m) + np.asarray(part.position_m)
+
