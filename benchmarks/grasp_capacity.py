@@ -18,8 +18,8 @@ from tacframe.geometry import rotvec_from_matrix
 from tacframe.method.params import PHASE_PARAMS, TASK_PARAMS
 from tacframe.plugins import default_manager
 from tacframe.rig import Rig
-from tacframe_pybullet.objects import BUILTIN
-from tacframe_pybullet.world import PAD_FRICTION
+from tacframe.sim.objects import BUILTIN
+from tacframe.sim.hand import PAD_FRICTION
 
 OBJECTS = ("board_eraser", "glue_bottle", "glue_stick", "mouse", "stapler")
 

@@ -46,6 +46,32 @@ SWEEP_RANGES = {
 }
 
 
+# The example configs each engine's benches run, per scenario (``--engine``; ``--config-air`` and
+# ``--config-contact`` override them).
+ENGINES = {
+    "pybullet": {"air": "examples/sim-air.yaml", "contact": "examples/sim-contact.yaml"},
+    "mujoco": {"air": "examples/mujoco-air.yaml", "contact": "examples/mujoco-contact.yaml"},
+}
+
+
+def add_engine_options(p) -> None:
+    """``--engine`` and the per-scenario configs, for every bench."""
+    names = ", ".join(f"{e}: {c['air']} and {c['contact']}" for e, c in ENGINES.items())
+    p.add_argument("--engine", choices=tuple(ENGINES), default="pybullet",
+                   help=f"the physics engine, by the configs it runs ({names}); default pybullet")
+    p.add_argument("--config-air", default=None, help="the air scenario's config (wins over "
+                   "--engine)")
+    p.add_argument("--config-contact", default=None, help="the contact scenario's config (wins "
+                   "over --engine)")
+
+
+def scenario_configs(args) -> dict:
+    """The config each scenario runs: --config-air/--config-contact, else --engine's."""
+    base = ENGINES[args.engine]
+    return {"air": args.config_air or base["air"],
+            "contact": args.config_contact or base["contact"]}
+
+
 def tilted(axis, tilt_deg: float, azimuth_deg: float) -> list[float]:
     """A unit vector ``tilt_deg`` off ``axis``, toward ``azimuth_deg`` about it."""
     import numpy as np
@@ -149,6 +175,7 @@ def run_episode(job: dict) -> dict:
     if job.get("plot") and Path(job["plot"]).exists():
         result["plot"] = job["plot"]
     result.update({k: job[k] for k in ("object", "group", "scenario", "seed")})
+    result["config"] = job["config"]
     if "label" in job:                   # the object bench: the manifest's name for the object
         result.update(object=job["label"], library=job["library"])
     phases = result.get("phases") or []
@@ -168,8 +195,7 @@ def configure(p) -> None:
     a.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE")
     a.add_argument("--objects", default=",".join(OBJECTS), help="comma-separated subset")
     a.add_argument("--groups", default=",".join(GROUPS), help="comma-separated subset")
-    a.add_argument("--config-air", default="examples/sim-air.yaml")
-    a.add_argument("--config-contact", default="examples/sim-contact.yaml")
+    add_engine_options(a)
     a.add_argument("--ray", nargs="?", const="local", default=None, metavar="ADDRESS",
                    help="run the episodes as Ray tasks (extra [cluster]); a local Ray by default")
     a.add_argument("--no-plots", dest="plots", action="store_false",
@@ -188,8 +214,7 @@ def configure(p) -> None:
     w.add_argument("--seed", type=int, default=1, help="the sweep's seed")
     w.add_argument("--scenarios", default=",".join(SCENARIOS),
                    help="comma-separated (default contact,air)")
-    w.add_argument("--config-air", default="examples/sim-air.yaml")
-    w.add_argument("--config-contact", default="examples/sim-contact.yaml")
+    add_engine_options(w)
     w.add_argument("--ray", nargs="?", const="local", default=None, metavar="ADDRESS")
     w.add_argument("--no-plots", dest="plots", action="store_false",
                    help="skip the per-episode plot (DIR/episodes/*.png, about 0.5 s each)")
@@ -304,7 +329,7 @@ def run_ablation(args) -> int:
     objects = [o for o in args.objects.split(",") if o]
     groups = [g for g in args.groups.split(",") if g]
     _check(groups, args.seeds, args.workers)
-    configs = {"air": args.config_air, "contact": args.config_contact}
+    configs = scenario_configs(args)
     out = Path(args.out)
     jobs = [{"object": o, "group": g, "scenario": s, "seed": seed, "config": configs[s],
              "set": list(args.overrides)}
@@ -342,7 +367,7 @@ def run_sweep(args) -> int:
         if problem:
             raise UsageError(f"--range {item!r}: {problem}")
         ranges[key] = (lo, hi)
-    configs = {"air": args.config_air, "contact": args.config_contact}
+    configs = scenario_configs(args)
     scenarios = [s for s in args.scenarios.split(",") if s]
     if not scenarios or any(s not in SCENARIOS for s in scenarios):
         raise UsageError(f"--scenarios {args.scenarios!r}: expected among {', '.join(SCENARIOS)}")

@@ -34,6 +34,7 @@ DRAW_KEYS = {"length_mm": "world.object_length_mm", "mass_kg": "world.object_mas
 
 
 def configure(sub) -> None:
+    from tacframe.bench import add_engine_options
     o = sub.add_parser("objects", help="every object of a manifest or the command line, in "
                                        "each scenario and seed: success, held success, refusals")
     o.add_argument("paths", nargs="*", metavar="PATH.urdf", help="URDF objects, as they are")
@@ -47,8 +48,7 @@ def configure(sub) -> None:
     o.add_argument("--workers", type=int, default=os.cpu_count() or 1)
     o.add_argument("--out", default="out/objects")
     o.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE")
-    o.add_argument("--config-air", default="examples/sim-air.yaml")
-    o.add_argument("--config-contact", default="examples/sim-contact.yaml")
+    add_engine_options(o)
     o.add_argument("--ray", nargs="?", const="local", default=None, metavar="ADDRESS",
                    help="run the episodes as Ray tasks (extra [cluster]); a local Ray by default")
     o.add_argument("--plots", action="store_true", help="a plot per episode (DIR/episodes/*.png)")
@@ -185,7 +185,8 @@ def run(args) -> int:
         raise UsageError("--library needs --manifest")
     if not libraries:
         raise UsageError("name URDF files or --manifest FILE")
-    configs = {"air": args.config_air, "contact": args.config_contact}
+    from tacframe.bench import scenario_configs
+    configs = scenario_configs(args)
     jobs = []
     index = 0
     for lib_name, lib in libraries.items():

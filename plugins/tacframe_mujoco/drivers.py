@@ -54,7 +54,10 @@ class SimTactileSensor(GelSensor):
         x = (pos - o_C) @ R_GC * 1000.0
         force = force @ R_GC
         pressing = force[:, 2] < 0
-        normal_C = fn[pressing] @ normal[pressing] @ R_GC if self.normals else None
+        normal_C = None
+        if self.normals:
+            surface = self.world.surface_normals(pos[pressing], normal[pressing])
+            normal_C = fn[pressing] @ surface @ R_GC
         return x[pressing, :2], force[pressing], normal_C
 
 class SimPoseSource(PoseSource):

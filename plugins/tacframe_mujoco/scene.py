@@ -31,6 +31,9 @@ from tacframe.sim.hand import (HAND_START_M, LEFT, PAD_FRICTION, PAD_HALF_M, PAD
 PAD_NAMES = {LEFT: "pad_left", RIGHT: "pad_right"}
 OBJECT = "object"
 TABLE = "table"
+COUPLING_TIME_CONSTANT_S = 0.002     # the finger linkage's equality
+OBJECT_GROUP = 2                     # the object's geoms, alone in their group, for rays
+OBJECT_GROUP_MASK = np.array([0, 0, 1, 0, 0, 0], dtype=np.uint8)
 CONES = {"elliptic": mujoco.mjtCone.mjCONE_ELLIPTIC, "pyramidal": mujoco.mjtCone.mjCONE_PYRAMIDAL}
 
 
@@ -101,6 +104,9 @@ def add_hand(s: mujoco.MjSpec, max_opening_mm: float, arm_solref: list[float]) -
     eq = s.add_equality(type=mujoco.mjtEq.mjEQ_JOINT, name1=PAD_NAMES[LEFT],
                         name2=PAD_NAMES[RIGHT])
     eq.data[:5] = [0.0, 1.0, 0.0, 0.0, 0.0]        # q_left = q_right
+    # As stiff as the step allows (MuJoCo keeps a time constant at two steps or more): at the
+    # default 20 ms a 2 N side load shoved the pads 1.3 mm off centre.
+    eq.solref = [COUPLING_TIME_CONSTANT_S, 1.0]
 
 
 def box_inertia(mass_kg: float, size_m) -> list[float]:
@@ -125,12 +131,14 @@ def add_builtin(b: Built, spec: sim_objects.ObjectSpec, com_shift_m) -> None:
         name = f"{OBJECT}_{i}"
         if part.kind == "box":
             body.add_geom(name=name, type=mujoco.mjtGeom.mjGEOM_BOX, size=list(part.half_m),
-                          pos=list(part.position_m), contype=0, conaffinity=0, mass=0, rgba=color)
+                          pos=list(part.position_m), contype=0, conaffinity=0, mass=0, rgba=color,
+                          group=OBJECT_GROUP)
         else:
             mesh = s.add_mesh(name=name)
             mesh.uservert = np.asarray(part.vertices_m, float).ravel().tolist()
             body.add_geom(name=name, type=mujoco.mjtGeom.mjGEOM_MESH, meshname=name,
-                          pos=list(part.position_m), contype=0, conaffinity=0, mass=0, rgba=color)
+                          pos=list(part.position_m), contype=0, conaffinity=0, mass=0, rgba=color,
+                          group=OBJECT_GROUP)
         b.object_geoms.append(name)
     if spec.inner_mass_kg > 0:
         # The liquid: a point mass on a damped prismatic joint along x, within the travel.

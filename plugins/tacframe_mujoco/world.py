@@ -28,6 +28,7 @@ from tacframe.sim.hand import LEFT, RIGHT  # noqa: E402
 from tacframe_mujoco import scene  # noqa: E402
 
 CLOSING_S = 0.25          # how long the pads take to close on the object
+SURFACE_RAY_M = 0.003     # how far behind a contact point the ray for its surface normal starts
 
 
 class MuJoCoWorld(SimWorld):
@@ -201,15 +202,18 @@ class MuJoCoWorld(SimWorld):
     # -- per-step physics --------------------------------------------------------------------
     def _physics_step(self) -> None:
         d = self.data
+        d.xfrc_applied[self.body_object] = 0.0
         if self.disturbances:
             self._apply_disturbances()
         mujoco.mj_step(self.model, d)
         if self.viewer is not None:
             self.viewer.sync()
 
+    def set_gravity(self, g_m_s2) -> None:
+        self.model.opt.gravity[:] = [float(x) for x in g_m_s2]
+
     def _apply_disturbances(self) -> None:
         d, b = self.data, self.body_object
-        d.xfrc_applied[b] = 0.0
         state = None
         for dist in self.disturbances:
             if not dist.active(self.time_s):
@@ -256,6 +260,22 @@ class MuJoCoWorld(SimWorld):
             return np.zeros((0, 3)), np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(0)
         pos, normal, force, fn = zip(*rows)
         return np.array(pos), np.array(normal), np.array(force), np.array(fn)
+
+    def surface_normals(self, points_G: np.ndarray, normals_G: np.ndarray) -> np.ndarray:
+        """The object's surface normal under each contact point, pointing from the pad into the
+        object: a ray from the pad's side of the point along the contact normal, against the
+        object's geoms alone. MuJoCo's contact normal on a flat pad is the pad's face normal
+        wherever it touches a curved object; the gel, which conforms, takes the object's."""
+        m, d = self.model, self.data
+        out = np.array(normals_G, dtype=float)
+        hit_normal = np.zeros(3)
+        geom = np.zeros(1, dtype=np.int32)
+        for i, (p, n) in enumerate(zip(points_G, normals_G)):
+            start = p - SURFACE_RAY_M * n
+            if mujoco.mj_ray(m, d, start, n, scene.OBJECT_GROUP_MASK, 0, -1, geom,
+                             hit_normal) >= 0:
+                out[i] = -hit_normal
+        return out
 
     def pad_normal_force(self, side: int) -> float:
         return float(self.pad_contacts(side)[3].sum())

@@ -4,8 +4,7 @@ from __future__ import annotations
 import numpy as np
 import pybullet as pb
 
-from tacframe.sim.disturbances import (CHARGER_CABLE, BodyState, Disturbance,  # noqa: F401
-                                       check, load, parse)
+from tacframe.sim.disturbances import BodyState, Disturbance, load
 
 
 def apply(world, items: list[Disturbance]) -> None:

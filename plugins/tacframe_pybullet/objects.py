@@ -11,9 +11,9 @@ import pybullet as pb
 import pybullet_data
 
 from tacframe.errors import ConfigError
-from tacframe.sim.objects import (BUILTIN, INNER_DAMPING_N_S_M, INNER_FRICTION_N,  # noqa: F401
-                                  INNER_RADIUS_M, ObjectSpec, ellipsoid_vertices, nominal_com_m,
-                                  prism_vertices, scaled, stapler_boxes)  # BUILTIN, scaled: world
+from tacframe.sim.objects import (INNER_DAMPING_N_S_M, INNER_FRICTION_N, INNER_RADIUS_M,
+                                  ObjectSpec, ellipsoid_vertices, nominal_com_m, prism_vertices,
+                                  stapler_boxes)
 from tacframe_pybullet import urdf_object
 
 

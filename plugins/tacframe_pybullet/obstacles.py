@@ -2,7 +2,7 @@
 from __future__ import annotations
 
 from tacframe.errors import ConfigError
-from tacframe.sim.obstacles import GREY, Obstacle, check, parse  # noqa: F401
+from tacframe.sim.obstacles import GREY, Obstacle
 
 
 def _primitive(pb, client, geom: int, q, ob: Obstacle, **size) -> int:

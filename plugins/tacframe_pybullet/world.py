@@ -30,10 +30,11 @@ import pybullet_data
 
 from tacframe.errors import ConfigError, DriverError, ObjectRefused
 from tacframe.geometry import quaternion_xyzw
+from tacframe.sim import disturbances as sim_disturbances
 from tacframe.sim import objects as sim_objects
+from tacframe.sim import obstacles as sim_obstacles
 from tacframe.sim.base import SimWorld
-from tacframe.sim.hand import (LEFT, PAD_FRICTION, PAD_HALF_M, PAD_SPIN_M, R_HC,  # noqa: F401
-                               RIGHT)
+from tacframe.sim.hand import LEFT, PAD_FRICTION, PAD_HALF_M, PAD_SPIN_M, RIGHT
 from tacframe_pybullet import disturbances, grasp, objects, obstacles
 
 FINGER_COUPLING_MAX_N = 1000.0          # what the finger linkage bears along the closing axis
@@ -93,12 +94,15 @@ class PyBulletWorld(SimWorld):
         self._apply_disturbances()
         pb.stepSimulation(physicsClientId=self.client)
 
+    def set_gravity(self, g_m_s2) -> None:
+        pb.setGravity(*[float(x) for x in g_m_s2], physicsClientId=self.client)
+
     # -- building ----------------------------------------------------------------------------
     def _obstacles(self) -> None:
         """Fixed bodies from ``world.obstacles`` (obstacles.py); the controller is never told
         of them."""
         self.obstacles = [obstacles.build(self.client, ob, f"world.obstacles.{i}")
-                          for i, ob in enumerate(obstacles.parse(self.p["obstacles"]))]
+                          for i, ob in enumerate(sim_obstacles.parse(self.p["obstacles"]))]
 
     def _build_hand(self) -> None:
         c = self.client
@@ -165,8 +169,8 @@ class PyBulletWorld(SimWorld):
     def _spawn_object(self) -> None:
         name = self.p["object"]
         c = self.client
-        if name in objects.BUILTIN:
-            spec = objects.scaled(objects.BUILTIN[name], self.p["object_size_scale"],
+        if name in sim_objects.BUILTIN:
+            spec = sim_objects.scaled(sim_objects.BUILTIN[name], self.p["object_size_scale"],
                                   self.p["object_mass_scale"], self.p["object_friction_scale"],
                                   self.p["object_stiffness_scale"])
             # The true centre of mass, shifted along the long axis away from the grasp (or
@@ -186,10 +190,10 @@ class PyBulletWorld(SimWorld):
                 inertia_from_file=self.p["object_inertia_from_file"])
             self.R_KO = self.obj.geometry.axes_B.T
         else:
-            known = ", ".join(sorted(objects.BUILTIN))
+            known = ", ".join(sorted(sim_objects.BUILTIN))
             from tacframe.params import did_you_mean
             raise ConfigError(f"{name!r} is neither a built-in object nor a .urdf path"
-                              f"{did_you_mean(name, objects.BUILTIN)}; built-ins: {known}",
+                              f"{did_you_mean(name, sim_objects.BUILTIN)}; built-ins: {known}",
                               key="world.object")
         L, W, H = self.obj.size_m
         # A URDF object's sections are tested by the grasp planner (a neck may fit where the
@@ -203,8 +207,8 @@ class PyBulletWorld(SimWorld):
     def _disturbances(self) -> None:
         items = list(self.p["disturbances"] or [])
         if self.obj.spec is not None and self.obj.spec.name == "charger" and self.p["charger_cable"]:
-            items.append(disturbances.CHARGER_CABLE)
-        self.disturbances = disturbances.parse(items)
+            items.append(sim_disturbances.CHARGER_CABLE)
+        self.disturbances = sim_disturbances.parse(items)
 
     # -- the initial grasp -------------------------------------------------------------------
     def _grasp(self) -> None:

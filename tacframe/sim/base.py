@@ -65,6 +65,10 @@ class SimWorld:
     def _physics_step(self) -> None:  # pragma: no cover - abstract
         raise NotImplementedError
 
+    def set_gravity(self, g_m_s2) -> None:  # pragma: no cover - abstract
+        """Gravity in the world frame (m/s²), e.g. (0, 0, 0) for a test of the grasp alone."""
+        raise NotImplementedError
+
     def add_step_hook(self, fn) -> None:
         self._step_hooks.append(fn)
 

@@ -48,7 +48,7 @@ def _lengthwise_slide(spec) -> float:
 
 
 def test_each_object_has_its_defining_property(rig):
-    from tacframe_pybullet.objects import BUILTIN
+    from tacframe.sim.objects import BUILTIN
     eraser = rig("air", "world.object=board_eraser").world
     info = pb.getDynamicsInfo(eraser.object_body, -1, physicsClientId=eraser.client)
     assert info[9] == pytest.approx(BUILTIN["board_eraser"].contact_stiffness_n_m)  # compliant
@@ -97,7 +97,7 @@ def test_a_shifted_centre_of_mass_changes_the_lever_not_the_grasp(rig, obj, scen
 
 
 def test_the_stiffness_scale_reaches_a_compliant_object_and_leaves_a_rigid_one(rig):
-    from tacframe_pybullet.objects import BUILTIN
+    from tacframe.sim.objects import BUILTIN
     eraser = rig("air", "world.object=board_eraser", "world.object_stiffness_scale=0.5").world
     info = pb.getDynamicsInfo(eraser.object_body, -1, physicsClientId=eraser.client)
     assert info[9] == pytest.approx(0.5 * BUILTIN["board_eraser"].contact_stiffness_n_m)
