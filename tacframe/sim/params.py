@@ -65,8 +65,8 @@ SCENE_PARAMS = (
           "the grasp (long: the table's push has a lever of about half the length) or the near "
           "one (short: for a thick object the contact lands almost under the grasp)",
           choices=("long", "short")),
-    Param("contact_depth_m", float, 0.0005, "how far the resting end starts pressed into the table",
-          "m", min=0.0, max=0.005),
+    Param("contact_depth_m", float, 0.0005, "the gap left between the resting end and the "
+          "table at the start; the first push closes it", "m", min=0.0, max=0.005),
     Param("max_opening_mm", float, 110.0, "maximum finger opening", "mm", min=20.0, max=200.0),
     Param("obstacles", _LIST, None, "fixed bodies: [{shape: box|cylinder|sphere|urdf, "
           "position_m, rpy_deg, friction, and size_m | radius_m, length_m | radius_m | path, "
