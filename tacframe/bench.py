@@ -218,14 +218,18 @@ def configure(p) -> None:
     w.add_argument("--ray", nargs="?", const="local", default=None, metavar="ADDRESS")
     w.add_argument("--no-plots", dest="plots", action="store_false",
                    help="skip the per-episode plot (DIR/episodes/*.png, about 0.5 s each)")
-    from tacframe import bench_objects
+    from tacframe import bench_engines, bench_objects
     bench_objects.configure(sub)
+    bench_engines.configure(sub)
 
 
 def run(args) -> int:
     if args.bench == "objects":
         from tacframe import bench_objects
         return bench_objects.run(args)
+    if args.bench == "engines":
+        from tacframe import bench_engines
+        return bench_engines.run(args)
     return run_sweep(args) if args.bench == "sweep" else run_ablation(args)
 
 
@@ -325,21 +329,29 @@ def _check(groups, *counts):
         raise UsageError(f"groups must be among {GROUPS}; counts and --workers must be >= 1")
 
 
+def ablation_jobs(objects, groups, seeds: int, configs: dict, overrides) -> list[dict]:
+    """Every (scenario, object, group, seed) of the ablation bench, seeds 1..seeds."""
+    return [{"object": o, "group": g, "scenario": s, "seed": seed, "config": configs[s],
+             "set": list(overrides)}
+            for s in SCENARIOS for o in objects for g in groups for seed in range(1, seeds + 1)]
+
+
 def run_ablation(args) -> int:
     objects = [o for o in args.objects.split(",") if o]
     groups = [g for g in args.groups.split(",") if g]
     _check(groups, args.seeds, args.workers)
-    configs = scenario_configs(args)
     out = Path(args.out)
-    jobs = [{"object": o, "group": g, "scenario": s, "seed": seed, "config": configs[s],
-             "set": list(args.overrides)}
-            for s in SCENARIOS for o in objects for g in groups for seed in range(1, args.seeds + 1)]
+    jobs = ablation_jobs(objects, groups, args.seeds, scenario_configs(args), args.overrides)
     _plan_plots(jobs, out, args.plots)
     records, interrupted, wall = _execute(jobs, args.workers, args.ray)
     header = (f"{len(records)} episodes, {args.seeds} seed(s) per cell, {args.workers} worker(s), "
               f"{wall:.1f} s wall{' (interrupted)' if interrupted else ''}\n\n")
-    return _report(out, records, header + format_tables(summarise(records, args.seeds))
-                   + "\n### Success and held success\n\n" + held_summary(records), interrupted)
+    return _report(out, records, ablation_text(records, args.seeds, header), interrupted)
+
+
+def ablation_text(records: list[dict], seeds: int, header: str = "") -> str:
+    return (header + format_tables(summarise(records, seeds))
+            + "\n### Success and held success\n\n" + held_summary(records))
 
 
 def _report(out: Path, records: list[dict], text: str, interrupted: bool) -> int:
@@ -348,6 +360,20 @@ def _report(out: Path, records: list[dict], text: str, interrupted: bool) -> int
     (out / "tables.md").write_text(text)
     print(text)
     return 130 if interrupted else 0
+
+
+def sweep_jobs(scenarios, groups, episodes: int, seed: int, ranges: dict, configs: dict,
+               overrides) -> list[dict]:
+    """The sweep's episodes: the same draws for every scenario and group (:func:`sweep_draw`)."""
+    jobs = []
+    for s in scenarios:
+        for g in groups:
+            for i in range(episodes):
+                obj, draw, sets = sweep_overrides(i, seed, ranges)
+                jobs.append({"object": obj, "group": g, "scenario": s, "seed": i,
+                             "config": configs[s], "set": list(overrides),
+                             "draw": draw, "draw_set": sets})
+    return jobs
 
 
 def run_sweep(args) -> int:
@@ -367,18 +393,11 @@ def run_sweep(args) -> int:
         if problem:
             raise UsageError(f"--range {item!r}: {problem}")
         ranges[key] = (lo, hi)
-    configs = scenario_configs(args)
     scenarios = [s for s in args.scenarios.split(",") if s]
     if not scenarios or any(s not in SCENARIOS for s in scenarios):
         raise UsageError(f"--scenarios {args.scenarios!r}: expected among {', '.join(SCENARIOS)}")
-    jobs = []
-    for s in scenarios:
-        for g in groups:
-            for i in range(args.episodes):
-                obj, draw, sets = sweep_overrides(i, args.seed, ranges)
-                jobs.append({"object": obj, "group": g, "scenario": s, "seed": i,
-                             "config": configs[s], "set": list(args.overrides),
-                             "draw": draw, "draw_set": sets})
+    jobs = sweep_jobs(scenarios, groups, args.episodes, args.seed, ranges,
+                      scenario_configs(args), args.overrides)
     out = Path(args.out)
     _plan_plots(jobs, out, args.plots)
     records, interrupted, wall = _execute(jobs, args.workers, args.ray)
