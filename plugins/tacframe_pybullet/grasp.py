@@ -1,54 +1,17 @@
-"""Where to pinch an object, from its geometry, and whether a two-finger pivot can turn it at all.
+"""The grasp planner's PyBullet half: the face map from ray tests along the closing axis
+(tacframe.sim.grasp chooses the centre and checks feasibility from it).
 
-The grasp is planned with ray tests along the closing axis (the hand's y, the canonical frame K's
-y): a map over the object's long-middle plane of where material is and where its two faces are.
 PyBullet's ray test misses most of a link whose mesh is a compound of convex pieces (a V-HACD
 decomposition: the teddy's rays hit 51 of 1600 cells its vertices cover); the map is checked
 against the collision points, and where rays miss them it is built from the narrow phase instead:
 a thin column along y, moved by bisection, finds each face as the contacts will (``_probe_map``).
-A candidate centre is good when, within the pads' area around it, rays find material on both
-sides over at least ``MIN_COVERAGE`` of the pad and the section (the outermost face point under
-each pad) fits the opening. The requested centre lies on the long axis at the requested offset
-from the composite centre of mass, at the middle of the material there; if it is not good, the
-nearest good one along the long axis is taken (and how far it moved is reported).
-
-Feasibility (:func:`refusal`) states, with the physics, why a pivot cannot work:
-
-- too wide: no section fits the opening;
-- too heavy: the weight exceeds what two pads hold by friction at the grip's maximum, 2 μ F_max;
-- air only, a lever too short: at the grip's minimum the pads' torsional friction exceeds the
-  torque gravity can put on the grasp, so nothing turns the object;
-- contact only, a lever too short: the table pushes up at a horizontal distance d from the grasp.
-  The object pivots if that push's torque f d reaches the pads' torsional limit, 2 F (μ r + s),
-  before the push itself reaches their translational limit, 2 μ F: so only if d > r + s / μ,
-  whatever the grip. Closer in, the push slides the object through the grasp instead.
 """
 from __future__ import annotations
-
-import math
-from dataclasses import dataclass
 
 import numpy as np
 import pybullet as pb
 
-from tacframe.errors import ObjectRefused
-
-MAP_PITCH_M = 0.002        # the ray map's spacing in the long-middle plane
-MIN_COVERAGE = 0.25        # the share of the pad's area with material on both sides
-GEL_CONFORM_M = 0.001      # face points within this of the outermost one touch the gel
-CLEARANCE_M = 0.002        # the opening must exceed the section by this
-RAYS_AGREE = 0.95          # the share of collision points the ray map must cover
-
-
-@dataclass
-class GraspPlan:
-    centre_K: np.ndarray        # the grasp centre in K, from the composite centre of mass (m)
-    width_m: float              # the section across the pads
-    coverage: float             # the share of the pad's area with material on both sides
-    patch_radius_m: float       # the touching face points' mean distance from the centre
-    moved_m: float              # how far along the long axis from the requested centre
-    fits: bool                  # a good centre was found
-
+from tacframe.sim.grasp import MAP_PITCH_M, RAYS_AGREE, GraspPlan, check, choose, rays_agree
 
 def _ray_map(client: int, body: int, com_G: np.ndarray, R_GK: np.ndarray, lo_K: np.ndarray,
              hi_K: np.ndarray):
@@ -76,18 +39,6 @@ def _ray_map(client: int, body: int, com_G: np.ndarray, R_GK: np.ndarray, lo_K: 
         faces.append(y.reshape(X.shape))
     hit = ~np.isnan(faces[0]) & ~np.isnan(faces[1])
     return xs, zs, faces[0], faces[1], hit
-
-
-def _rays_agree(xs, zs, hit: np.ndarray, points_K: np.ndarray) -> float:
-    """The share of collision points whose map cell, or a neighbour, has material."""
-    near = hit.copy()
-    near[1:] |= hit[:-1]
-    near[:-1] |= hit[1:]
-    near[:, 1:] |= hit[:, :-1]
-    near[:, :-1] |= hit[:, 1:]
-    ix = np.clip(np.round((points_K[:, 0] - xs[0]) / MAP_PITCH_M).astype(int), 0, len(xs) - 1)
-    iz = np.clip(np.round((points_K[:, 2] - zs[0]) / MAP_PITCH_M).astype(int), 0, len(zs) - 1)
-    return float(near[ix, iz].mean())
 
 
 def _probe_map(client: int, body: int, com_G: np.ndarray, R_GK: np.ndarray, q_GK, xs, zs,
@@ -135,91 +86,22 @@ def _probe_map(client: int, body: int, com_G: np.ndarray, R_GK: np.ndarray, q_GK
 def plan(client: int, body: int, com_G: np.ndarray, R_GK: np.ndarray, q_GK, points_K: np.ndarray,
          x_request_m: float, R_HK: np.ndarray, pad_half_m: float,
          max_opening_m: float) -> GraspPlan:
-    """The grasp centre nearest to ``x_request_m`` along the long axis that the pads can hold.
-
-    ``q_GK``: R_GK as PyBullet's quaternion; ``R_HK``: K's orientation in the hand, so that the pad's square (the hand's x-z) is tested as
-    the pad lies on the object; ``points_K``: the
+    """The grasp centre nearest to ``x_request_m`` along the long axis that the pads can hold
+    (tacframe.sim.grasp.choose). ``q_GK``: R_GK as PyBullet's quaternion; ``points_K``: the
     collision points in K, which bound the map."""
     xs, zs, y_plus, y_minus, hit = _ray_map(client, body, com_G, R_GK, points_K.min(axis=0),
                                             points_K.max(axis=0))
-    if _rays_agree(xs, zs, hit, points_K) < RAYS_AGREE:
+    if rays_agree(xs, zs, hit, points_K) < RAYS_AGREE:
         y_plus, y_minus, hit = _probe_map(client, body, com_G, R_GK, q_GK, xs, zs, points_K)
-    X, Z = np.meshgrid(xs, zs, indexing="ij")
-    best_width = math.inf
-    columns = np.flatnonzero(hit.any(axis=1))
-    if not len(columns):
-        return GraspPlan(np.array([x_request_m, 0.0, 0.0]), math.inf, 0.0, 0.0, 0.0, False)
-    order = sorted(columns, key=lambda i: (abs(xs[i] - x_request_m), xs[i]))
-    fallback = None
-    for i in order:
-        zc = float(np.mean(zs[hit[i]][[0, -1]]))          # the middle of the material there
-        dx, dz = X - xs[i], Z - zc
-        u = R_HK[0, 0] * dx + R_HK[0, 2] * dz              # in the pad's axes (hand x, z)
-        v = R_HK[2, 0] * dx + R_HK[2, 2] * dz
-        under = (np.abs(u) <= pad_half_m) & (np.abs(v) <= pad_half_m)
-        touching = under & hit
-        coverage = touching.sum() / max(under.sum(), 1)
-        if not touching.any():
-            continue
-        top, bottom = float(np.nanmax(y_plus[touching])), float(np.nanmin(y_minus[touching]))
-        width = top - bottom
-        best_width = min(best_width, width)
-        near = touching & ((y_plus >= top - GEL_CONFORM_M) | (y_minus <= bottom + GEL_CONFORM_M))
-        radius = float(np.mean(np.hypot(dx[near], dz[near])))
-        candidate = GraspPlan(np.array([xs[i], (top + bottom) / 2.0, zc]), width, float(coverage),
-                              radius, abs(xs[i] - x_request_m), True)
-        if width + CLEARANCE_M <= max_opening_m and coverage >= MIN_COVERAGE:
-            return candidate
-        if fallback is None:
-            fallback = candidate
-    fallback.fits, fallback.width_m = False, best_width
-    return fallback
-
-
-def refusal(plan_: GraspPlan, *, mass_kg: float, friction: float, force_range_n, lever_m: float,
-            table_lever_m: float, spin_m: float, scenario: str,
-            max_opening_m: float) -> str | None:
-    """Why a two-finger pivot cannot turn this object, with the numbers, or None.
-
-    ``friction``: μ between pad and object (Bullet multiplies the two bodies' coefficients);
-    ``lever_m``: the horizontal distance from the pivot axis to the centre of mass at the start;
-    ``table_lever_m``: the horizontal distance from the pivot axis to the object's lowest point
-    (where the table pushes, in contact);
-    ``spin_m``: the torsional friction length each contact point adds (the pads' spinning
-    friction as Bullet combines it)."""
-    f_min, f_max = float(force_range_n[0]), float(force_range_n[1])
-    if not plan_.fits:
-        return (f"too wide: no section has material on both pads over {MIN_COVERAGE:.0%} of "
-                f"their area within the {max_opening_m * 1000:.0f} mm opening (the narrowest "
-                f"is {plan_.width_m * 1000:.0f} mm)")
-    weight = mass_kg * 9.81
-    capacity = 2.0 * friction * f_max
-    if weight > capacity:
-        return (f"too heavy: its weight, {weight:.2f} N, exceeds what two pads hold by friction "
-                f"at the grip's maximum, 2 μ F_max = 2 × {friction:.2f} × {f_max:g} N = "
-                f"{capacity:.2f} N")
-    if scenario == "air":
-        torsion = 2.0 * f_min * (friction * plan_.patch_radius_m + spin_m)
-        torque = weight * lever_m
-        if torque <= torsion:
-            return (f"a lever too short: gravity's torque about the grasp, m g d = {weight:.2f} N "
-                    f"× {lever_m * 1000:.1f} mm = {torque * 1000:.1f} N·mm, does not exceed the "
-                    f"pads' torsional friction at the grip's minimum, 2 F_min (μ r + s) = "
-                    f"{torsion * 1000:.1f} N·mm, so gravity cannot break it away")
-    if scenario == "contact":
-        needed = plan_.patch_radius_m + spin_m / friction
-        if table_lever_m <= needed:
-            return (f"a lever too short: the table pushes {table_lever_m * 1000:.1f} mm from the "
-                    f"grasp, within r + s / μ = {needed * 1000:.1f} mm, where the push slides the "
-                    f"object through the pads before its torque can turn it")
-    return None
+    return choose(xs, zs, y_plus, y_minus, hit, x_request_m, R_HK, pad_half_m, max_opening_m)
 
 
 def plan_in_world(world, hand_pos: np.ndarray, R_GH: np.ndarray,
                   R_GO: np.ndarray) -> tuple[np.ndarray, float]:
     """A URDF object's grasp centre in K and its section's width, planned on the object posed as
     it will be held in ``world`` (a PyBullet world); an object a pivot cannot turn is refused."""
-    from tacframe_pybullet.world import PAD_FRICTION, PAD_HALF_M, PAD_SPIN_M, quat
+    from tacframe.sim.hand import PAD_HALF_M
+    from tacframe_pybullet.world import quat
     c = world.client
     g = world.obj.geometry
     R_GK = R_GO @ world.R_KO.T
@@ -231,17 +113,6 @@ def plan_in_world(world, hand_pos: np.ndarray, R_GH: np.ndarray,
                   world.grasp_x_m(g.size_m[0]), R_GH.T @ R_GK, PAD_HALF_M[0],
                   world.p["max_opening_mm"] / 1000.0)
     world.grasp_plan = chosen
-    # Gravity's lever about the pivot axis (R_GH y) through the grasp centre, and the table's:
-    # the horizontal distance from the grasp centre to the object's lowest point.
-    r = R_GK @ chosen.centre_K
-    lever = abs(float(np.cross(-r, [0.0, 0.0, -1.0]) @ R_GH[:, 1]))
-    low = points_K[np.argmin((points_K - chosen.centre_K) @ (R_GK.T @ [0.0, 0.0, 1.0]))]
-    table_lever = abs(float((R_GK @ (low - chosen.centre_K)) @ R_GH[:, 0]))
-    friction = PAD_FRICTION * pb.getDynamicsInfo(world.obj.body, -1, physicsClientId=c)[1]
-    why = refusal(chosen, mass_kg=g.mass_kg, friction=friction,
-                  force_range_n=world.force_range_n, lever_m=lever, table_lever_m=table_lever,
-                  spin_m=PAD_SPIN_M * friction / PAD_FRICTION, scenario=world.scenario,
-                  max_opening_m=world.p["max_opening_mm"] / 1000.0)
-    if why:
-        raise ObjectRefused(f"{world.p['object']}: refused, {why}", key="world.object")
+    check(world, chosen, points_K, R_GK, R_GH, g.mass_kg,
+          pb.getDynamicsInfo(world.obj.body, -1, physicsClientId=c)[1])
     return chosen.centre_K, chosen.width_m

@@ -2,7 +2,6 @@
 grasped where ray tests find material, refused with the physics when a pivot cannot work, a
 failed grasp aborted, a dropped object reported as dropped, and success held at the target."""
 import json
-import math
 import subprocess
 import sys
 import textwrap
@@ -202,6 +201,7 @@ def test_success_is_held_at_the_target_or_reported_as_not_held(tmp_path):
 def test_the_narrow_phase_map_agrees_with_the_ray_map(rig, hammer):
     """Where PyBullet's rays miss a compound mesh the planner maps the faces with a column in
     the narrow phase instead; on an object both see, the two maps agree to 0.3 mm."""
+    from tacframe.sim.grasp import rays_agree
     from tacframe_pybullet import grasp
     from tacframe_pybullet.world import quat
     w = rig("air", f"world.object={hammer}").world
@@ -212,7 +212,7 @@ def test_the_narrow_phase_map_agrees_with_the_ray_map(rig, hammer):
     pts = (g.points_B - g.com_B) @ g.axes_B
     xs, zs, y_plus, y_minus, hit = grasp._ray_map(w.client, w.obj.body, com, R_GK,
                                                   pts.min(axis=0), pts.max(axis=0))
-    assert grasp._rays_agree(xs, zs, hit, pts) > 0.99
+    assert rays_agree(xs, zs, hit, pts) > 0.99
     xs, zs = xs[::4], zs[::4]                         # a coarser grid keeps the test short
     p_plus, p_minus, p_hit = grasp._probe_map(w.client, w.obj.body, com, R_GK, quat(R_GK), xs,
                                               zs, pts)

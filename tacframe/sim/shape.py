@@ -1,0 +1,111 @@
+"""A user's object as any engine holds it: its collision points, composite inertials and the
+canonical frame K the grasp is planned in, computed the same way whatever engine supplied the
+per-link numbers.
+
+- the collision geometry as points in the base link's frame B (a mesh's vertices as the engine
+  holds them, a primitive's corners and rims);
+- the composite mass, centre of mass and inertia tensor from each link's inertial, as the physics
+  uses them (parallel-axis theorem);
+- the principal axes of the collision points' second moment about their centroid, ordered by the
+  points' extent along it as the long axis (x of K, pointing to the end farther from the centre
+  of mass, as a built-in's longer side); across it, the direction in which the points are
+  narrowest (y, across which the fingers close), and z completing the frame; and the extents
+  along them.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from tacframe.errors import ConfigError
+
+KEY = "world.object"
+
+
+@dataclass
+class ObjectGeometry:
+    """The rigid object's geometry and inertia in the base frame B (m, kg, kg m²)."""
+
+    points_B: np.ndarray        # collision-geometry points, (N, 3)
+    mass_kg: float
+    com_B: np.ndarray           # composite centre of mass
+    inertia_B: np.ndarray       # composite inertia tensor about com_B, axes of B
+    axes_B: np.ndarray          # columns: the canonical x (long), y (small), z (middle) axes
+    size_m: np.ndarray          # extents along those axes: long, small, middle
+
+    @property
+    def R_BK(self) -> np.ndarray:
+        return self.axes_B
+
+
+def primitive_points(kind: str, dims) -> np.ndarray:
+    """Points on a primitive's surface in its own frame: a box's corners (``dims`` its full
+    sizes), a cylinder's or capsule's two rims along its z (length, radius), a sphere's poles and
+    great circles (radius)."""
+    ring = np.array([(math.cos(a), math.sin(a)) for a in np.linspace(0, 2 * math.pi, 24,
+                                                                     endpoint=False)])
+    if kind == "box":
+        h = np.asarray(dims[:3], dtype=float) / 2.0
+        return np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)]) * h
+    if kind == "sphere":
+        r = float(dims[0])
+        pts = [[r * c, r * s, 0.0] for c, s in ring] + [[0, 0, r], [0, 0, -r]]
+        pts += [[r * c, 0.0, r * s] for c, s in ring] + [[0.0, r * c, r * s] for c, s in ring]
+        return np.array(pts)
+    if kind in ("cylinder", "capsule"):
+        length, r = float(dims[0]), float(dims[1])
+        half = length / 2.0 + (r if kind == "capsule" else 0.0)
+        return np.array([[r * c, r * s, z] for c, s in ring for z in (-length / 2, length / 2)]
+                        + [[0, 0, half], [0, 0, -half]])
+    return np.zeros((0, 3))
+
+
+def canonical_axes(pts: np.ndarray, com: np.ndarray) -> np.ndarray:
+    """Columns x (long), y (small), z (middle): the long axis is the principal axis of the
+    points' second moment with the largest extent along it, pointing to the end farther from the
+    centre of mass; y is the direction across it in which the points are narrowest (searched by
+    the degree, so a square section gives a face normal, not a diagonal)."""
+    centred = pts - pts.mean(axis=0)
+    _, vecs = np.linalg.eigh(centred.T @ centred)
+    x = vecs[:, int(np.argmax(np.ptp(centred @ vecs, axis=0)))]
+    along = (pts - com) @ x
+    if along.max() < -along.min():
+        x = -x
+    a = vecs[:, 0] if abs(vecs[:, 0] @ x) < 0.9 else vecs[:, 1]
+    a = a - (a @ x) * x
+    a /= np.linalg.norm(a)
+    b = np.cross(x, a)
+    angles = np.radians(np.arange(0.0, 180.0, 1.0))
+    dirs = np.outer(np.cos(angles), a) + np.outer(np.sin(angles), b)
+    y = dirs[int(np.argmin(np.ptp(centred @ dirs.T, axis=0)))]
+    return np.column_stack([x, y, np.cross(x, y)])
+
+
+def composite(points: list[np.ndarray], masses, coms, inertias, path: str,
+              engine: str) -> ObjectGeometry:
+    """The object from its links, each in B: collision points, mass, centre of mass and inertia
+    tensor about it. A file with no geometry, no mass or no extent is a config error."""
+    points = [p for p in points if len(p)]
+    if not points:
+        raise ConfigError(f"{path}: the object has no collision geometry to grasp", key=KEY)
+    pts = np.concatenate(points)
+    m = np.array(masses, dtype=float)
+    mass = float(m.sum())
+    if mass <= 0:
+        raise ConfigError(f"{path}: the object has no mass (a static body); set "
+                          f"world.object_mass_kg", key=KEY)
+    com = (m[:, None] * np.array(coms)).sum(axis=0) / mass
+    inertia = np.zeros((3, 3))
+    for mk, ck, Ik in zip(m, coms, inertias):        # parallel-axis theorem
+        r = ck - com
+        inertia += Ik + mk * (float(r @ r) * np.eye(3) - np.outer(r, r))
+    axes = canonical_axes(pts, com)
+    size = np.ptp(pts @ axes, axis=0)
+    if np.any(size <= 1e-4):
+        raise ConfigError(f"{path}: the object has no extent to grasp "
+                          f"({' x '.join(f'{s * 1000:.1f}' for s in size)} mm from the "
+                          f"{len(pts)} collision points {engine} kept: a degenerate mesh, or "
+                          f"one whose vertices are not numbers)", key=KEY)
+    return ObjectGeometry(pts, mass, com, inertia, axes, size)
