@@ -25,7 +25,7 @@ from tacframe.sim import disturbances, obstacles  # noqa: E402
 from tacframe.sim import objects as sim_objects  # noqa: E402
 from tacframe.sim.base import SimWorld  # noqa: E402
 from tacframe.sim.hand import LEFT, RIGHT  # noqa: E402
-from tacframe_mujoco import scene  # noqa: E402
+from tacframe_mujoco import grasp, scene, urdf_object  # noqa: E402
 
 CLOSING_S = 0.25          # how long the pads take to close on the object
 SURFACE_RAY_M = 0.003     # how far behind a contact point the ray for its surface normal starts
@@ -36,6 +36,7 @@ class MuJoCoWorld(SimWorld):
 
     def __init__(self, params: dict, ctx) -> None:
         super().__init__(params, ctx)
+        self.object_name = scene.OBJECT
         self.model = None
         self.data = None
         self.viewer = None
@@ -49,10 +50,11 @@ class MuJoCoWorld(SimWorld):
         try:
             self.model = b.spec.compile()
         except ValueError as exc:
-            raise ConfigError(f"MuJoCo could not build the scene: {exc}", key="world") from None
+            raise ConfigError(f"MuJoCo could not build the scene: {' '.join(str(exc).split())}",
+                              key="world.object") from None
         self.data = mujoco.MjData(self.model)
         m = self.model
-        self.body_object = m.body(scene.OBJECT).id
+        self.body_object = m.body(self.object_name).id
         self.body_hand = m.body("hand").id
         self.mocap = m.body_mocapid[m.body("hand_target").id]
         hand_free = m.body_jntadr[self.body_hand]
@@ -67,6 +69,13 @@ class MuJoCoWorld(SimWorld):
         free = m.body_jntadr[self.body_object]
         self.obj_qpos = m.jnt_qposadr[free]
         self.obj_dof = m.jnt_dofadr[free]
+        if self.spec is None:                   # a URDF object, measured as MuJoCo built it
+            mujoco.mj_forward(m, self.data)
+            self.geometry = urdf_object.measure(m, self.data, self.body_object,
+                                                self.p["object"])
+            g = self.geometry
+            self.R_KO, self.size_m = g.axes_B.T, g.size_m.copy()
+            self.points_O, self.com_O = g.points_B, g.com_B
         items = list(self.p["disturbances"] or [])
         if self.spec is not None and self.spec.name == "charger" and self.p["charger_cable"]:
             items.append(disturbances.CHARGER_CABLE)
@@ -112,14 +121,15 @@ class MuJoCoWorld(SimWorld):
             self.points_O = np.concatenate([_part_points(pt) for pt in sim_objects.parts(spec)])
             self.com_O = np.asarray(sim_objects.nominal_com_m(spec)) + self.com_shift_K
         elif name.endswith(".urdf"):
-            raise ConfigError("URDF objects are not built in the MuJoCo world yet; use the "
-                              "pybullet world for them", key="world.object")
+            self._urdf_object(b, name, obstacle_frictions)
+            return
         else:
             from tacframe.params import did_you_mean
             known = ", ".join(sorted(sim_objects.BUILTIN))
             raise ConfigError(f"{name!r} is neither a built-in object nor a .urdf path"
                               f"{did_you_mean(name, sim_objects.BUILTIN)}; built-ins: {known}",
                               key="world.object")
+        self.geometry = None
         W = self.size_m[1]
         if W * 1000.0 > self.p["max_opening_mm"] - 2.0:
             raise ObjectRefused(f"refused, too wide: the object is {W * 1000:.0f} mm across its "
@@ -133,6 +143,45 @@ class MuJoCoWorld(SimWorld):
         else:
             solref = [self.p["contact_time_constant_s"], self.p["contact_damping_ratio"]]
         scene.object_pairs(b, self.p, slide, friction, solref, obstacle_frictions)
+
+    def _urdf_object(self, b: scene.Built, path: str, obstacle_frictions: list[float]) -> None:
+        """A user's URDF object (urdf_object.py), scaled by ``object_scale`` or to a long side
+        of ``object_length_mm`` (which wins), its total mass set to ``object_mass_kg``."""
+        sim_objects.check_file_object(self.p)
+        scale = self.p["object_scale"]
+        if self.p["object_length_mm"] is not None:
+            natural = self._natural_length_m(path)
+            scale = self.p["object_length_mm"] / 1000.0 / natural
+        child, friction = urdf_object.load(path, scale, self.p["object_inertia_from_file"],
+                                           self.p["object_mass_kg"], scene.OBJECT_GROUP)
+        root = child.worldbody.first_body()
+        if root is None:
+            raise ConfigError(f"{path}: no link to hold", key="world.object")
+        self.object_name = urdf_object.PREFIX + root.name
+        frame = b.spec.worldbody.add_frame()
+        b.spec.attach(child, frame=frame, prefix=urdf_object.PREFIX)
+        body = b.spec.body(self.object_name)
+        body.add_freejoint()
+        for i, g in enumerate(_subtree_geoms(body)):
+            g.name = f"{scene.OBJECT}_{i}"
+            b.object_geoms.append(g.name)
+        self.spec = None
+        self.object_friction = friction
+        self.com_shift_K = np.zeros(3)
+        solref = [self.p["contact_time_constant_s"], self.p["contact_damping_ratio"]]
+        scene.object_pairs(b, self.p, friction, friction, solref, obstacle_frictions)
+
+    def _natural_length_m(self, path: str) -> float:
+        """The object's long side at scale 1, measured as it will be held."""
+        child, _ = urdf_object.load(path, 1.0, False, None, scene.OBJECT_GROUP)
+        root = child.worldbody.first_body()
+        if root is None:
+            raise ConfigError(f"{path}: no link to hold", key="world.object")
+        root.add_freejoint()
+        m = urdf_object.compile_spec(child, path)
+        d = mujoco.MjData(m)
+        mujoco.mj_forward(m, d)
+        return float(urdf_object.measure(m, d, m.body(root.name).id, path).size_m[0])
 
     # -- the initial grasp -------------------------------------------------------------------
     def _set_object(self, com_G: np.ndarray, R_GO: np.ndarray) -> None:
@@ -160,7 +209,10 @@ class MuJoCoWorld(SimWorld):
         hand_pos, R_GH, R_HO = self.initial_layout()
         R_GO = R_GH @ R_HO
         L, W, H = self.size_m
-        grasp_K = np.array([self.grasp_x_m(L), 0.0, 0.0]) - self.com_shift_K
+        if self.geometry is None:
+            grasp_K = np.array([self.grasp_x_m(L), 0.0, 0.0]) - self.com_shift_K
+        else:
+            grasp_K, W = grasp.plan_in_world(self, hand_pos, R_GH, R_GO)
         com_G = hand_pos - R_GO @ (self.R_KO.T @ grasp_K)
         if self.scenario == "contact":
             lowest = float((self.points_O @ R_GO.T)[:, 2].min()
@@ -221,11 +273,12 @@ class MuJoCoWorld(SimWorld):
             if state is None:
                 vel = d.qvel[self.obj_dof:self.obj_dof + 6]
                 R_GB = d.xmat[b].reshape(3, 3)
-                state = disturbances.BodyState(d.xipos[b].copy(), R_GB.copy(), vel[:3].copy(),
-                                               R_GB @ vel[3:], self.R_KO)
+                com = self.object_pose()[0]
+                state = disturbances.BodyState(com, R_GB.copy(), vel[:3] + np.cross(
+                    R_GB @ vel[3:], com - d.xpos[b]), R_GB @ vel[3:], self.R_KO)
             f, tq, at = disturbances.load(dist, self.time_s, self.rng, state)
-            d.xfrc_applied[b, :3] += f
-            d.xfrc_applied[b, 3:] += tq + np.cross(at - state.position_m, f)
+            d.xfrc_applied[b, :3] += f             # MuJoCo applies it at the body's xipos
+            d.xfrc_applied[b, 3:] += tq + np.cross(at - d.xipos[b], f)
 
     # -- reading -----------------------------------------------------------------------------
     def hand_pose(self) -> tuple[np.ndarray, np.ndarray]:
@@ -235,7 +288,8 @@ class MuJoCoWorld(SimWorld):
     def object_pose(self) -> tuple[np.ndarray, np.ndarray]:
         """Centre-of-mass position and R_GK (canonical object frame) in the world."""
         d, b = self.data, self.body_object
-        return d.xipos[b].copy(), d.xmat[b].reshape(3, 3) @ self.R_KO.T
+        R_GB = d.xmat[b].reshape(3, 3)
+        return d.xpos[b] + R_GB @ self.com_O, R_GB @ self.R_KO.T
 
     def pad_pose(self, side: int) -> tuple[np.ndarray, np.ndarray]:
         d, b = self.data, self.pad_bodies[side]
@@ -283,6 +337,14 @@ class MuJoCoWorld(SimWorld):
     def opening_m(self) -> float:
         d = self.data
         return float(d.qpos[self.pad_qpos[LEFT]] + d.qpos[self.pad_qpos[RIGHT]])
+
+
+def _subtree_geoms(body) -> list:
+    """Every geom of a spec body and its descendants (fixed links)."""
+    out = list(body.geoms)
+    for child in body.bodies:
+        out += _subtree_geoms(child)
+    return out
 
 
 def _part_points(part: sim_objects.Part) -> np.ndarray:

@@ -1,0 +1,217 @@
+"""A user's URDF object in MuJoCo: MuJoCo's own URDF import, then measured from its collision
+geometry over all links by tacframe.sim.shape, as PyBullet's is.
+
+What MuJoCo needs told, and how it is told:
+
+- **Convex pieces.** MuJoCo collides a mesh as the convex hull of all its vertices; PyBullet
+  collides an OBJ file of several objects (a V-HACD decomposition) as a compound of their hulls.
+  An OBJ file's objects and groups become one mesh each here, so both engines collide the same
+  pieces (a mug keeps the hole of its handle).
+- **Scale.** ``world.object_scale`` multiplies the meshes' scales, the primitives' sizes and every
+  position in the file, as PyBullet's global scaling does; the masses stay the file's.
+- **Inertia.** As in PyBullet, unless ``world.object_inertia_from_file`` is true each link's inertia
+  comes from its collision geometry (MuJoCo's, for a uniform density) at the file's mass; the
+  file's mass and centre of mass are kept. ``world.object_mass_kg`` scales every link's mass and
+  inertia by one factor.
+- **Friction.** MuJoCo's importer ignores the ``<contact><lateral_friction>`` tag that PyBullet
+  reads; it is read here, with PyBullet's default 0.5 where a file has none, so both engines
+  hold the object with the same μ.
+- Movable joints are refused, as in PyBullet: an object to reorient must be rigid.
+"""
+from __future__ import annotations
+
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from tacframe.errors import ConfigError
+from tacframe.sim.shape import KEY, ObjectGeometry, composite, primitive_points
+
+DEFAULT_FRICTION = 0.5              # PyBullet's lateral friction for a link that sets none
+PREFIX = "object_"
+
+
+def obj_pieces(path: Path) -> list[np.ndarray]:
+    """The vertices of each object or group of an OBJ file that has faces (one array each; all
+    vertices as one piece if none does)."""
+    verts, pieces, current = [], [], None
+    for line in path.read_text(errors="replace").splitlines():
+        parts = line.split()
+        if not parts:
+            continue
+        if parts[0] == "v" and len(parts) >= 4:
+            verts.append([float(x) for x in parts[1:4]])
+        elif parts[0] in ("o", "g"):
+            current = None
+        elif parts[0] == "f":
+            if current is None:
+                current = set()
+                pieces.append(current)
+            for ref in parts[1:]:
+                k = int(ref.split("/")[0])
+                current.add(k - 1 if k > 0 else len(verts) + k)
+    v = np.array(verts, dtype=float).reshape(-1, 3)
+    out = [v[sorted(p)] for p in pieces if len(p) >= 4]
+    return out or ([v] if len(v) >= 4 else [])
+
+
+def lateral_friction(path: Path) -> float:
+    """The root link's ``<contact><lateral_friction value=...>``, PyBullet's URDF extension."""
+    try:
+        root = ET.parse(path).getroot()
+    except ET.ParseError as exc:
+        raise ConfigError(f"{path}: not a URDF file: {exc}", key=KEY) from None
+    link = root.find("link")
+    node = link.find("contact/lateral_friction") if link is not None else None
+    return float(node.get("value", DEFAULT_FRICTION)) if node is not None else DEFAULT_FRICTION
+
+
+def load(path: str, scale: float, inertia_from_file: bool, mass_kg: float | None,
+         group: int) -> tuple[mujoco.MjSpec, float]:
+    """The object as a MuJoCo spec of its own, ready to attach: its geoms split into convex
+    pieces in ``group``, scaled, with the inertials the plugin uses; and its friction."""
+    p = Path(path)
+    if not p.is_file():
+        raise ConfigError(f"no URDF file at {path}", key=KEY)
+    friction = lateral_friction(p)
+    try:
+        child = mujoco.MjSpec.from_file(str(p))
+    except ValueError as exc:
+        raise ConfigError(f"MuJoCo could not load {path}: {' '.join(str(exc).split())}",
+                          key=KEY) from None
+    # Its importer drops geoms that collide with nothing as visual; here every geom collides
+    # through explicit pairs, with contype and conaffinity 0.
+    child.compiler.discardvisual = False
+    for j in child.joints:
+        kind = {mujoco.mjtJoint.mjJNT_HINGE: "revolute",
+                mujoco.mjtJoint.mjJNT_SLIDE: "prismatic",
+                mujoco.mjtJoint.mjJNT_BALL: "spherical"}.get(j.type, "movable")
+        raise ConfigError(f"{path}: joint {j.name!r} is {kind}; an object to reorient must be "
+                          f"rigid (fixed joints only)", key=KEY)
+    bodies = [b for b in child.bodies if b.name != "world"]
+    file_inertials = {b.name: (b.mass, np.asarray(b.ipos, float) * scale,
+                               np.array(b.fullinertia), np.array(b.inertia)) for b in bodies}
+    _pieces(child, p.parent, scale, group)
+    for b in bodies:
+        b.pos = [x * scale for x in b.pos]
+    _inertials(child, bodies, file_inertials, inertia_from_file, path)
+    if mass_kg is not None:
+        total = sum(b.mass for b in bodies)
+        if total <= 0:
+            raise ConfigError("the URDF's links have no mass to scale (a static body)",
+                              key="world.object_mass_kg")
+        f = mass_kg / total
+        for b in bodies:
+            b.mass *= f
+            b.inertia = [x * f for x in b.inertia]
+    return child, friction
+
+
+def _pieces(child: mujoco.MjSpec, folder: Path, scale: float, group: int) -> None:
+    """Each OBJ mesh geom replaced by one geom per convex piece; every geom scaled, colliding
+    through explicit pairs only, in ``group``."""
+    meshes = {m.name: m for m in child.meshes}
+    for g in list(child.geoms):
+        g.contype = g.conaffinity = 0
+        g.group = group
+        g.pos = [x * scale for x in g.pos]
+        if g.type != mujoco.mjtGeom.mjGEOM_MESH:
+            g.size = [x * scale for x in g.size]
+            continue
+        mesh = meshes[g.meshname]
+        file = (folder / mesh.file) if not Path(mesh.file).is_absolute() else Path(mesh.file)
+        mscale = np.asarray(mesh.scale, float) * scale
+        if file.suffix.lower() != ".obj":
+            mesh.file, mesh.scale = str(file), mscale.tolist()
+            continue
+        pieces = obj_pieces(file)
+        if not pieces:
+            raise ConfigError(f"{file}: no vertices to collide with", key=KEY)
+        body = g.parent
+        for i, verts in enumerate(pieces):
+            name = f"{g.meshname}_{i}_{len(child.meshes)}"
+            m = child.add_mesh(name=name)
+            m.uservert = (verts * mscale).ravel().tolist()
+            body.add_geom(type=mujoco.mjtGeom.mjGEOM_MESH, meshname=name, pos=list(g.pos),
+                          quat=list(g.quat), contype=0, conaffinity=0, group=group,
+                          rgba=[0.8, 0.5, 0.2, 1])
+        child.delete(g)
+    for m in list(child.meshes):
+        if not any(g.meshname == m.name for g in child.geoms):
+            child.delete(m)
+
+
+def _inertials(child, bodies, file_inertials, inertia_from_file: bool, path: str) -> None:
+    """Each link's mass and centre of mass from the file; its inertia from the file or from its
+    collision geometry at that mass."""
+    if inertia_from_file:
+        for b in bodies:
+            b.explicitinertial = True
+        return
+    probe = child.copy()
+    probe.compiler.inertiafromgeom = mujoco.mjtInertiaFromGeom.mjINERTIAFROMGEOM_TRUE
+    probe.compiler.fusestatic = False          # every link keeps its name
+    probe.worldbody.first_body().add_freejoint()
+    for b in probe.bodies:                     # the file's tensor, a placeholder, is not read
+        b.explicitinertial = False
+        b.fullinertia = [np.nan] * 6
+    m = compile_spec(probe, path)
+    for b in bodies:
+        mass, ipos, _, _ = file_inertials[b.name]
+        k = m.body(b.name).id
+        b.explicitinertial = True
+        b.fullinertia = [np.nan] * 6               # unset: the diagonal below is the tensor
+        b.mass = float(mass)
+        b.ipos = ipos.tolist()
+        if m.body_mass[k] > 0:
+            b.iquat = m.body_iquat[k].tolist()
+            b.inertia = (m.body_inertia[k] * (mass / m.body_mass[k])).tolist()
+        else:                                  # a link without geometry: a small sphere
+            b.inertia = [max(mass, 1e-6) * 1e-6] * 3
+
+
+def compile_spec(spec: mujoco.MjSpec, path: str) -> mujoco.MjModel:
+    """The compiled model; MuJoCo's complaint, on one line, as a config error naming the object."""
+    try:
+        return spec.compile()
+    except ValueError as exc:
+        raise ConfigError(f"MuJoCo could not build {path}: {' '.join(str(exc).split())}",
+                          key=KEY) from None
+
+
+def measure(model: mujoco.MjModel, data: mujoco.MjData, root: int, path: str) -> ObjectGeometry:
+    """The object's geometry and composite inertials in its root body's frame B, from the
+    compiled scene (after a forward pass)."""
+    bodies = [b for b in range(model.nbody) if model.body_rootid[b] == root]
+    R_GB, p_GB = data.xmat[root].reshape(3, 3), data.xpos[root]
+    points, masses, coms, inertias = [], [], [], []
+    to_B = lambda x: (x - p_GB) @ R_GB                   # world points -> B  # noqa: E731
+    for gid in range(model.ngeom):
+        if model.geom_bodyid[gid] not in bodies:
+            continue
+        R, pos = data.geom_xmat[gid].reshape(3, 3), data.geom_xpos[gid]
+        t = int(model.geom_type[gid])
+        if t == mujoco.mjtGeom.mjGEOM_MESH:
+            mid = model.geom_dataid[gid]
+            a, n = model.mesh_vertadr[mid], model.mesh_vertnum[mid]
+            local = model.mesh_vert[a:a + n]
+        else:
+            size = model.geom_size[gid]
+            kind, dims = {int(mujoco.mjtGeom.mjGEOM_BOX): ("box", 2 * size),
+                          int(mujoco.mjtGeom.mjGEOM_SPHERE): ("sphere", size),
+                          int(mujoco.mjtGeom.mjGEOM_CYLINDER): ("cylinder",
+                                                                [2 * size[1], size[0]]),
+                          int(mujoco.mjtGeom.mjGEOM_CAPSULE): ("capsule", [2 * size[1], size[0]]),
+                          }.get(t, ("", size))
+            local = primitive_points(kind, dims)
+        if len(local):
+            points.append(to_B(local @ R.T + pos))
+    for b in bodies:
+        R_GI = data.ximat[b].reshape(3, 3)
+        R_BI = R_GB.T @ R_GI
+        masses.append(float(model.body_mass[b]))
+        coms.append(to_B(data.xipos[b]))
+        inertias.append(R_BI @ np.diag(model.body_inertia[b]) @ R_BI.T)
+    return composite(points, masses, coms, inertias, path, "MuJoCo")
