@@ -170,3 +170,102 @@ def test_the_engine_settings_are_checked(tacframe_manager):
         config.load("examples/mujoco-air.yaml", tacframe_manager.registry, ["world.cone=round"],
                     task_params=TASK_PARAMS, phase_params=PHASE_PARAMS)
     assert e.value.key == "world.cone"
+
+
+# -- URDF objects ------------------------------------------------------------------------------
+
+def _data_file(name):
+    import pybullet_data
+    from pathlib import Path
+    return str(Path(pybullet_data.getDataPath()) / name)
+
+
+@pytest.fixture
+def pybullet_rig(tacframe_manager):
+    pytest.importorskip("pybullet", reason="needs the sim extra, to compare with PyBullet")
+    opened = []
+
+    def make(scenario, *overrides):
+        cfg = config.load(f"examples/sim-{scenario}.yaml", tacframe_manager.registry,
+                          list(overrides), task_params=TASK_PARAMS, phase_params=PHASE_PARAMS)
+        r = Rig(cfg, tacframe_manager.registry)
+        r.build()
+        r.world.open()
+        opened.append(r)
+        return r
+    yield make
+    for r in opened:
+        r.world.close()
+
+
+@pytest.mark.parametrize("name", ["jenga/jenga.urdf", "duck_vhacd.urdf", "objects/mug.urdf",
+                                  "random_urdfs/000/000.urdf"])
+def test_a_urdf_object_measures_as_in_pybullet(rig, pybullet_rig, name):
+    """The same file, the same draws: both engines see the same size, mass and friction, the
+    same convex pieces (a V-HACD file's objects), and plan the same grasp. A mesh's section reads
+    about 2 mm wider in PyBullet: its convex meshes carry a collision margin (1 mm a side here),
+    which its rays and contacts meet; MuJoCo's meshes have none."""
+    sets = (f"world.object={_data_file(name)}", "world.object_length_mm=120",
+            "world.object_mass_kg=0.1")
+    mj = rig("air", *sets).world
+    pb_ = pybullet_rig("air", *sets).world
+    gm, gp = mj.geometry, pb_.obj.geometry
+    assert gm.size_m == pytest.approx(gp.size_m, abs=1.5e-3)
+    assert gm.mass_kg == pytest.approx(gp.mass_kg) == pytest.approx(0.1)
+    import pybullet as pb
+    assert mj.object_friction == pb.getDynamicsInfo(pb_.obj.body, -1,
+                                                    physicsClientId=pb_.client)[1]
+    assert mj.grasp_plan.fits == pb_.grasp_plan.fits
+    margin = pb_.grasp_plan.width_m - mj.grasp_plan.width_m
+    assert (abs(margin) < 2e-4) if name.startswith("jenga") else (1.5e-3 < margin < 2.5e-3)
+
+
+def test_a_v_hacd_file_collides_as_its_convex_pieces(rig):
+    """The duck's OBJ holds several convex pieces: each is a mesh geom of its own, as PyBullet's
+    compound; one hull over all of them would fill the duck's concave parts."""
+    w = rig("air", f"world.object={_data_file('duck_vhacd.urdf')}").world
+    pieces = [g for g in range(w.model.ngeom) if g in w.object_geom_ids]
+    assert len(pieces) > 1
+    assert all(w.model.geom_type[g] == mujoco.mjtGeom.mjGEOM_MESH for g in pieces)
+
+
+def test_a_placeholder_inertia_is_replaced_by_the_geometry(rig):
+    """jenga.urdf says ixx = iyy = izz = 1 kg m² for 50 g: the inertia comes from its box,
+    m (b² + c²) / 12 about each axis, unless the file's is asked for."""
+    w = rig("air", f"world.object={_data_file('jenga/jenga.urdf')}").world
+    b = w.body_object
+    inertia = np.sort(w.model.body_inertia[b])
+    m, (L, W, H) = 0.05, (0.15, 0.05, 0.03)
+    expect = np.sort([m * (W * W + H * H) / 12, m * (L * L + H * H) / 12, m * (L * L + W * W) / 12])
+    assert inertia == pytest.approx(expect, rel=1e-3)
+    w2 = rig("air", f"world.object={_data_file('jenga/jenga.urdf')}",
+             "world.object_inertia_from_file=true").world
+    assert w2.model.body_inertia[w2.body_object] == pytest.approx([1.0, 1.0, 1.0])
+
+
+def test_a_movable_joint_is_refused_naming_it(rig):
+    with pytest.raises(ConfigError) as e:
+        rig("air", f"world.object={_data_file('TwoJointRobot_wo_fixedJoints.urdf')}")
+    assert e.value.key == "world.object" and "must be rigid" in str(e.value)
+
+
+def test_a_missing_or_broken_file_is_a_config_error(rig, tmp_path):
+    with pytest.raises(ConfigError, match="no URDF file"):
+        rig("air", f"world.object={tmp_path / 'none.urdf'}")
+    bad = tmp_path / "bad.urdf"
+    bad.write_text("<robot><link name='a'>")
+    with pytest.raises(ConfigError) as e:
+        rig("air", f"world.object={bad}")
+    assert e.value.key == "world.object"
+
+
+@pytest.mark.slow
+def test_a_urdf_object_is_turned_in_both_scenarios(tacframe_manager):
+    from tacframe.host import Host
+    for scenario in ("air", "contact"):
+        cfg = config.load(f"examples/mujoco-{scenario}.yaml", tacframe_manager.registry,
+                          [f"world.object={_data_file('jenga/jenga.urdf')}",
+                           "world.object_length_mm=120", "world.object_mass_kg=0.1"],
+                          task_params=TASK_PARAMS, phase_params=PHASE_PARAMS)
+        res = Host(cfg, tacframe_manager, seed=1, quiet=True).run()
+        assert res["outcome"] == "success", (scenario, res)
