@@ -17,22 +17,31 @@ from pathlib import Path
 REFERENCE = ("0.25 ms, 200 iterations, tol 1e-10",
              ["world.time_step_s=0.00025", "world.solver_iterations=200",
               "world.solver_tolerance=1e-10"])
-# (label, overrides) over the defaults (1 ms, elliptic, impratio 10, 100 iterations, 1e-8,
-# solref (5 ms, 1), solimp (0.9, 0.95, 1 mm)).
+# (label, overrides) over the plugin's defaults (1/960 s, elliptic, impratio 10, 100 iterations,
+# 1e-8, solref (5 ms, 1), solimp (0.9, 0.95, 1 mm)); the rows that change another setting were
+# measured at 1 ms.
 SETTINGS = [
     REFERENCE,
     ("0.5 ms", ["world.time_step_s=0.0005"]),
-    ("1 ms (default)", []),
+    ("1 ms", ["world.time_step_s=0.001"]),
     ("2 ms", ["world.time_step_s=0.002"]),
     ("4 ms (solref clamped to 8 ms)", ["world.time_step_s=0.004"]),
-    ("pyramidal cone", ["world.cone=pyramidal"]),
-    ("impratio 1", ["world.impratio=1"]),
-    ("impratio 100", ["world.impratio=100"]),
-    ("20 iterations", ["world.solver_iterations=20"]),
-    ("tolerance 1e-5", ["world.solver_tolerance=1e-5"]),
-    ("solref 2 ms", ["world.contact_time_constant_s=0.002"]),
-    ("solref 20 ms (MuJoCo's default)", ["world.contact_time_constant_s=0.02"]),
-    ("solimp 0.95, 0.99", ["world.contact_solimp=[0.95, 0.99, 0.001]"]),
+    ("1 ms, pyramidal cone", ["world.time_step_s=0.001", "world.cone=pyramidal"]),
+    ("1 ms, impratio 1", ["world.time_step_s=0.001", "world.impratio=1"]),
+    ("1 ms, impratio 100", ["world.time_step_s=0.001", "world.impratio=100"]),
+    ("1 ms, 20 iterations", ["world.time_step_s=0.001", "world.solver_iterations=20"]),
+    ("1 ms, tolerance 1e-5", ["world.time_step_s=0.001", "world.solver_tolerance=1e-5"]),
+    ("1 ms, solref 2 ms", ["world.time_step_s=0.001", "world.contact_time_constant_s=0.002"]),
+    ("1 ms, solref 20 ms (MuJoCo's default)", ["world.time_step_s=0.001",
+                                               "world.contact_time_constant_s=0.02"]),
+    ("1 ms, solimp 0.95, 0.99", ["world.time_step_s=0.001",
+                                 "world.contact_solimp=[0.95, 0.99, 0.001]"]),
+    ("1 ms, no-slip solver, 10 iterations", ["world.time_step_s=0.001",
+                                             "world.noslip_iterations=10"]),
+    # Steps that divide the 30 Hz control period (32 and 16 steps a cycle); 1 ms and 2 ms give
+    # cycles of 33 and 34 ms instead of 33.3 ms.
+    ("1/960 s (the default)", []),
+    ("1/480 s", ["world.time_step_s=0.00208333333333333"]),
 ]
 
 
@@ -49,7 +58,8 @@ def main():
                     "reference)")
     args = ap.parse_args()
     out = Path(args.out)
-    chosen = range(len(SETTINGS)) if not args.only else [int(i) for i in args.only.split(",")]
+    chosen = range(len(SETTINGS)) if not args.only else [int(i) for i in args.only.split(",")
+                                                          if int(i) < len(SETTINGS)]
     for i in chosen:
         label, sets = SETTINGS[i]
         d = out / f"setting{i}"

@@ -37,8 +37,8 @@ def _solimp(value):
 # MuJoCo's own parameters (docs/simulation.md: the MuJoCo study has why each default is).
 ENGINE_PARAMS = (
     Param("gui", bool, False, "open MuJoCo's passive viewer (needs a display)"),
-    Param("time_step_s", float, 0.001, "fixed physics step (docs/simulation.md: the MuJoCo "
-          "study)", "s", min=1e-5, max=0.01),
+    Param("time_step_s", float, 1.0 / 960.0, "fixed physics step, 32 per 30 Hz cycle "
+          "(docs/simulation.md: the MuJoCo study)", "s", min=1e-5, max=0.01),
     Param("cone", str, "elliptic", "friction cone: elliptic (exact Coulomb) or pyramidal",
           choices=("elliptic", "pyramidal")),
     Param("impratio", float, 10.0, "frictional to normal constraint impedance: above 1 a held "
@@ -46,6 +46,8 @@ ENGINE_PARAMS = (
     Param("solver_iterations", int, 100, "the Newton solver's iteration cap per step", min=1),
     Param("solver_tolerance", float, 1e-8, "the solver stops once the cost improves by less",
           min=0.0),
+    Param("noslip_iterations", int, 0, "iterations of MuJoCo's no-slip solver, which removes "
+          "the creep its soft friction allows below the friction cone; 0: off", min=0),
     Param("contact_time_constant_s", float, 0.005, "the contacts' time constant (solref[0]), "
           "at least two time steps", "s", min=1e-5),
     Param("contact_damping_ratio", float, 1.0, "the contacts' damping ratio (solref[1])",

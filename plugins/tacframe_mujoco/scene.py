@@ -63,6 +63,7 @@ def new_spec(p: dict) -> mujoco.MjSpec:
     o.impratio = float(p["impratio"])
     o.iterations = int(p["solver_iterations"])
     o.tolerance = float(p["solver_tolerance"])
+    o.noslip_iterations = int(p["noslip_iterations"])
     o.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
     s.visual.global_.offwidth = 640
     s.visual.global_.offheight = 480

@@ -2,7 +2,7 @@
 
 Physics parameters and why (``docs/simulation.md``, MuJoCo, has the study):
 
-- **time step 1 ms**, implicit-fast integration, elliptic friction cones, ``impratio`` 10:
+- **time step 1/960 s**, implicit-fast integration, elliptic friction cones, ``impratio`` 10:
   MuJoCo's soft contacts let a held object creep at a speed that falls as 1/impratio (a 60 g
   box at 10 N: 0.44 mm/s at 1, 0.04 mm/s at 10).
 - **contact softness** ``solref`` (5 ms, 1): the contacts' time constant, at least two steps;
