@@ -79,7 +79,7 @@ def polygon_distance(points: np.ndarray, poly: np.ndarray) -> np.ndarray:
         c = poly.mean(axis=0)
         poly = poly[np.argsort(np.arctan2(poly[:, 1] - c[1], poly[:, 0] - c[0]))]
         a = _as_complex(poly)
-        b = np.roll(a, -1)
+        b = np.concatenate((a[1:], a[:1]))               # each vertex's successor
     else:
         a, b = _as_complex(poly[:1]), _as_complex(poly[1:2])
     ab = b - a                                            # (E,)
@@ -185,7 +185,8 @@ def tangential_field(grid_mm: np.ndarray, p_n: np.ndarray, force_t_n: np.ndarray
         over = mag > cap
         n_over = int(np.count_nonzero(over))
         if n_over:
-            d[over] *= cap[over] / mag[over]
+            with np.errstate(divide="ignore"):
+                d *= np.minimum(cap / mag, 1.0)           # the saturated ones to μ p_i / k_t
         stuck_fraction = 1.0 - n_over / n
         if not n_over or n_over == n:
             break

@@ -3,6 +3,9 @@ from __future__ import annotations
 
 import pytest
 
+# sim_rig's engines: the world (and tactile, gripper, pose) driver name and the arm's.
+ENGINES = {"pybullet": ("pybullet", "pybullet_floating"), "mujoco": ("mujoco", "mujoco_floating")}
+
 
 def pytest_addoption(parser):
     group = parser.getgroup("tacframe")
@@ -10,11 +13,14 @@ def pytest_addoption(parser):
                     help="built-in object for the sim_rig fixture (default glue_bottle)")
     group.addoption("--tacframe-scenario", default="air", choices=("air", "contact"),
                     help="scenario for the sim_rig fixture (default air)")
+    group.addoption("--tacframe-engine", default="pybullet", choices=tuple(ENGINES),
+                    help="physics engine for the sim_rig fixture (default pybullet)")
 
 
 def pytest_configure(config):
     config.addinivalue_line("markers", "tacframe_object(name): the object sim_rig builds")
     config.addinivalue_line("markers", "tacframe_scenario(name): the scenario sim_rig builds")
+    config.addinivalue_line("markers", "tacframe_engine(name): the engine sim_rig builds on")
 
 
 class SimClock:
@@ -67,19 +73,19 @@ def run_config(tacframe_manager):
 
 @pytest.fixture
 def sim_rig(request, tacframe_manager, tmp_path):
-    """An opened simulated rig (a Rig) for the object and scenario chosen by marker or option;
-    ``rig.world.advance(dt)`` is the simulated clock. Closed after the test."""
+    """An opened simulated rig (a Rig) for the object, scenario and engine chosen by marker or
+    option; ``rig.world.advance(dt)`` is the simulated clock. Closed after the test."""
     from tacframe.rig import Rig
     node = request.node
-    obj = (node.get_closest_marker("tacframe_object").args[0]
-           if node.get_closest_marker("tacframe_object") else
-           request.config.getoption("--tacframe-object"))
-    scenario = (node.get_closest_marker("tacframe_scenario").args[0]
-                if node.get_closest_marker("tacframe_scenario") else
-                request.config.getoption("--tacframe-scenario"))
-    if "pybullet" not in tacframe_manager.registry.names("world"):
-        pytest.skip("the PyBullet plugin is not installed")
-    cfg_text = SIM_RIG.format(object=obj, scenario=scenario)
+
+    def chosen(name):
+        marker = node.get_closest_marker(f"tacframe_{name}")
+        return marker.args[0] if marker else request.config.getoption(f"--tacframe-{name}")
+    obj, scenario, engine = chosen("object"), chosen("scenario"), chosen("engine")
+    world, arm = ENGINES[engine]
+    if world not in tacframe_manager.registry.names("world"):
+        pytest.skip(f"the {engine} plugin is not installed")
+    cfg_text = SIM_RIG.format(object=obj, scenario=scenario, world=world, arm=arm)
     path = tmp_path / "sim-rig.yaml"
     path.write_text(cfg_text)
     rig = Rig(_load(tacframe_manager, path, ()), tacframe_manager.registry)
@@ -90,12 +96,12 @@ def sim_rig(request, tacframe_manager, tmp_path):
 
 
 SIM_RIG = """
-world: {{driver: pybullet, object: {object}, scenario: {scenario}}}
+world: {{driver: {world}, object: {object}, scenario: {scenario}}}
 tactile:
-  left: {{driver: pybullet, pad: left, R_HC: [[1, 0, 0], [0, 0, -1], [0, 1, 0]]}}
-  right: {{driver: pybullet, pad: right, R_HC: [[1, 0, 0], [0, 0, 1], [0, -1, 0]]}}
-gripper: {{driver: pybullet}}
-arm: {{driver: pybullet_floating}}
-pose: {{driver: pybullet}}
+  left: {{driver: {world}, pad: left, R_HC: [[1, 0, 0], [0, 0, -1], [0, 1, 0]]}}
+  right: {{driver: {world}, pad: right, R_HC: [[1, 0, 0], [0, 0, 1], [0, -1, 0]]}}
+gripper: {{driver: {world}}}
+arm: {{driver: {arm}}}
+pose: {{driver: {world}}}
 task: {{scenario: {scenario}, target_deg: 30}}
 """

@@ -16,6 +16,16 @@ def test_sim_rig_builds_the_chosen_object_and_scenario(sim_rig):
     assert sim_rig.get("gripper").state().force_n > 1.0
 
 
+@pytest.mark.tacframe_object("mouse")
+@pytest.mark.tacframe_engine("mujoco")
+def test_sim_rig_builds_on_the_chosen_engine(sim_rig):
+    pytest.importorskip("mujoco", reason="needs the mujoco extra")
+    w = sim_rig.world
+    assert type(w).__name__ == "MuJoCoWorld" and w.spec.name == "mouse"
+    w.advance(0.1)
+    assert sim_rig.get("gripper").state().force_n > 1.0
+
+
 def test_sim_clock_is_a_stepped_world(sim_clock):
     from tacframe.interfaces import SteppedWorld
     assert isinstance(sim_clock, SteppedWorld) and sim_clock.time_s == 0.0
