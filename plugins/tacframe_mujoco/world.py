@@ -92,12 +92,8 @@ class MuJoCoWorld(SimWorld):
     def close(self) -> None:
         if self.data is None:
             return
-        if self.p["picture_path"]:
-            try:
-                from tacframe_mujoco.picture import render_png
-                self.last_picture = render_png(self, self.p["picture_path"])
-            except Exception as exc:  # a picture must never fail a run
-                print(f"tacframe_mujoco: could not render the picture: {exc}")
+        from tacframe_mujoco.picture import render_png
+        self.save_picture(render_png)
         if self.viewer is not None:
             self.viewer.close()
             self.viewer = None
@@ -107,13 +103,7 @@ class MuJoCoWorld(SimWorld):
     def _object(self, b: scene.Built, obstacle_frictions: list[float]) -> None:
         name = self.p["object"]
         if name in sim_objects.BUILTIN:
-            spec = sim_objects.scaled(sim_objects.BUILTIN[name], self.p["object_size_scale"],
-                                      self.p["object_mass_scale"], self.p["object_friction_scale"],
-                                      self.p["object_stiffness_scale"])
-            grasp_x = self.grasp_x_m(spec.size_m[0])
-            away = -1.0 if grasp_x > 0 else 1.0
-            self.com_shift_K = np.array([away * self.p["object_com_shift_fraction"]
-                                         * spec.size_m[0], 0.0, 0.0])
+            spec, self.com_shift_K = sim_objects.builtin(self.p, self.grasp_x_m)
             scene.add_builtin(b, spec, self.com_shift_K)
             self.spec = spec
             self.R_KO = np.eye(3)

@@ -80,12 +80,8 @@ class PyBulletWorld(SimWorld):
     def close(self) -> None:
         if self.client is None:
             return
-        if self.p["picture_path"]:
-            try:
-                from tacframe_pybullet.picture import render_png
-                self.last_picture = render_png(self, self.p["picture_path"])
-            except Exception as exc:  # a picture must never fail a run
-                print(f"tacframe_pybullet: could not render the picture: {exc}")
+        from tacframe_pybullet.picture import render_png
+        self.save_picture(render_png)
         pb.disconnect(physicsClientId=self.client)
         self.client = None
 
@@ -170,15 +166,7 @@ class PyBulletWorld(SimWorld):
         name = self.p["object"]
         c = self.client
         if name in sim_objects.BUILTIN:
-            spec = sim_objects.scaled(sim_objects.BUILTIN[name], self.p["object_size_scale"],
-                                  self.p["object_mass_scale"], self.p["object_friction_scale"],
-                                  self.p["object_stiffness_scale"])
-            # The true centre of mass, shifted along the long axis away from the grasp (or
-            # toward it, negative) from where the model, and so the grasp, puts it.
-            grasp_x = self.grasp_x_m(spec.size_m[0])
-            away = -1.0 if grasp_x > 0 else 1.0
-            self.com_shift_K = np.array([away * self.p["object_com_shift_fraction"]
-                                         * spec.size_m[0], 0.0, 0.0])
+            spec, self.com_shift_K = sim_objects.builtin(self.p, self.grasp_x_m)
             self.obj = objects.spawn_builtin(c, spec, [0, 0, 1.0], [0, 0, 0, 1], self.com_shift_K)
             self.R_KO = np.eye(3)   # object (base link) frame O -> canonical K (long x, small y)
         elif name.endswith(".urdf"):

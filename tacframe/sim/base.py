@@ -65,6 +65,16 @@ class SimWorld:
     def _physics_step(self) -> None:  # pragma: no cover - abstract
         raise NotImplementedError
 
+    def save_picture(self, render) -> None:
+        """``render(world, path)`` to ``world.picture_path`` if one is set; a picture never
+        fails a run."""
+        if not self.p["picture_path"]:
+            return
+        try:
+            self.last_picture = render(self, self.p["picture_path"])
+        except Exception as exc:
+            print(f"{type(self).__module__}: could not render the picture: {exc}")
+
     def set_gravity(self, g_m_s2) -> None:  # pragma: no cover - abstract
         """Gravity in the world frame (m/s²), e.g. (0, 0, 0) for a test of the grasp alone."""
         raise NotImplementedError

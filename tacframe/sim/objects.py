@@ -155,6 +155,20 @@ def parts(spec: ObjectSpec) -> list[Part]:
     return SHAPES[spec.shape](spec)
 
 
+def builtin(params: dict, grasp_x_m) -> tuple[ObjectSpec, np.ndarray]:
+    """The built-in object ``world.object`` names, scaled by the world's parameters, and where
+    its true centre of mass lies from the model's (m, in O): moved along the long axis away from
+    the grasp (``grasp_x_m(length)``, the grasp's side) by ``object_com_shift_fraction`` of the
+    length, or toward it if negative. The grasp is still placed from the model's centre of mass,
+    as a robot that estimates it from the shape would."""
+    spec = scaled(BUILTIN[params["object"]], params["object_size_scale"],
+                  params["object_mass_scale"], params["object_friction_scale"],
+                  params["object_stiffness_scale"])
+    away = -1.0 if grasp_x_m(spec.size_m[0]) > 0 else 1.0
+    shift = np.array([away * params["object_com_shift_fraction"] * spec.size_m[0], 0.0, 0.0])
+    return spec, shift
+
+
 # World parameters that change a built-in object's model (their defaults change nothing).
 BUILTIN_ONLY = ("object_size_scale", "object_mass_scale", "object_friction_scale",
                 "object_stiffness_scale", "object_com_shift_fraction")

@@ -1,7 +1,14 @@
 """The pytest plugin (entry point ``pytest11: tacframe``): fixtures for tacframe tests."""
 from __future__ import annotations
 
+import os
+
 import pytest
+
+# Headless tests: MuJoCo picks its OpenGL platform when it is first imported, so choose EGL
+# before any test imports it, unless there is a display or the user chose already.
+if not os.environ.get("DISPLAY"):
+    os.environ.setdefault("MUJOCO_GL", "egl")
 
 # sim_rig's engines: the world (and tactile, gripper, pose) driver name and the arm's.
 ENGINES = {"pybullet": ("pybullet", "pybullet_floating"), "mujoco": ("mujoco", "mujoco_floating")}

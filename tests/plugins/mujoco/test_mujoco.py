@@ -269,3 +269,15 @@ def test_a_urdf_object_is_turned_in_both_scenarios(tacframe_manager):
                           task_params=TASK_PARAMS, phase_params=PHASE_PARAMS)
         res = Host(cfg, tacframe_manager, seed=1, quiet=True).run()
         assert res["outcome"] == "success", (scenario, res)
+
+
+def test_the_picture_of_the_final_state_is_written(tmp_path, tacframe_manager):
+    """world.picture_path renders through MuJoCo's offscreen context, with no display."""
+    pytest.importorskip("matplotlib", reason="needs the plot extra")
+    r = _rig(tacframe_manager, "air", "world.object=stapler",
+             f"world.picture_path={tmp_path / 'final.png'}", open_roles=())
+    r.world.close()
+    assert r.world.last_picture == str(tmp_path / "final.png")
+    import matplotlib.image
+    img = matplotlib.image.imread(r.world.last_picture)
+    assert img.shape[:2] == (480, 640) and img[..., :3].std() > 0.05    # a scene, not a blank
