@@ -58,8 +58,8 @@ def main():
                     "reference)")
     args = ap.parse_args()
     out = Path(args.out)
-    chosen = range(len(SETTINGS)) if not args.only else [int(i) for i in args.only.split(",")
-                                                          if int(i) < len(SETTINGS)]
+    chosen = (range(len(SETTINGS)) if not args.only else
+              [int(i) for i in args.only.split(",") if int(i) < len(SETTINGS)])
     for i in chosen:
         label, sets = SETTINGS[i]
         d = out / f"setting{i}"
@@ -73,7 +73,8 @@ def main():
             subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
             (d / "wall_s").write_text(f"{time.perf_counter() - t0:.1f}")
     ref_path = out / "setting0" / "results.json"
-    ref = {key(r): r["outcome"] for r in json.loads(ref_path.read_text())} if ref_path.exists() else {}
+    ref = ({key(r): r["outcome"] for r in json.loads(ref_path.read_text())}
+           if ref_path.exists() else {})
     print("| setting | CG ok, contact / air | outcomes that differ from the reference | wall |")
     print("|---|---|---|---|")
     for i, (label, _) in enumerate(SETTINGS):

@@ -11,10 +11,12 @@ from tacframe.sim.base import ForceGripper, GelSensor, PoseSource, TrackingArm
 from tacframe.sim.hand import LEFT, RIGHT
 from tacframe_mujoco.world import MuJoCoWorld
 
+
 def _world(ctx, role: str) -> MuJoCoWorld:
     if not isinstance(ctx.world, MuJoCoWorld):
         raise ConfigError("needs the mujoco world: add `world: {driver: mujoco}`", key=role)
     return ctx.world
+
 
 class SimGripper(ForceGripper):
     """Two force-controlled pads: force actuators on the pads' prismatic joints."""
@@ -31,6 +33,7 @@ class SimGripper(ForceGripper):
     def opening_m(self) -> float:
         return self.world.opening_m()
 
+
 class FloatingArm(TrackingArm):
     """The hand welded to a mocap target that follows the commanded pose."""
 
@@ -39,6 +42,7 @@ class FloatingArm(TrackingArm):
 
     def _follow(self, pos: np.ndarray, R: np.ndarray) -> None:
         self.world.set_hand_target(pos, R)
+
 
 class SimTactileSensor(GelSensor):
     """The gel on one pad, fed with MuJoCo's contacts on it: each point's position, and the
@@ -59,6 +63,7 @@ class SimTactileSensor(GelSensor):
             surface = self.world.surface_normals(pos[pressing], normal[pressing])
             normal_C = fn[pressing] @ surface @ R_GC
         return x[pressing, :2], force[pressing], normal_C
+
 
 class SimPoseSource(PoseSource):
     """Ground truth R_HO and the macroscopic slip (tacframe.sim.base.PoseSource)."""

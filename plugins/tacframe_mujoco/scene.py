@@ -170,8 +170,8 @@ def object_pairs(b: Built, p: dict, friction: float, torsion_friction: float,
                    friction=[p["table_friction"] * friction] * 2 + [0.0] * 3,
                    solref=solref, solimp=solimp)
         for og, mu in zip(b.obstacle_geoms, obstacle_friction):
-            s.add_pair(geomname1=og, geomname2=g, condim=3, friction=[mu * friction] * 2 + [0.0] * 3,
-                       solref=solref, solimp=solimp)
+            s.add_pair(geomname1=og, geomname2=g, condim=3,
+                       friction=[mu * friction] * 2 + [0.0] * 3, solref=solref, solimp=solimp)
 
 
 def _obstacle_geom(s, name, geom_type, ob, **kw):

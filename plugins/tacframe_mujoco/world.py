@@ -344,4 +344,3 @@ def _part_points(part: sim_objects.Part) -> np.ndarray:
         corners = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)])
         return corners * h + np.asarray(part.position_m)
     return np.asarray(part.vertices_m) + np.asarray(part.position_m)
-

@@ -98,8 +98,6 @@ def choose(xs, zs, y_plus, y_minus, hit, x_request_m: float, R_HK: np.ndarray,
     return fallback
 
 
-
-
 def refusal(plan_: GraspPlan, *, mass_kg: float, friction: float, force_range_n, lever_m: float,
             table_lever_m: float, spin_m: float, scenario: str,
             max_opening_m: float) -> str | None:
@@ -137,8 +135,6 @@ def refusal(plan_: GraspPlan, *, mass_kg: float, friction: float, force_range_n,
                     f"grasp, within r + s / μ = {needed * 1000:.1f} mm, where the push slides the "
                     f"object through the pads before its torque can turn it")
     return None
-
-
 
 
 def check(world, chosen: GraspPlan, points_K: np.ndarray, R_GK: np.ndarray, R_GH: np.ndarray,

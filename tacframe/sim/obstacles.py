@@ -14,6 +14,7 @@ from pathlib import Path
 from tacframe.errors import ConfigError
 from tacframe.sim.spec import choice, mapping, number, only, vec3
 
+
 def _urdf_path(value, key: str) -> str:
     if not isinstance(value, str) or not value:
         raise ConfigError("missing: the URDF file's path", key=key)
