@@ -38,6 +38,9 @@ def build_parser(manager) -> argparse.ArgumentParser:
     p.add_argument("--live", nargs="?", type=int, const=8765, default=None, metavar="PORT",
                    help="serve the episode live to Foxglove over WebSocket (extra [viz]; "
                         "port 8765 by default)")
+    p.add_argument("--live-speed", type=float, default=1.0, metavar="X",
+                   help="with --live, pace a simulated episode to X times real time (default "
+                        "1; 0: as fast as it runs)")
     p.add_argument("--quiet", action="store_true", help="no progress on stderr")
     p.set_defaults(func=cmd_run)
 
@@ -107,7 +110,10 @@ def cmd_plugins(args, manager) -> int:
 def cmd_run(args, manager) -> int:
     from tacframe.host import Host
     cfg = _load(args, manager, RUN_REQUIRES)
-    options = {"record": args.record, "live": args.live, "config": cfg}
+    if args.live_speed < 0:
+        raise UsageError(f"--live-speed {args.live_speed:g}: expected >= 0 (0: unpaced)")
+    options = {"record": args.record, "live": args.live, "live_speed": args.live_speed,
+               "config": cfg}
     observers = manager.observers_for(options)
     if args.record and not observers:
         raise UsageError("--record needs a recorder plugin; none is installed")

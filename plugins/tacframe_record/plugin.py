@@ -22,7 +22,7 @@ def tacframe_observers(options):
         out.append(PlottingRecorder(path, png) if png else McapRecorder(path))
     if live is not None:
         from tacframe_record.live import LiveView
-        out.append(LiveView(live))
+        out.append(LiveView(live, options.get("live_speed", 1.0)))
     return out
 
 

@@ -157,3 +157,31 @@ def test_the_shipped_layout_is_the_sdks_and_plots_what_a_recording_has(recording
     for path in paths:
         topic, field = path.rsplit(".", 1)
         assert any(field in m for m in topics[topic]), path
+
+
+def test_live_paces_a_simulated_episode_to_the_speed_asked(tmp_path):
+    """A simulated episode with a live view runs at --live-speed times real time (here 4x), not
+    as fast as it can; 0 leaves it unpaced; a negative speed is a usage error."""
+    import json
+    import socket
+    import subprocess
+    import sys
+    pytest.importorskip("foxglove", reason="needs the viz extra")
+
+    def run(*args):
+        with socket.socket() as s:
+            s.bind(("127.0.0.1", 0))
+            port = s.getsockname()[1]
+        out = subprocess.run([sys.executable, "-m", "tacframe", "run", "examples/sim-air.yaml",
+                              "--live", str(port), "--json", "--quiet", *args],
+                             capture_output=True, text=True, timeout=300)
+        return out.returncode, (json.loads(out.stdout) if out.stdout.strip() else None), out
+    code, paced, _ = run("--live-speed", "4")
+    assert code == 0
+    # The control cycles are paced; the held check after the success (0.5 s) sends none.
+    cycles_s = paced["duration_s"] - 0.5
+    assert paced["wall_s"] >= 0.95 * cycles_s / 4
+    code, free, _ = run("--live-speed", "0")
+    assert code == 0 and free["wall_s"] < 0.8 * paced["wall_s"]
+    code, _, out = run("--live-speed", "-1")
+    assert code == 2 and "--live-speed" in out.stderr
