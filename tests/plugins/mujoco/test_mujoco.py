@@ -281,3 +281,15 @@ def test_the_picture_of_the_final_state_is_written(tmp_path, tacframe_manager):
     import matplotlib.image
     img = matplotlib.image.imread(r.world.last_picture)
     assert img.shape[:2] == (480, 640) and img[..., :3].std() > 0.05    # a scene, not a blank
+
+
+def test_the_insert_scenario_runs_on_mujoco(tacframe_manager):
+    """The same example config with MuJoCo's drivers: the charger pushed 15 mm into the socket
+    of four fixed boxes, its cable pulling (examples/sim-insert.yaml)."""
+    from tacframe.host import Host
+    drivers = ["world.driver=mujoco", "tactile.left.driver=mujoco", "tactile.right.driver=mujoco",
+               "gripper.driver=mujoco", "arm.driver=mujoco_floating", "pose.driver=mujoco"]
+    cfg = config.load("examples/sim-insert.yaml", tacframe_manager.registry, drivers,
+                      task_params=TASK_PARAMS, phase_params=PHASE_PARAMS)
+    res = Host(cfg, tacframe_manager, seed=1, quiet=True).run()
+    assert res["outcome"] == "success" and "inserted" in res["reason"], res
