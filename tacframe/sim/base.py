@@ -200,12 +200,14 @@ class TrackingArm:
             lim = self.speed_m_s * dt
             self.pos = self.goal_pos.copy() if dist <= lim else self.pos + step * (lim / dist)
             moved = True
-        rel = rotvec_from_matrix(self.goal_R @ self.R.T)
-        ang = norm(rel)
-        if ang > 0:
-            lim = self.max_ang_rad_s * dt
-            self.R = self.goal_R.copy() if ang <= lim else matrix_from_rotvec(rel * (lim / ang)) @ self.R
-            moved = True
+        if not np.array_equal(self.goal_R, self.R):     # a rotation still to go
+            rel = rotvec_from_matrix(self.goal_R @ self.R.T)
+            ang = norm(rel)
+            if ang > 0:
+                lim = self.max_ang_rad_s * dt
+                self.R = (self.goal_R.copy() if ang <= lim
+                          else matrix_from_rotvec(rel * (lim / ang)) @ self.R)
+                moved = True
         if moved:
             self._follow(self.pos, self.R)
         else:
