@@ -8,8 +8,9 @@
   pad-object pairs have condim 4, sliding μ_pad μ_obj and torsion PAD_SPIN_M μ_obj (the gel
   patch's, tacframe.sim.hand); table-object and obstacle-object pairs condim 3. Nothing else
   collides.
-- **A compliant object** (the board eraser) gets its contact stiffness and damping directly:
-  MuJoCo's solref (-k/m, -c/m), an acceleration per metre and per m/s for the object's mass m.
+- **A compliant object** (the board eraser) gets its contact stiffness and damping directly, at
+  a constant impedance, so that each contact point's force per metre is the spec's, as Bullet
+  applies it (``compliant_solref``).
 - **Inertia** of a built-in object: a uniform box over its bounding box at the model's centre of
   mass, as Bullet computes it for a convex hull or compound.
 - **The glue stick's texture**: MuJoCo's contact frame does not follow the object, so friction
@@ -155,23 +156,50 @@ def add_builtin(b: Built, spec: sim_objects.ObjectSpec, com_shift_m) -> None:
         liquid.inertia = [0.4 * spec.inner_mass_kg * r * r] * 3
 
 
+# A compliant contact's constant impedance: MuJoCo's steady contact force is then linear in the
+# penetration, f = k m_eff d / (1 - d) x, for the reference stiffness k (solref -k, in s⁻²).
+COMPLIANT_IMPEDANCE = 0.9
+
+
+def compliant_solref(stiffness_n_m: float, damping_n_s_m: float, object_mass_kg: float):
+    """MuJoCo's direct (solref, solimp) for a contact of ``stiffness_n_m`` and ``damping_n_s_m``
+    at each point, as Bullet applies them: with a constant impedance d, a contact's force is
+    k m_eff d / (1 - d) per metre, m_eff the contact's effective mass, here the object against
+    the two coupled pads, 1 / (1 / m + 1 / (2 m_pad)) (MuJoCo's own diagonal, efc_diagA, agrees
+    within 5 % for 30-240 g)."""
+    d = COMPLIANT_IMPEDANCE
+    m_eff = 1.0 / (1.0 / object_mass_kg + 1.0 / (2.0 * PAD_MASS_KG))
+    scale = (1.0 - d) / (d * m_eff)
+    return [-stiffness_n_m * scale, -damping_n_s_m * scale], [d, d]
+
+
 def object_pairs(b: Built, p: dict, friction: float, torsion_friction: float,
-                 solref: list[float], obstacle_friction: list[float]) -> None:
-    """The object's contacts: with each pad, the table and each obstacle (explicit pairs)."""
+                 solref: list[float], obstacle_friction: list[float],
+                 impedance: list[float] | None = None) -> None:
+    """The object's contacts: with each pad, the table and each obstacle (explicit pairs).
+    ``impedance``: (d0, dwidth) instead of the world's, for a compliant object."""
     s = b.spec
-    solimp = list(p["contact_solimp"]) + [0.5, 2.0]      # midpoint, power: MuJoCo's defaults
+    d0, dwidth, width = p["contact_solimp"]
+    if impedance is not None:
+        d0, dwidth = impedance
+    solimp = [d0, dwidth, width, 0.5, 2.0]             # midpoint, power: MuJoCo's defaults
+    # Friction always takes the rigid contacts' solref: a compliant object yields under the
+    # normal load, and does not creep faster below the friction cone (at the compliant solref's
+    # damping a held eraser crept 2.8 mm/s under a 2 N push, a ninth of its cone).
+    rigid = [p["contact_time_constant_s"], p["contact_damping_ratio"]]
     for g in b.object_geoms:
         for side in (LEFT, RIGHT):
             s.add_pair(geomname1=PAD_NAMES[side], geomname2=g, condim=4,
                        friction=[PAD_FRICTION * friction] * 2 + [PAD_SPIN_M * torsion_friction,
                                                                  0.0, 0.0],
-                       solref=solref, solimp=solimp)
+                       solref=solref, solreffriction=rigid, solimp=solimp)
         s.add_pair(geomname1=TABLE, geomname2=g, condim=3,
                    friction=[p["table_friction"] * friction] * 2 + [0.0] * 3,
-                   solref=solref, solimp=solimp)
+                   solref=solref, solreffriction=rigid, solimp=solimp)
         for og, mu in zip(b.obstacle_geoms, obstacle_friction):
             s.add_pair(geomname1=og, geomname2=g, condim=3,
-                       friction=[mu * friction] * 2 + [0.0] * 3, solref=solref, solimp=solimp)
+                       friction=[mu * friction] * 2 + [0.0] * 3, solref=solref,
+                       solreffriction=rigid, solimp=solimp)
 
 
 def _obstacle_geom(s, name, geom_type, ob, **kw):

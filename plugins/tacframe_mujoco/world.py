@@ -127,12 +127,13 @@ class MuJoCoWorld(SimWorld):
                                 f"{self.p['max_opening_mm']:.0f} mm", key="world.object")
         friction = spec.friction
         slide = friction * (min(spec.anisotropic_friction) if spec.anisotropic_friction else 1.0)
+        impedance = None
         if spec.contact_stiffness_n_m is not None:
-            solref = [-spec.contact_stiffness_n_m / spec.mass_kg,
-                      -spec.contact_damping / spec.mass_kg]
+            solref, impedance = scene.compliant_solref(spec.contact_stiffness_n_m,
+                                                       spec.contact_damping, spec.mass_kg)
         else:
             solref = [self.p["contact_time_constant_s"], self.p["contact_damping_ratio"]]
-        scene.object_pairs(b, self.p, slide, friction, solref, obstacle_frictions)
+        scene.object_pairs(b, self.p, slide, friction, solref, obstacle_frictions, impedance)
 
     def _urdf_object(self, b: scene.Built, path: str, obstacle_frictions: list[float]) -> None:
         """A user's URDF object (urdf_object.py), scaled by ``object_scale`` or to a long side
