@@ -166,7 +166,8 @@ def compliant_solref(stiffness_n_m: float, damping_n_s_m: float, object_mass_kg:
     at each point, as Bullet applies them: with a constant impedance d, a contact's force is
     k m_eff d / (1 - d) per metre, m_eff the contact's effective mass, here the object against
     the two coupled pads, 1 / (1 / m + 1 / (2 m_pad)) (MuJoCo's own diagonal, efc_diagA, agrees
-    within 5 % for 30-240 g)."""
+    within 5 % for 30-240 g). Measured, the contact comes out about 12 % stiffer than asked
+    (the eraser at 10 N: 1.47 mm where 1500 N/m at its 4 points gives 1.67; PyBullet 1.68)."""
     d = COMPLIANT_IMPEDANCE
     m_eff = 1.0 / (1.0 / object_mass_kg + 1.0 / (2.0 * PAD_MASS_KG))
     scale = (1.0 - d) / (d * m_eff)

@@ -293,3 +293,17 @@ def test_the_insert_scenario_runs_on_mujoco(tacframe_manager):
                       task_params=TASK_PARAMS, phase_params=PHASE_PARAMS)
     res = Host(cfg, tacframe_manager, seed=1, quiet=True).run()
     assert res["outcome"] == "success" and "inserted" in res["reason"], res
+
+
+@pytest.mark.parametrize("grip_n, low_mm, high_mm", [(2.0, 0.2, 0.45), (10.0, 1.2, 2.0)])
+def test_the_eraser_is_as_compliant_as_its_spec(rig, grip_n, low_mm, high_mm):
+    """1500 N/m at each of the face's 4 contact points, as Bullet applies it: held at the
+    centre of mass, the pads sink about grip / 6000 N/m into the eraser (PyBullet: 0.35 mm at
+    2 N, 1.68 mm at 10 N), not the 0.06 and 0.27 mm of MuJoCo's default impedance."""
+    r = rig("air", "world.object=board_eraser", "world.grasp_offset_fraction=0")
+    w, g = r.world, r.drivers["gripper"]
+    g.open()
+    g.set_force(grip_n)
+    w.advance(0.5)
+    sunk_mm = 1000.0 * (r.world.size_m[1] / 2 - w.data.qpos[w.pad_qpos[0]])
+    assert low_mm < sunk_mm < high_mm
