@@ -160,7 +160,7 @@ def test_the_shipped_layout_is_the_sdks_and_plots_what_a_recording_has(recording
 
 
 def test_live_paces_a_simulated_episode_to_the_speed_asked(tmp_path):
-    """A simulated episode with a live view runs at --live-speed times real time (here 4x), not
+    """A simulated episode with a live view runs at --live-speed times real time (here 1x), not
     as fast as it can; 0 leaves it unpaced; a negative speed is a usage error."""
     import json
     import socket
@@ -176,12 +176,12 @@ def test_live_paces_a_simulated_episode_to_the_speed_asked(tmp_path):
                               "--live", str(port), "--json", "--quiet", *args],
                              capture_output=True, text=True, timeout=300)
         return out.returncode, (json.loads(out.stdout) if out.stdout.strip() else None), out
-    code, paced, _ = run("--live-speed", "4")
+    code, paced, _ = run("--live-speed", "1")
     assert code == 0
     # The control cycles are paced; the held check after the success (0.5 s) sends none.
     cycles_s = paced["duration_s"] - 0.5
-    assert paced["wall_s"] >= 0.95 * cycles_s / 4
+    assert paced["wall_s"] >= 0.95 * cycles_s
     code, free, _ = run("--live-speed", "0")
-    assert code == 0 and free["wall_s"] < 0.8 * paced["wall_s"]
+    assert code == 0 and free["wall_s"] < 0.6 * paced["wall_s"]
     code, _, out = run("--live-speed", "-1")
     assert code == 2 and "--live-speed" in out.stderr
