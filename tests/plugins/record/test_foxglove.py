@@ -178,8 +178,9 @@ def test_live_paces_a_simulated_episode_to_the_speed_asked(tmp_path):
         return out.returncode, (json.loads(out.stdout) if out.stdout.strip() else None), out
     code, paced, _ = run("--live-speed", "1")
     assert code == 0
-    # The control cycles are paced; the held check after the success (0.5 s) sends none.
-    cycles_s = paced["duration_s"] - 0.5
+    # The control cycles are paced (30 Hz); the grasp before them and the held check after the
+    # success send none.
+    cycles_s = (paced["cycles"] - 1) / 30.0
     assert paced["wall_s"] >= 0.95 * cycles_s
     code, free, _ = run("--live-speed", "0")
     assert code == 0 and free["wall_s"] < 0.6 * paced["wall_s"]
