@@ -17,19 +17,20 @@ import time
 import numpy as np
 
 from tacframe import config
+from tacframe.bench_engines import ENGINES
 from tacframe.host import Host
 from tacframe.method.params import PHASE_PARAMS, TASK_PARAMS
 from tacframe.plugins import default_manager
 from tacframe.rig import Rig
 
 OBJECTS = "board_eraser,glue_bottle,glue_stick,mouse,stapler"
-# Per engine: the example configs' prefix and the world class whose physics step is timed.
-ENGINES = {"pybullet": ("sim", "tacframe_pybullet.world", "PyBulletWorld"),
-           "mujoco": ("mujoco", "tacframe_mujoco.world", "MuJoCoWorld")}
+# Per engine: the world class whose physics step is timed.
+WORLDS = {"pybullet": ("tacframe_pybullet.world", "PyBulletWorld"),
+          "mujoco": ("tacframe_mujoco.world", "MuJoCoWorld")}
 
 
 def load(m, engine, scenario, obj, *extra):
-    return config.load(f"examples/{ENGINES[engine][0]}-{scenario}.yaml", m.registry,
+    return config.load(ENGINES[engine][scenario], m.registry,
                        [f"world.object={obj}", *extra], task_params=TASK_PARAMS,
                        phase_params=PHASE_PARAMS)
 
@@ -38,7 +39,7 @@ class StepTimer:
     """Times every physics step of one engine's world class (the benchmark's own wrapper)."""
 
     def __init__(self, engine):
-        _, module, name = ENGINES[engine]
+        module, name = WORLDS[engine]
         self.cls = getattr(importlib.import_module(module), name)
         self.inner, self.seconds, self.steps = self.cls._physics_step, 0.0, 0
         timer = self
@@ -76,7 +77,7 @@ def episode(m, engine, scenario, obj, timer, overrides=()):
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("--engines", default=",".join(ENGINES))
+    ap.add_argument("--engines", default=",".join(WORLDS))
     ap.add_argument("--objects", default=OBJECTS)
     ap.add_argument("--scenarios", default="air,contact")
     ap.add_argument("--set", dest="overrides", action="append", default=[], metavar="K=V")

@@ -22,15 +22,15 @@ from tacframe.plugins import default_manager
 from tacframe.rig import Rig
 from tacframe.sim.disturbances import Disturbance
 from tacframe.sim.hand import PAD_FRICTION
+from tacframe.bench_engines import ENGINES
 from tacframe.sim.objects import BUILTIN
 
-CONFIGS = {"pybullet": "examples/sim-air.yaml", "mujoco": "examples/mujoco-air.yaml"}
 
 OBJECTS = ("board_eraser", "glue_bottle", "glue_stick", "mouse", "stapler")
 
 
 def held(m, engine, obj, grip_n, overrides=()):
-    cfg = config.load(CONFIGS[engine], m.registry,
+    cfg = config.load(ENGINES[engine]["air"], m.registry,
                       [f"world.object={obj}", "world.grasp_offset_fraction=0", *overrides],
                       task_params=TASK_PARAMS, phase_params=PHASE_PARAMS)
     rig = Rig(cfg, m.registry)
@@ -72,7 +72,7 @@ def onset(m, engine, obj, grip_n, kind, top, seconds, overrides=()):
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("--engine", choices=tuple(CONFIGS), default="pybullet")
+    ap.add_argument("--engine", choices=tuple(ENGINES), default="pybullet")
     ap.add_argument("--grips", default="4,10")
     ap.add_argument("--set", dest="overrides", action="append", default=[], metavar="K=V")
     args = ap.parse_args()

@@ -46,32 +46,6 @@ SWEEP_RANGES = {
 }
 
 
-# The example configs each engine's benches run, per scenario (``--engine``; ``--config-air`` and
-# ``--config-contact`` override them).
-ENGINES = {
-    "pybullet": {"air": "examples/sim-air.yaml", "contact": "examples/sim-contact.yaml"},
-    "mujoco": {"air": "examples/mujoco-air.yaml", "contact": "examples/mujoco-contact.yaml"},
-}
-
-
-def add_engine_options(p) -> None:
-    """``--engine`` and the per-scenario configs, for every bench."""
-    names = ", ".join(f"{e}: {c['air']} and {c['contact']}" for e, c in ENGINES.items())
-    p.add_argument("--engine", choices=tuple(ENGINES), default="pybullet",
-                   help=f"the physics engine, by the configs it runs ({names}); default pybullet")
-    p.add_argument("--config-air", default=None, help="the air scenario's config (wins over "
-                   "--engine)")
-    p.add_argument("--config-contact", default=None, help="the contact scenario's config (wins "
-                   "over --engine)")
-
-
-def scenario_configs(args) -> dict:
-    """The config each scenario runs: --config-air/--config-contact, else --engine's."""
-    base = ENGINES[args.engine]
-    return {"air": args.config_air or base["air"],
-            "contact": args.config_contact or base["contact"]}
-
-
 def tilted(axis, tilt_deg: float, azimuth_deg: float) -> list[float]:
     """A unit vector ``tilt_deg`` off ``axis``, toward ``azimuth_deg`` about it."""
     import numpy as np
@@ -187,6 +161,7 @@ def run_episode(job: dict) -> dict:
 
 
 def configure(p) -> None:
+    from tacframe import bench_engines
     sub = p.add_subparsers(dest="bench", metavar="BENCH", required=True)
     a = sub.add_parser("ablation", help="5 objects x 5 groups x 2 scenarios, N seeds each")
     a.add_argument("--seeds", type=int, default=1, help="seeds per cell (default 1, as the paper)")
@@ -195,7 +170,7 @@ def configure(p) -> None:
     a.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE")
     a.add_argument("--objects", default=",".join(OBJECTS), help="comma-separated subset")
     a.add_argument("--groups", default=",".join(GROUPS), help="comma-separated subset")
-    add_engine_options(a)
+    bench_engines.add_engine_options(a)
     a.add_argument("--ray", nargs="?", const="local", default=None, metavar="ADDRESS",
                    help="run the episodes as Ray tasks (extra [cluster]); a local Ray by default")
     a.add_argument("--no-plots", dest="plots", action="store_false",
@@ -214,11 +189,11 @@ def configure(p) -> None:
     w.add_argument("--seed", type=int, default=1, help="the sweep's seed")
     w.add_argument("--scenarios", default=",".join(SCENARIOS),
                    help="comma-separated (default contact,air)")
-    add_engine_options(w)
+    bench_engines.add_engine_options(w)
     w.add_argument("--ray", nargs="?", const="local", default=None, metavar="ADDRESS")
     w.add_argument("--no-plots", dest="plots", action="store_false",
                    help="skip the per-episode plot (DIR/episodes/*.png, about 0.5 s each)")
-    from tacframe import bench_engines, bench_objects
+    from tacframe import bench_objects
     bench_objects.configure(sub)
     bench_engines.configure(sub)
 
@@ -341,6 +316,7 @@ def run_ablation(args) -> int:
     groups = [g for g in args.groups.split(",") if g]
     _check(groups, args.seeds, args.workers)
     out = Path(args.out)
+    from tacframe.bench_engines import scenario_configs
     jobs = ablation_jobs(objects, groups, args.seeds, scenario_configs(args), args.overrides)
     _plan_plots(jobs, out, args.plots)
     records, interrupted, wall = _execute(jobs, args.workers, args.ray)
@@ -396,6 +372,7 @@ def run_sweep(args) -> int:
     scenarios = [s for s in args.scenarios.split(",") if s]
     if not scenarios or any(s not in SCENARIOS for s in scenarios):
         raise UsageError(f"--scenarios {args.scenarios!r}: expected among {', '.join(SCENARIOS)}")
+    from tacframe.bench_engines import scenario_configs
     jobs = sweep_jobs(scenarios, groups, args.episodes, args.seed, ranges,
                       scenario_configs(args), args.overrides)
     out = Path(args.out)

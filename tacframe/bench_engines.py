@@ -1,5 +1,6 @@
-"""``tacframe bench engines``: the ablation bench and the robustness sweep in each physics
-engine, with the same seeds and draws, and their cells side by side.
+"""The engines the benches run on (``--engine``: each engine's example configs), and ``tacframe
+bench engines``: the ablation bench and the robustness sweep in each physics engine, with the
+same seeds and draws, and their cells side by side.
 
 Writes DIR/ENGINE/ablation and DIR/ENGINE/sweep (results.json and tables.md, as the benches do)
 and DIR/report.md: the ablation cells of every engine with their agreement cell by cell and
@@ -15,9 +16,34 @@ from pathlib import Path
 
 from tacframe.bench_tables import GROUPS, OBJECTS, SCENARIOS, cell_label, rate, summarise
 
+# The example configs each engine's benches run, per scenario (``--engine``; ``--config-air`` and
+# ``--config-contact`` override them).
+ENGINES = {
+    "pybullet": {"air": "examples/sim-air.yaml", "contact": "examples/sim-contact.yaml"},
+    "mujoco": {"air": "examples/mujoco-air.yaml", "contact": "examples/mujoco-contact.yaml"},
+}
+
+
+def add_engine_options(p) -> None:
+    """``--engine`` and the per-scenario configs, for every bench."""
+    names = ", ".join(f"{e}: {c['air']} and {c['contact']}" for e, c in ENGINES.items())
+    p.add_argument("--engine", choices=tuple(ENGINES), default="pybullet",
+                   help=f"the physics engine, by the configs it runs ({names}); default pybullet")
+    p.add_argument("--config-air", default=None, help="the air scenario's config (wins over "
+                   "--engine)")
+    p.add_argument("--config-contact", default=None, help="the contact scenario's config (wins "
+                   "over --engine)")
+
+
+def scenario_configs(args) -> dict:
+    """The config each scenario runs: --config-air/--config-contact, else --engine's."""
+    base = ENGINES[args.engine]
+    return {"air": args.config_air or base["air"],
+            "contact": args.config_contact or base["contact"]}
+
+
 
 def configure(sub) -> None:
-    from tacframe.bench import ENGINES
     e = sub.add_parser("engines", help="the ablation bench and the sweep in each engine, side "
                                        "by side: agreement, Wilson intervals, disagreements")
     e.add_argument("--engines", default=",".join(ENGINES),
@@ -36,7 +62,7 @@ def configure(sub) -> None:
 
 
 def run(args) -> int:
-    from tacframe.bench import (ENGINES, SWEEP_RANGES, _check, _execute, _report, ablation_jobs,
+    from tacframe.bench import (SWEEP_RANGES, _check, _execute, _report, ablation_jobs,
                                 ablation_text, sweep_jobs)
     from tacframe.bench_tables import sweep_summary
     from tacframe.errors import UsageError

@@ -34,7 +34,7 @@ DRAW_KEYS = {"length_mm": "world.object_length_mm", "mass_kg": "world.object_mas
 
 
 def configure(sub) -> None:
-    from tacframe.bench import add_engine_options
+    from tacframe.bench_engines import add_engine_options
     o = sub.add_parser("objects", help="every object of a manifest or the command line, in "
                                        "each scenario and seed: success, held success, refusals")
     o.add_argument("paths", nargs="*", metavar="PATH.urdf", help="URDF objects, as they are")
@@ -185,7 +185,7 @@ def run(args) -> int:
         raise UsageError("--library needs --manifest")
     if not libraries:
         raise UsageError("name URDF files or --manifest FILE")
-    from tacframe.bench import scenario_configs
+    from tacframe.bench_engines import scenario_configs
     configs = scenario_configs(args)
     jobs = []
     index = 0

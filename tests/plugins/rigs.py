@@ -1,0 +1,22 @@
+"""Opening simulated rigs from example configs, for the engine tests' fixtures."""
+from tacframe import config
+from tacframe.method.params import PHASE_PARAMS, TASK_PARAMS
+from tacframe.rig import Rig
+
+
+def rig_factory(manager, path_of):
+    """A generator for a fixture: yields make(scenario, *overrides), which opens a rig from
+    ``path_of(scenario)`` with the overrides; every rig it opened is closed afterwards."""
+    opened = []
+
+    def make(scenario="air", *overrides):
+        cfg = config.load(path_of(scenario), manager.registry, list(overrides),
+                          task_params=TASK_PARAMS, phase_params=PHASE_PARAMS)
+        r = Rig(cfg, manager.registry)
+        r.build()
+        r.open()
+        opened.append(r)
+        return r
+    yield make
+    for r in opened:
+        r.close()
