@@ -178,23 +178,25 @@ def tangential_field(grid_mm: np.ndarray, p_n: np.ndarray, force_t_n: np.ndarray
     u = (force - kt * bi.sum()) / (kt * n)
     theta = moment_n_nmm / (kt * polar)
     stuck_fraction = 1.0
-    for _ in range(passes):
-        d = bi + u
-        d += theta * ir
-        mag = np.abs(d)
-        over = mag > cap
-        n_over = int(np.count_nonzero(over))
-        if n_over:
-            with np.errstate(divide="ignore"):
+    add = np.add.reduce                          # ndarray.sum without its Python wrapper
+    with np.errstate(divide="ignore"):
+        for _ in range(passes):
+            d = bi + u
+            d += theta * ir
+            mag = np.abs(d)
+            over = mag > cap
+            n_over = int(np.count_nonzero(over))
+            if n_over:
                 d *= np.minimum(cap / mag, 1.0)           # the saturated ones to μ p_i / k_t
-        stuck_fraction = 1.0 - n_over / n
-        if not n_over or n_over == n:
-            break
-        # Re-solve u and θ on the stuck markers so the total force and moment are carried.
-        carried_f = kt * d.sum()
-        carried_m = kt * float(np.vdot(r, d).imag)
-        u = u + (force - carried_f) / (kt * (n - n_over))
-        theta = theta + (moment - carried_m) / (kt * max(polar - float(r2[over].sum()), 1e-12))
+            stuck_fraction = 1.0 - n_over / n
+            if not n_over or n_over == n:
+                break
+            # Re-solve u and θ on the stuck markers so the total force and moment are carried.
+            carried_f = kt * add(d)
+            carried_m = kt * float(np.vdot(r, d).imag)
+            u = u + (force - carried_f) / (kt * (n - n_over))
+            theta = theta + (moment - carried_m) / (kt * max(polar - float(add(r2[over])),
+                                                             1e-12))
     _as_complex(out)[idx] = d
     return out, {"stuck_fraction": stuck_fraction, "centroid_mm": np.array([c.real, c.imag])}
 
