@@ -125,17 +125,21 @@ def _cloud(M, t, role: str, frame):
     an invalid marker is drawn faint."""
     n = frame.positions_mm.shape[0]
     buf = np.empty((n, 4), dtype=np.float32)
-    np.multiply(frame.positions_mm, 1e-3, out=buf[:, :3], casting="unsafe")
+    xyz = buf[:, :3]
+    np.multiply(frame.positions_mm, 1e-3, out=xyz, casting="unsafe")
+    bad = ~np.isfinite(xyz)
+    if bad.any():                        # an invalid reading is drawn at the origin
+        xyz[bad] = 0.0
     d = frame.displacements_mm
-    level = np.hypot(d[:, 0], d[:, 1]) * (1.0 / FULL_SCALE_MM)
-    np.clip(np.nan_to_num(level, nan=0.0), 0.0, 1.0, out=level)
+    level = np.hypot(d[:, 0], d[:, 1]) * (1.0 / FULL_SCALE_MM)    # >= 0, or NaN
+    np.minimum(level, 1.0, out=level)
+    level[np.isnan(level)] = 0.0
     rgba = np.empty((n, 4), dtype=np.uint8)
     rgba[:, 0] = 255 * level
     rgba[:, 1] = 40
     rgba[:, 2] = 255 - rgba[:, 0]
     rgba[:, 3] = np.where(frame.valid, 255, 60)
     buf[:, 3] = rgba.view(np.float32)[:, 0]
-    np.nan_to_num(buf[:, :3], copy=False)
     return M.PointCloud(timestamp=t, frame_id=role, point_stride=16, fields=_fields(M),
                         data=buf.tobytes())
 

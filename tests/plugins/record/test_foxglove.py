@@ -93,9 +93,11 @@ def test_live_serves_the_transforms_to_a_websocket_client(tmp_path):
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
         port = s.getsockname()[1]
-    # A long episode (a target it cannot reach), so that the client has time to connect.
+    # A long episode, so that a client on a loaded machine has time to connect: without the
+    # task-oriented action the grip never falls, the object neither turns nor drops, and the
+    # episode lasts its 60 s stall window.
     proc = subprocess.Popen([sys.executable, "-m", "tacframe", "run", "examples/sim-air.yaml",
-                             "--live", str(port), "--set", "task.target_deg=170",
+                             "--live", str(port), "--set", "task.ablation=NTO",
                              "--set", "task.stall_window_s=60", "--set", "task.budget_s=60"],
                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
 
