@@ -141,11 +141,16 @@ def check(world, chosen: GraspPlan, points_K: np.ndarray, R_GK: np.ndarray, R_GH
           mass_kg: float, object_friction: float) -> None:
     """Refuse (ObjectRefused, naming world.object) an object a pivot cannot turn from this
     grasp: gravity's lever about the pivot axis (R_GH y) through the grasp centre, and the
-    table's, the horizontal distance from the grasp centre to the object's lowest point."""
+    table's, the horizontal distance from the grasp centre to the object's lowest point. The
+    levers are kept as ``world.grasp_levers_m`` (gravity; table_x and table_depth, the lowest
+    point's offset along the hand's x and depth below the grasp centre), for diagnostics."""
     r = R_GK @ chosen.centre_K
     lever = abs(float(np.cross(-r, [0.0, 0.0, -1.0]) @ R_GH[:, 1]))
     low = points_K[np.argmin((points_K - chosen.centre_K) @ (R_GK.T @ [0.0, 0.0, 1.0]))]
-    table_lever = abs(float((R_GK @ (low - chosen.centre_K)) @ R_GH[:, 0]))
+    to_low = R_GK @ (low - chosen.centre_K)
+    table_x = float(to_low @ R_GH[:, 0])
+    table_lever = abs(table_x)
+    world.grasp_levers_m = {"gravity": lever, "table_x": table_x, "table_depth": float(-to_low[2])}
     friction = PAD_FRICTION * object_friction
     why = refusal(chosen, mass_kg=mass_kg, friction=friction,
                   force_range_n=world.force_range_n, lever_m=lever, table_lever_m=table_lever,

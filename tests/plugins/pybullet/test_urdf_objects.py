@@ -241,3 +241,14 @@ def test_in_contact_a_push_too_close_to_the_grasp_is_refused(rig, tmp_path):
     assert err.value.key == "world.object"
     w = rig("contact", f"world.object={DATA}/jenga/jenga.urdf").world
     assert w.grasp_plan.fits
+
+
+def test_the_planned_grasp_keeps_the_table_levers(rig):
+    """Beside the refusal, the planner keeps the levers it measured: a slender block tilted 45°
+    rests on its far end's lower corner, on the hand's -x side, 0.64 as far out as it is deep
+    (docs/results.md: below the table's μ, 0.6, a push straight down wedges)."""
+    w = rig("contact", f"world.object={DATA}/jenga/jenga.urdf").world
+    lv = w.grasp_levers_m
+    assert lv["table_x"] < 0 and lv["table_depth"] > 0
+    assert 0.6 < -lv["table_x"] / lv["table_depth"] < 0.7
+    assert lv["gravity"] > 0
