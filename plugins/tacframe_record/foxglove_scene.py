@@ -120,6 +120,21 @@ def _fields(M) -> list:
     return _FIELDS
 
 
+def _palette() -> np.ndarray:
+    """(2, 256) RGBA packed as float32 words: [valid][level], blue (still) to red (level 255);
+    an invalid marker faint."""
+    level = np.arange(256)
+    rgba = np.empty((2, 256, 4), dtype=np.uint8)
+    rgba[:, :, 0] = level
+    rgba[:, :, 1] = 40
+    rgba[:, :, 2] = 255 - level
+    rgba[0, :, 3], rgba[1, :, 3] = 60, 255
+    return rgba.view(np.float32)[:, :, 0]
+
+
+_PALETTE = _palette()
+
+
 def _cloud(M, t, role: str, frame):
     """The markers, coloured by their displacement in the face (blue still, red at full scale);
     an invalid marker is drawn faint."""
@@ -131,15 +146,10 @@ def _cloud(M, t, role: str, frame):
     if bad.any():                        # an invalid reading is drawn at the origin
         xyz[bad] = 0.0
     d = frame.displacements_mm
-    level = np.hypot(d[:, 0], d[:, 1]) * (1.0 / FULL_SCALE_MM)    # >= 0, or NaN
-    np.minimum(level, 1.0, out=level)
+    level = np.hypot(d[:, 0], d[:, 1]) * (255.0 / FULL_SCALE_MM)    # >= 0, or NaN
+    np.minimum(level, 255.0, out=level)
     level[np.isnan(level)] = 0.0
-    rgba = np.empty((n, 4), dtype=np.uint8)
-    rgba[:, 0] = 255 * level
-    rgba[:, 1] = 40
-    rgba[:, 2] = 255 - rgba[:, 0]
-    rgba[:, 3] = np.where(frame.valid, 255, 60)
-    buf[:, 3] = rgba.view(np.float32)[:, 0]
+    buf[:, 3] = _PALETTE[frame.valid.astype(np.intp), level.astype(np.intp)]
     return M.PointCloud(timestamp=t, frame_id=role, point_stride=16, fields=_fields(M),
                         data=buf.tobytes())
 
