@@ -33,21 +33,34 @@ class LiveView:
                        "/s1": channels.SceneUpdateChannel, "/log": channels.LogChannel}
         self._channels: dict = {}
         self._scene: foxglove_scene.Scene | None = None
+        # Channels made before a client connects reach it in the server's first advertisement;
+        # one made while it is connected is advertised to it, and a subscription sent right
+        # back can reach the SDK's server a moment before it takes subscriptions to that
+        # channel ("Unknown channel ID"). So the transforms and the log exist from the start,
+        # and the sensors' channels from the episode's start, before the first message.
+        for topic in ("/tf", "/log"):
+            self._channel(topic)
 
     @property
     def port(self) -> int:
         return self._server.port
 
-    def _log(self, topic: str, message, t_s: float) -> None:
+    def _channel(self, topic: str):
         ch = self._channels.get(topic)
         if ch is None:
             ch = self._channels[topic] = self._kinds["/" + topic.strip("/").split("/")[0]](topic)
-        ch.log(message, log_time=int(round(t_s * 1e9)))
+        return ch
+
+    def _log(self, topic: str, message, t_s: float) -> None:
+        self._channel(topic).log(message, log_time=int(round(t_s * 1e9)))
 
     @tacframe.hookimpl
     def tacframe_episode_start(self, info: dict) -> None:
         self._scene = foxglove_scene.Scene(foxglove_scene.roles_of(info))
         self._paced = bool(info.get("lockstep")) and self.speed > 0
+        for role, _ in self._scene.roles:
+            for kind in ("markers", "s1"):
+                self._channel(f"/{kind}/{role}")
 
     @tacframe.hookimpl
     def tacframe_cycle(self, record) -> None:

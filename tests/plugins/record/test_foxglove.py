@@ -82,7 +82,8 @@ def test_the_marker_cloud_has_every_marker_and_the_log_the_outcome(recording):
 @pytest.mark.slow
 def test_live_serves_the_transforms_to_a_websocket_client(tmp_path):
     """`tacframe run --live PORT` in a subprocess; a client speaking Foxglove's WebSocket
-    protocol subscribes to /tf and receives FrameTransforms with the hand in them."""
+    protocol subscribes to /tf and receives FrameTransforms with the hand in them, one for
+    every control cycle: consecutive stamps are one 30 Hz period apart."""
     import asyncio
     import json
     import socket
@@ -101,7 +102,11 @@ def test_live_serves_the_transforms_to_a_websocket_client(tmp_path):
                              "--set", "task.stall_window_s=60", "--set", "task.budget_s=60"],
                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
 
-    async def first_transforms():
+    def subscribe(channel) -> str:
+        return json.dumps({"op": "subscribe", "subscriptions": [{"id": 7,
+                                                                 "channelId": channel["id"]}]})
+
+    async def transforms(count: int):
         for _ in range(200):                      # the server starts with the episode
             try:
                 ws = await websockets.connect(f"ws://127.0.0.1:{port}",
@@ -112,9 +117,10 @@ def test_live_serves_the_transforms_to_a_websocket_client(tmp_path):
                 await asyncio.sleep(0.05)
         else:
             raise AssertionError("no server on the port")
+        got = []
         async with ws:
             channel = None
-            while True:
+            while len(got) < count:
                 msg = await asyncio.wait_for(ws.recv(), 30)
                 if isinstance(msg, str):
                     data = json.loads(msg)
@@ -122,20 +128,25 @@ def test_live_serves_the_transforms_to_a_websocket_client(tmp_path):
                         tf = [c for c in data["channels"] if c["topic"] == "/tf"]
                         if tf:
                             channel = tf[0]
-                            await ws.send(json.dumps({"op": "subscribe", "subscriptions": [
-                                {"id": 7, "channelId": channel["id"]}]}))
+                            await ws.send(subscribe(channel))
+                    elif data.get("op") == "status" and data.get("level", 0) >= 2:
+                        raise AssertionError(f"the server says: {data.get('message')}")
                 elif msg[0] == 1:                  # message data: op, subscription, time, payload
-                    sub = struct.unpack_from("<I", msg, 1)[0]
-                    return channel, sub, msg[13:]
+                    got.append((struct.unpack_from("<I", msg, 1)[0], msg[13:]))
+        return channel, got
     try:
-        channel, sub, payload = asyncio.run(first_transforms())
+        channel, got = asyncio.run(transforms(10))
     finally:
         proc.terminate()
         proc.wait(timeout=30)
-    assert sub == 7 and channel["schemaName"] == "foxglove.FrameTransforms"
+    assert channel["schemaName"] == "foxglove.FrameTransforms"
+    assert all(sub == 7 for sub, _ in got)
     FrameTransforms = _decoder(messages.FrameTransforms.get_schema().data, "foxglove.FrameTransforms")
-    frames = {t.child_frame_id for t in FrameTransforms.FromString(payload).transforms}
-    assert {"hand", "object", "tactile.left", "tactile.right"} <= frames
+    decoded = [FrameTransforms.FromString(payload).transforms for _, payload in got]
+    assert {"hand", "object", "tactile.left", "tactile.right"} <= {t.child_frame_id
+                                                                  for t in decoded[0]}
+    stamps = [t[0].timestamp.seconds + t[0].timestamp.nanos * 1e-9 for t in decoded]
+    assert np.diff(stamps) == pytest.approx(np.full(len(stamps) - 1, 1 / 30), abs=1e-6)
 
 
 def test_the_shipped_layout_is_the_sdks_and_plots_what_a_recording_has(recording):
