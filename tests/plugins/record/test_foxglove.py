@@ -102,10 +102,6 @@ def test_live_serves_the_transforms_to_a_websocket_client(tmp_path):
                              "--set", "task.stall_window_s=60", "--set", "task.budget_s=60"],
                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
 
-    def subscribe(channel) -> str:
-        return json.dumps({"op": "subscribe", "subscriptions": [{"id": 7,
-                                                                 "channelId": channel["id"]}]})
-
     async def transforms(count: int):
         for _ in range(200):                      # the server starts with the episode
             try:
@@ -128,7 +124,8 @@ def test_live_serves_the_transforms_to_a_websocket_client(tmp_path):
                         tf = [c for c in data["channels"] if c["topic"] == "/tf"]
                         if tf:
                             channel = tf[0]
-                            await ws.send(subscribe(channel))
+                            await ws.send(json.dumps({"op": "subscribe", "subscriptions": [
+                                {"id": 7, "channelId": channel["id"]}]}))
                     elif data.get("op") == "status" and data.get("level", 0) >= 2:
                         raise AssertionError(f"the server says: {data.get('message')}")
                 elif msg[0] == 1:                  # message data: op, subscription, time, payload
