@@ -27,13 +27,14 @@ BINS = (0.0, 0.3, 0.5, 0.6, 0.7, 0.85, 1.0, math.inf)
 def _config(record: dict, extra=()):
     import pybullet_data
     from tacframe import config
+    from tacframe.bench_objects import DRAW_KEYS
     from tacframe.method.params import PHASE_PARAMS, TASK_PARAMS
     from tacframe.plugins import default_manager
     path = Path(record["object"])
     if not path.is_file():
         path = Path(pybullet_data.getDataPath()) / record["object"]
     m = default_manager()
-    sets = [f"world.object={path}", *(f"world.object_{k}={v!r}" for k, v in
+    sets = [f"world.object={path}", *(f"{DRAW_KEYS[k]}={v!r}" for k, v in
                                       record.get("draw", {}).items()), *extra]
     return m, config.load(record["config"], m.registry, sets, task_params=TASK_PARAMS,
                           phase_params=PHASE_PARAMS)
