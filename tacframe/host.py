@@ -197,6 +197,8 @@ class Host:
         last_index = [None] * len(sensors)
         last_fresh_t = [self._now()] * len(sensors)
         hold_since: float | None = None
+        lead_s = phase["stop_lead_s"]
+        paused_since: float | None = None
         stale_s = self.cfg.host["watchdog_periods"] * self.period_s
         observing = bool(self.hook.tacframe_cycle.get_hookimpls())
         perf = time.perf_counter_ns
@@ -228,7 +230,9 @@ class Host:
                     bad = f"tactile sensor {k} invalid"
             command = applied = None
             ctrl_ns = 0
-            if bad is not None:
+            if bad is None and paused_since is not None:
+                d2 = d3 = perf()                 # an early stop: the method waits for the object
+            elif bad is not None:
                 if hold_since is None:
                     hold_since = now
                     arm.stop()
@@ -264,6 +268,18 @@ class Host:
                     outcome = tracker.dropped(lost)
             if applied is not None:
                 force_cmd = applied.grip_force_n
+            if outcome is None and lead_s is not None and bad is None:
+                if paused_since is None and tracker.arrival_due(lead_s, self.period_s):
+                    paused_since, force_cmd = now, self._hold_force(phase)
+                    gripper.set_force(force_cmd)
+                    arm.stop()
+                    self.event(now, "early_stop", {"error_deg": tracker.error_deg,
+                                                   "approach_deg_s": tracker.approach_deg_s})
+                elif paused_since is not None and now - paused_since >= lead_s and (
+                        tracker.rate_deg_s < phase["hold_max_rate_deg_s"]
+                        or now - paused_since >= phase["hold_check_s"]):
+                    paused_since = None          # it came to rest outside the window: go on
+                    self.event(now, "resume", {"error_deg": tracker.error_deg})
             c1 = perf()
             self.cycles += 1
             cycle_ns = c1 - c0
@@ -274,7 +290,7 @@ class Host:
             if observing:
                 self._notify("tacframe_cycle", record=CycleRecord(
                     self.cycles, now, index, frames, grip, arm_pose, sample, command, applied,
-                    hold_since is not None, tracker.error_deg, cycle_ns / 1e3))
+                    command is None, tracker.error_deg, cycle_ns / 1e3))
             if outcome is not None:
                 break
         hold = (self._hold_check(phase, tracker, gripper, arm, pose_src, sample)
@@ -324,8 +340,7 @@ class Host:
     def _hold_check(self, phase: dict, tracker: OutcomeTracker, gripper, arm, pose_src,
                     sample) -> HoldCheck:
         """After a success: the grip back to holding, the arm still, then watch the object."""
-        force = phase["hold_force_n"] if phase["hold_force_n"] is not None else phase["grip_force_n"]
-        gripper.set_force(self.safety.clamp_force(force))
+        gripper.set_force(self._hold_force(phase))
         arm.stop()
         check = HoldCheck(tracker, self._now(), sample.timestamp_s)
         while check.update(self._now(), sample) is None:
@@ -338,6 +353,11 @@ class Host:
             sample = self._pose(pose_src)
         self.event(self._now(), "held", {"held": check.held, "reason": check.reason})
         return check
+
+    def _hold_force(self, phase: dict) -> float:
+        """The grip that holds the object still: ``hold_force_n``, or the phase's first grip."""
+        force = phase["hold_force_n"] if phase["hold_force_n"] is not None else phase["grip_force_n"]
+        return self.safety.clamp_force(force)
 
     def _optimiser_events(self, now: float, ctrl: Controller, command: Command) -> None:
         if not self.hook.tacframe_event.get_hookimpls():

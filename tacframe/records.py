@@ -22,9 +22,9 @@ class CycleRecord:
     grip: Any
     arm: Any
     pose: Any
-    command: Command | None          # None during a hold
+    command: Command | None          # None when the method did not run this cycle
     applied: Applied | None
-    hold: bool
+    hold: bool                       # the method did not run: a safe hold or an early stop
     error_deg: float
     compute_us: float
 

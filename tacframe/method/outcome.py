@@ -60,6 +60,12 @@ class OutcomeTracker:
         # was reached at rest or while the object swung through the target.
         self.rate_deg_s = 0.0
         self._last = (-math.inf, R_HO_start)
+        # The rotation still to go about the pivot axis, in the target's sense, and how fast it
+        # shrinks between the last two measurements (deg, deg/s): what an early stop predicts from.
+        self._sense = 1.0 if phase["target_deg"] >= 0 else -1.0
+        self.remaining_deg = abs(phase["target_deg"])
+        self.off_axis_deg = 0.0             # the rest of the error, about the other axes
+        self.approach_deg_s = 0.0
         self.outcome: str | None = None
         self.reason = ""
         self.failure_modes: list[str] = []
@@ -82,8 +88,15 @@ class OutcomeTracker:
         self.error_deg = self._error(sample.rotation)
         t_last, R_last = self._last
         if sample.timestamp_s > t_last:     # a new measurement, not the last one again
-            self.rate_deg_s = angle_deg(R_last, sample.rotation) / (sample.timestamp_s - t_last)
+            dt = sample.timestamp_s - t_last
+            self.rate_deg_s = angle_deg(R_last, sample.rotation) / dt
             self._last = (sample.timestamp_s, sample.rotation)
+            w = rotvec_from_matrix(self.target @ sample.rotation.T)   # still to go, hand frame
+            along = float(np.dot(w, self.axis))
+            remaining = self._sense * math.degrees(along)
+            self.off_axis_deg = math.degrees(norm(w - along * self.axis))
+            self.approach_deg_s = (self.remaining_deg - remaining) / dt
+            self.remaining_deg = remaining
         if sample.slip_mm is not None:
             self.max_slip_mm = max(self.max_slip_mm, sample.slip_mm - self.slip_start)
         if self.inserting:
@@ -119,6 +132,16 @@ class OutcomeTracker:
             return self._end("stopped", f"budget of {p['budget_s']} s exhausted", ["ST"])
         return None
 
+    def arrival_due(self, lead_s: float, period_s: float) -> bool:
+        """Whether the method should stop at this sample (``task.stop_lead_s``): the object,
+        turning toward the target, would reach the success window within the lead, or pass
+        the target (the error at :func:`rest_point_deg`, with the off-axis part as it is, below
+        ``success_tolerance_deg``; or the rest point past the target)."""
+        if self.inserting or self.approach_deg_s <= 0.0 or self.outcome is not None:
+            return False
+        rest = rest_point_deg(self.remaining_deg, self.approach_deg_s, lead_s)
+        return rest < 0.0 or math.hypot(rest, self.off_axis_deg) < self.p["success_tolerance_deg"]
+
     def dropped(self, why: str) -> str:
         """End the phase as slipped: the object has left the pads (``why``: what showed it)."""
         modes = ["SL"]
@@ -130,6 +153,13 @@ class OutcomeTracker:
     def _end(self, outcome: str, reason: str, modes: list[str]) -> str:
         self.outcome, self.reason, self.failure_modes = outcome, reason, modes
         return outcome
+
+
+def rest_point_deg(remaining_deg: float, approach_deg_s: float, lead_s: float) -> float:
+    """The rotation still to go where an object turning toward its target at ``approach_deg_s``
+    comes to rest if the grip is raised now and it keeps turning for ``lead_s``: r - ω t_lead
+    (negative: past the target)."""
+    return remaining_deg - approach_deg_s * lead_s
 
 
 class HoldCheck:

@@ -116,6 +116,19 @@ TASK_PARAMS: tuple[Param, ...] = (
           "phase to count as held", "s", min=0.0),
     Param("hold_max_rate_deg_s", float, 5.0, "the turn rate below which the held object counts "
           "as at rest", "deg/s", min=0.0),
+    # An object that breaks away in the air swings: at 300°/s it turns 10° a 30 Hz cycle, the
+    # success window's whole width, and after the stop it keeps turning while the grip rises (the
+    # force drive's lag) and its friction takes the swing out: the glue stick 20-25 ms, the glue
+    # bottle, its liquid running on, up to 65 ms (docs/results.md). The stop on the first sample
+    # inside the window leaves such a swing to coast past the target. Stopping one lead early
+    # does not: a stop short of the window is resumed, one past the target cannot be undone, so
+    # the lead is the longest coast, two cycles. Chosen among 0.02-0.1 s on the built-in sweep.
+    Param("stop_lead_s", (float, type(None)), 0.067, "stop the method early, at the pose sample "
+          "where the object, turning toward the target at its measured rate for this long, would "
+          "reach the success window or pass the target: the grip goes to the hold force and the "
+          "arm stops; the phase is scored as always, and the method goes on once the object is "
+          "at rest outside the window (a deviation from the paper; null: stop only on a sample "
+          "inside the window)", "s", min=0.0),
     Param("hold_force_n", (float, type(None)), None, "the grip during the hold check (default: "
           "the phase's grip_force_n, the force it was grasped with)", "N", min=0.0),
 )

@@ -65,3 +65,48 @@ def test_a_success_still_turning_is_not_held():
 def test_the_check_waits_its_whole_window():
     held, check = _hold([28.0] * 10)                         # 0.33 s: not decided yet
     assert held is None and check.held is None
+
+
+def _approach(angles_deg):
+    """A tracker fed pose samples at 30 Hz at the given angles (target 30°)."""
+    tr = OutcomeTracker(PHASE, np.eye(3), 0.0)
+    for k, a in enumerate(angles_deg):
+        tr.update(k / 30, PoseSample(turned(a), k / 30))
+    return tr
+
+
+def test_the_approach_is_the_shrinking_of_the_rotation_still_to_go():
+    tr = _approach([0.0, 3.0, 9.0])
+    assert tr.remaining_deg == pytest.approx(21.0) and tr.approach_deg_s == pytest.approx(180.0)
+    # A target the other way: the same turn, away from it.
+    away = OutcomeTracker(dict(PHASE, target_deg=-30.0), np.eye(3), 0.0)
+    for k, a in enumerate([0.0, 3.0]):
+        away.update(k / 30, PoseSample(turned(a), k / 30))
+    assert away.remaining_deg == pytest.approx(33.0) and away.approach_deg_s < 0.0
+    assert not away.arrival_due(0.02, 1 / 30)
+
+
+def test_an_early_stop_falls_on_the_sample_from_which_the_lead_reaches_the_window():
+    lead, period = 0.02, 1 / 30
+    # 300°/s: 10° a cycle, 6° in the lead. At 14° to go the rest point is 8° out (outside the
+    # window); at 8° to go it is 2° out.
+    assert not _approach([6.0, 16.0]).arrival_due(lead, period)      # 14° to go
+    assert _approach([12.0, 22.0]).arrival_due(lead, period)         # 8° to go
+    # 450°/s, 15° a cycle: from 11° to go the lead carries it 2° past the target (the next
+    # sample would be 4° past): stop.
+    assert _approach([4.0, 19.0]).arrival_due(lead, period)
+    # At 8°/s the rest point is the sample's own: no early stop before the window.
+    assert not _approach([23.0, 23.5, 23.77]).arrival_due(lead, period)
+    # Turning away: never.
+    assert not _approach([20.0, 19.0]).arrival_due(lead, period)
+
+
+def test_the_early_stop_counts_the_error_off_the_pivot_axis():
+    """4.8° to go about the pivot and 2° of tilt off it: the error is 5.2°, still outside the
+    window, and an object barely turning there is not stopped over and over."""
+    tilt = matrix_from_rotvec(np.radians([2.0, 0.0, 0.0]))
+    tr = OutcomeTracker(PHASE, np.eye(3), 0.0)
+    assert tr.update(0.0, PoseSample(tilt @ turned(25.19), 0.0)) is None
+    assert tr.update(1 / 30, PoseSample(tilt @ turned(25.2), 1 / 30)) is None
+    assert tr.error_deg > 5.0 and tr.remaining_deg < 5.0
+    assert not tr.arrival_due(0.067, 1 / 30)

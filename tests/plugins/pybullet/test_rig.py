@@ -164,3 +164,26 @@ def test_a_slim_light_object_does_not_rock_against_the_table(tacframe_manager):
     res = host.run()
     assert res["outcome"] == "success", res
     assert np.median(rates) < 3.0
+
+
+@pytest.mark.parametrize("lead", [None, 0.067])
+def test_the_early_stop_brings_a_swing_to_rest_at_the_target(tacframe_manager, lead):
+    """The glue stick in the air breaks away and swings. Stopped on its first sample inside the
+    window (the paper: ``stop_lead_s: null``) it coasts past the target, a success not held;
+    stopped one lead early (the default) it comes to rest inside the window and stays."""
+    from tacframe import config
+    from tacframe.host import Host
+    from tacframe.method.params import PHASE_PARAMS, TASK_PARAMS
+    sets = ["world.object=glue_stick", f"task.stop_lead_s={'null' if lead is None else lead}"]
+    cfg = config.load("examples/sim-air.yaml", tacframe_manager.registry, sets,
+                      task_params=TASK_PARAMS, phase_params=PHASE_PARAMS)
+    host = Host(cfg, tacframe_manager, quiet=True)
+    res = host.run()
+    phase = res["phases"][0]
+    early = [e for e in host.events if e["kind"] == "early_stop"]
+    assert res["outcome"] == "success", res
+    if lead is None:
+        assert not early and res["held"] is False and "left the target" in phase["held_reason"]
+    else:
+        assert early and res["held"] is True, phase
+        assert phase["final_rate_deg_s"] < 100.0 and phase["hold_max_error_deg"] < 5.0
