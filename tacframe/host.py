@@ -9,8 +9,11 @@ Two modes (``host.mode``):
 
 Before the method starts, the grasp check (grasp_monitor.py) verifies that both pads hold the
 object at the commanded force, else the episode aborts, "grasp failed"; in every cycle the drop
-check ends the phase as slipped, dropped, once the pads have lost the object. After a success the
-hold check (outcome.py) decides whether it is held.
+check ends the phase as slipped, dropped, once the pads have lost the object. The early stop
+(``task.stop_lead_s``) stops the method one lead before the pose source predicts the object in
+the success window: the grip goes to the hold force, the arm stops and the controller waits; an
+object that comes to rest outside the window lets it go on. After a success the hold check
+(outcome.py) decides whether it is held.
 
 The watchdog turns a stale sensor (no new frame for ``host.watchdog_periods`` periods) or an invalid
 one (no valid marker) into a safe hold: the arm stops and the grip is kept. A hold that lasts
@@ -275,11 +278,14 @@ class Host:
                     arm.stop()
                     self.event(now, "early_stop", {"error_deg": tracker.error_deg,
                                                    "approach_deg_s": tracker.approach_deg_s})
+                    self.say(f"early stop: {tracker.error_deg:.2f}° from the target, closing at "
+                             f"{tracker.approach_deg_s:.0f}°/s")
                 elif paused_since is not None and now - paused_since >= lead_s and (
                         tracker.rate_deg_s < phase["hold_max_rate_deg_s"]
                         or now - paused_since >= phase["hold_check_s"]):
                     paused_since = None          # it came to rest outside the window: go on
                     self.event(now, "resume", {"error_deg": tracker.error_deg})
+                    self.say(f"resumed {tracker.error_deg:.2f}° from the target")
             c1 = perf()
             self.cycles += 1
             cycle_ns = c1 - c0
