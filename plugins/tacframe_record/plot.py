@@ -59,6 +59,9 @@ def plot(path: str, out: str) -> dict:
     updates = [e["t_s"] for e in events if e["kind"] == "update"]
     ax.plot(probes, [top * 0.7] * len(probes), "|", color="0.5", ms=6, label="probe")
     ax.plot(updates, [top * 0.7] * len(updates), "v", color="m", ms=6, label="update")
+    stops = [(e["t_s"], e["detail"]["error_deg"]) for e in events if e["kind"] == "early_stop"]
+    if stops:
+        ax.plot(*zip(*stops), "o", mfc="none", color="tab:orange", ms=7, label="early stop")
     outcome = (topics.get("/outcome") or [{}])[0]
     title = f"{outcome.get('outcome', 'cut short' if not complete else '?')}: {outcome.get('reason', '')}"
     ax.set_title(title, fontsize=10)
@@ -78,6 +81,6 @@ def plot(path: str, out: str) -> dict:
     fig.savefig(out, dpi=110)
     plt.close(fig)
     series = {"error": len(err), "force": len(cmd), "S1": len(feats), "S2": len(feats),
-              "probes": len(probes), "updates": len(updates)}
+              "probes": len(probes), "updates": len(updates), "early_stops": len(stops)}
     return {"cycles": len(cmd), "complete": complete, "out": out, "series": series,
             "d_lim_mm": d_lim, "tolerance_deg": tol}

@@ -86,6 +86,7 @@ def test_plot_draws_the_episode(recorded, tmp_path):
     assert out.stat().st_size > 20_000
     assert all(info["series"][k] > 10 for k in ("error", "force", "S1", "S2"))
     assert info["series"]["probes"] > 0
+    assert info["series"]["early_stops"] > 0          # the bottle stops early near its target
     from tacframe.method.params import TASK_PARAMS
     from tacframe.params import default_of
     assert info["d_lim_mm"] == default_of(TASK_PARAMS, "slip_threshold_mm")
