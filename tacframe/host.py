@@ -37,7 +37,7 @@ from tacframe.errors import (DeviceFault, DriverError, GraspFailed, ObjectRefuse
 from tacframe.interfaces import SteppedWorld
 from tacframe.method.controller import Command, Controller, Observation
 from tacframe.method.grasp_monitor import DropDetector, grasp_problem
-from tacframe.method.outcome import HoldCheck, OutcomeTracker
+from tacframe.method.outcome import EarlyStop, HoldCheck, OutcomeTracker
 from tacframe.records import CycleRecord, Timing
 from tacframe.rig import Rig
 from tacframe.safety import SafetyLimits
@@ -200,8 +200,7 @@ class Host:
         last_index = [None] * len(sensors)
         last_fresh_t = [self._now()] * len(sensors)
         hold_since: float | None = None
-        lead_s = phase["stop_lead_s"]
-        paused_since: float | None = None
+        early = EarlyStop(phase, self.period_s)
         stale_s = self.cfg.host["watchdog_periods"] * self.period_s
         observing = bool(self.hook.tacframe_cycle.get_hookimpls())
         perf = time.perf_counter_ns
@@ -233,7 +232,7 @@ class Host:
                     bad = f"tactile sensor {k} invalid"
             command = applied = None
             ctrl_ns = 0
-            if bad is None and paused_since is not None:
+            if bad is None and early.waiting:
                 d2 = d3 = perf()                 # an early stop: the method waits for the object
             elif bad is not None:
                 if hold_since is None:
@@ -271,21 +270,18 @@ class Host:
                     outcome = tracker.dropped(lost)
             if applied is not None:
                 force_cmd = applied.grip_force_n
-            if outcome is None and lead_s is not None and bad is None:
-                if paused_since is None and tracker.arrival_due(lead_s, self.period_s):
-                    paused_since, force_cmd = now, self._hold_force(phase)
-                    gripper.set_force(force_cmd)
-                    arm.stop()
-                    self.event(now, "early_stop", {"error_deg": tracker.error_deg,
-                                                   "approach_deg_s": tracker.approach_deg_s})
-                    self.say(f"early stop: {tracker.error_deg:.2f}° from the target, closing at "
-                             f"{tracker.approach_deg_s:.0f}°/s")
-                elif paused_since is not None and now - paused_since >= lead_s and (
-                        tracker.rate_deg_s < phase["hold_max_rate_deg_s"]
-                        or now - paused_since >= phase["hold_check_s"]):
-                    paused_since = None          # it came to rest outside the window: go on
-                    self.event(now, "resume", {"error_deg": tracker.error_deg})
-                    self.say(f"resumed {tracker.error_deg:.2f}° from the target")
+            step = early.update(now, tracker) if outcome is None and bad is None else None
+            if step == "stop":
+                force_cmd = self._hold_force(phase)
+                gripper.set_force(force_cmd)
+                arm.stop()
+                self.event(now, "early_stop", {"error_deg": tracker.error_deg,
+                                               "approach_deg_s": tracker.approach_deg_s})
+                self.say(f"early stop: {tracker.error_deg:.2f}° from the target, closing at "
+                         f"{tracker.approach_deg_s:.0f}°/s")
+            elif step == "resume":
+                self.event(now, "resume", {"error_deg": tracker.error_deg})
+                self.say(f"resumed {tracker.error_deg:.2f}° from the target")
             c1 = perf()
             self.cycles += 1
             cycle_ns = c1 - c0

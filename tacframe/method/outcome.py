@@ -132,16 +132,6 @@ class OutcomeTracker:
             return self._end("stopped", f"budget of {p['budget_s']} s exhausted", ["ST"])
         return None
 
-    def arrival_due(self, lead_s: float, period_s: float) -> bool:
-        """Whether the method should stop at this sample (``task.stop_lead_s``): the object,
-        turning toward the target, would reach the success window within the lead, or pass
-        the target (the error at :func:`rest_point_deg`, with the off-axis part as it is, below
-        ``success_tolerance_deg``; or the rest point past the target)."""
-        if self.inserting or self.approach_deg_s <= 0.0 or self.outcome is not None:
-            return False
-        rest = rest_point_deg(self.remaining_deg, self.approach_deg_s, lead_s)
-        return rest < 0.0 or math.hypot(rest, self.off_axis_deg) < self.p["success_tolerance_deg"]
-
     def dropped(self, why: str) -> str:
         """End the phase as slipped: the object has left the pads (``why``: what showed it)."""
         modes = ["SL"]
@@ -160,6 +150,48 @@ def rest_point_deg(remaining_deg: float, approach_deg_s: float, lead_s: float) -
     comes to rest if the grip is raised now and it keeps turning for ``lead_s``: r - ω t_lead
     (negative: past the target)."""
     return remaining_deg - approach_deg_s * lead_s
+
+
+class EarlyStop:
+    """The early stop (``task.stop_lead_s``; off when it is None): feed it the tracker after each
+    pose sample. It says when the method should stop, one lead before the object would reach the
+    success window, and when it should go on: once the object has had the lead to come to rest
+    and turns slower than ``hold_max_rate_deg_s``, or ``hold_check_s`` has passed, outside the
+    window (inside it the tracker has scored a success and the phase is over)."""
+
+    def __init__(self, phase: dict, period_s: float):
+        self.lead_s = phase["stop_lead_s"]
+        self.period_s = period_s
+        self.max_rate = phase["hold_max_rate_deg_s"]
+        self.max_wait_s = phase["hold_check_s"]
+        self.since_s: float | None = None
+
+    @property
+    def waiting(self) -> bool:
+        return self.since_s is not None
+
+    def due(self, tr: OutcomeTracker) -> bool:
+        """Whether the object, turning toward the target, would reach the success window within
+        the lead, or pass the target (the error at :func:`rest_point_deg`, with the off-axis part
+        as it is, below ``success_tolerance_deg``; or the rest point past the target)."""
+        if tr.inserting or tr.approach_deg_s <= 0.0 or tr.outcome is not None:
+            return False
+        rest = rest_point_deg(tr.remaining_deg, tr.approach_deg_s, self.lead_s)
+        return rest < 0.0 or math.hypot(rest, tr.off_axis_deg) < tr.p["success_tolerance_deg"]
+
+    def update(self, t_s: float, tr: OutcomeTracker) -> str | None:
+        """"stop" when the method should stop now, "resume" when it should go on, else None."""
+        if self.lead_s is None or tr.outcome is not None:
+            return None
+        if self.since_s is None:
+            if self.due(tr):
+                self.since_s = t_s
+                return "stop"
+        elif t_s - self.since_s >= self.lead_s and (tr.rate_deg_s < self.max_rate
+                                                    or t_s - self.since_s >= self.max_wait_s):
+            self.since_s = None
+            return "resume"
+        return None
 
 
 class HoldCheck:

@@ -67,6 +67,11 @@ def test_the_check_waits_its_whole_window():
     assert held is None and check.held is None
 
 
+def _due(tr, lead=0.02):
+    from tacframe.method.outcome import EarlyStop
+    return EarlyStop(dict(HOLD, stop_lead_s=lead), 1 / 30).due(tr)
+
+
 def _approach(angles_deg):
     """A tracker fed pose samples at 30 Hz at the given angles (target 30°)."""
     tr = OutcomeTracker(PHASE, np.eye(3), 0.0)
@@ -83,22 +88,21 @@ def test_the_approach_is_the_shrinking_of_the_rotation_still_to_go():
     for k, a in enumerate([0.0, 3.0]):
         away.update(k / 30, PoseSample(turned(a), k / 30))
     assert away.remaining_deg == pytest.approx(33.0) and away.approach_deg_s < 0.0
-    assert not away.arrival_due(0.02, 1 / 30)
+    assert not _due(away)
 
 
 def test_an_early_stop_falls_on_the_sample_from_which_the_lead_reaches_the_window():
-    lead, period = 0.02, 1 / 30
     # 300°/s: 10° a cycle, 6° in the lead. At 14° to go the rest point is 8° out (outside the
     # window); at 8° to go it is 2° out.
-    assert not _approach([6.0, 16.0]).arrival_due(lead, period)      # 14° to go
-    assert _approach([12.0, 22.0]).arrival_due(lead, period)         # 8° to go
+    assert not _due(_approach([6.0, 16.0]))      # 14° to go
+    assert _due(_approach([12.0, 22.0]))         # 8° to go
     # 450°/s, 15° a cycle: from 11° to go the lead carries it 2° past the target (the next
     # sample would be 4° past): stop.
-    assert _approach([4.0, 19.0]).arrival_due(lead, period)
+    assert _due(_approach([4.0, 19.0]))
     # At 8°/s the rest point is the sample's own: no early stop before the window.
-    assert not _approach([23.0, 23.5, 23.77]).arrival_due(lead, period)
+    assert not _due(_approach([23.0, 23.5, 23.77]))
     # Turning away: never.
-    assert not _approach([20.0, 19.0]).arrival_due(lead, period)
+    assert not _due(_approach([20.0, 19.0]))
 
 
 def test_the_early_stop_counts_the_error_off_the_pivot_axis():
@@ -109,4 +113,21 @@ def test_the_early_stop_counts_the_error_off_the_pivot_axis():
     assert tr.update(0.0, PoseSample(tilt @ turned(25.19), 0.0)) is None
     assert tr.update(1 / 30, PoseSample(tilt @ turned(25.2), 1 / 30)) is None
     assert tr.error_deg > 5.0 and tr.remaining_deg < 5.0
-    assert not tr.arrival_due(0.067, 1 / 30)
+    assert not _due(tr, 0.067)
+
+
+def test_the_early_stop_waits_for_the_object_to_come_to_rest_then_resumes():
+    from tacframe.method.outcome import EarlyStop
+    early = EarlyStop(dict(HOLD, stop_lead_s=0.067), 1 / 30)
+    tr = OutcomeTracker(PHASE, np.eye(3), 0.0)
+    angles = [12.0, 22.0, 23.5, 23.6, 23.6, 23.6]      # caught at 8° to go, at rest 6.4° out
+    steps = []
+    for k, a in enumerate(angles):
+        assert tr.update(k / 30, PoseSample(turned(a), k / 30)) is None
+        steps.append(early.update(k / 30, tr))
+    # Stopped at the second sample; waiting while it slows; resumed at the first sample after
+    # the lead (0.067 s, just over two periods) turning slower than 5°/s.
+    assert steps == [None, "stop", None, None, "resume", None]
+    assert not early.waiting
+    off = EarlyStop(dict(HOLD, stop_lead_s=None), 1 / 30)
+    assert off.update(1.0, _approach([12.0, 22.0])) is None
