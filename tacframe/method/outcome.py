@@ -20,6 +20,11 @@ is within ``success_tolerance_deg`` of the target (an insert phase: stays insert
 rate between consecutive samples stays below ``hold_max_rate_deg_s``. The rate across the stop
 itself (the last sample of the method and the first of the hold) is not counted: it is the
 method's last motion, and the hold is what follows it.
+
+**The early stop** (:class:`EarlyStop`, ``task.stop_lead_s``, a deviation from the paper): the
+host stops the method one lead before the object, at its measured turn rate, would reach the
+success window, and lets it go on if the object comes to rest outside it. The pose still only
+decides when the method stops; the controller never sees it.
 """
 from __future__ import annotations
 
