@@ -40,7 +40,7 @@ from tacframe.method.grasp_monitor import DropDetector, grasp_problem
 from tacframe.method.outcome import EarlyStop, HoldCheck, OutcomeTracker
 from tacframe.records import CycleRecord, Timing
 from tacframe.rig import Rig
-from tacframe.safety import SafetyLimits
+from tacframe.safety import SafetyLimits, Watchdog
 
 
 class Host:
@@ -197,11 +197,9 @@ class Host:
         sample = self._pose(pose_src)
         tracker = OutcomeTracker(phase, sample.rotation, self._now(), sample.slip_mm or 0.0,
                                  sample.position_m)
-        last_index = [None] * len(sensors)
-        last_fresh_t = [self._now()] * len(sensors)
-        hold_since: float | None = None
-        early = EarlyStop(phase, self.period_s)
         stale_s = self.cfg.host["watchdog_periods"] * self.period_s
+        watchdog = Watchdog(len(sensors), self._now(), stale_s, self.cfg.host["hold_timeout_s"])
+        early = EarlyStop(phase, self.period_s)
         observing = bool(self.hook.tacframe_cycle.get_hookimpls())
         perf = time.perf_counter_ns
         while True:
@@ -210,7 +208,7 @@ class Host:
             if self.lockstep:
                 self.world.advance(self.period_s)
             else:
-                self._wait_frames(sensors, last_index, stale_s)
+                self._wait_frames(sensors, watchdog.last_index, stale_s)
             c0 = perf()
             now = self._now()
             d0 = perf()
@@ -221,47 +219,35 @@ class Host:
                 raise DeviceFault(f"gripper fault: {grip.fault}")
             if arm_pose.fault:
                 raise DeviceFault(f"arm fault: {arm_pose.fault}")
-            # Watchdog: stale (no new frame in watchdog_periods) or invalid (no valid marker).
-            bad = None
-            for k, f in enumerate(frames):
-                if f is not None and f.frame_index != last_index[k]:
-                    last_index[k], last_fresh_t[k] = f.frame_index, now
-                if f is None or now - last_fresh_t[k] > stale_s:
-                    bad = f"tactile sensor {k} stale"
-                elif not f.valid.any():
-                    bad = f"tactile sensor {k} invalid"
+            bad = watchdog.check(now, frames)
             command = applied = None
             ctrl_ns = 0
-            if bad is None and early.waiting:
-                d2 = d3 = perf()                 # an early stop: the method waits for the object
-            elif bad is not None:
-                if hold_since is None:
-                    hold_since = now
+            if bad is not None:
+                if watchdog.hold(now, bad):
                     arm.stop()
                     self.event(now, "watchdog", {"hold": True, "reason": bad})
                     self.say(f"safe hold: {bad}")
-                elif now - hold_since > self.cfg.host["hold_timeout_s"]:
-                    raise DriverError(f"safe hold for more than {self.cfg.host['hold_timeout_s']} s:"
-                                      f" {bad}")
                 d2 = d3 = perf()
             else:
-                if hold_since is not None:
+                if watchdog.release():
                     self.event(now, "watchdog", {"hold": False})
-                    hold_since = None
-                k0 = perf()
-                command = ctrl.step(Observation(now, frames, grip, arm_pose))
-                k1 = perf()
-                ctrl_ns = k1 - k0
-                applied = self.safety.apply(command.grip_force_n, command.translate_m,
-                                            command.rotate_rpy_rad, arm_pose.position_m)
-                d2 = perf()
-                gripper.set_force(applied.grip_force_n)
-                arm.translate(applied.translate_m, applied.speed_m_s)
-                if applied.rotate_rpy_rad.any():
-                    arm.rotate(applied.rotate_rpy_rad)
-                d3 = perf()
-                if command.plan != "nominal" or ctrl.opt.last_update is not None:
-                    self._optimiser_events(now, ctrl, command)
+                if early.waiting:
+                    d2 = d3 = perf()             # an early stop: the method waits for the object
+                else:
+                    k0 = perf()
+                    command = ctrl.step(Observation(now, frames, grip, arm_pose))
+                    k1 = perf()
+                    ctrl_ns = k1 - k0
+                    applied = self.safety.apply(command.grip_force_n, command.translate_m,
+                                                command.rotate_rpy_rad, arm_pose.position_m)
+                    d2 = perf()
+                    gripper.set_force(applied.grip_force_n)
+                    arm.translate(applied.translate_m, applied.speed_m_s)
+                    if applied.rotate_rpy_rad.any():
+                        arm.rotate(applied.rotate_rpy_rad)
+                    d3 = perf()
+                    if command.plan != "nominal" or ctrl.opt.last_update is not None:
+                        self._optimiser_events(now, ctrl, command)
             sample = self._pose(pose_src)
             outcome = tracker.update(now, sample)
             if outcome is None and bad is None:

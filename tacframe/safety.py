@@ -1,10 +1,13 @@
-"""The host's safety limits, applied to every command before it reaches a driver."""
+"""The host's safety limits, applied to every command before it reaches a driver, and the
+tactile watchdog that turns a stale or invalid sensor into a safe hold."""
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
 
 import numpy as np
+
+from tacframe.errors import DriverError
 
 
 
@@ -65,3 +68,46 @@ class SafetyLimits:
             clamped.append("rotation")
         speed = math.sqrt(t[0] * t[0] + t[1] * t[1] + t[2] * t[2]) / self.period_s
         return Applied(f, np.array(t), np.array(r), speed, tuple(clamped))
+
+
+class Watchdog:
+    """The tactile sensors' watchdog: a sensor is stale when it has given no new frame for
+    ``stale_s``, invalid when its frame has no valid marker. While one is, the host holds
+    safely (the arm stopped, the grip kept); a hold longer than ``timeout_s`` aborts."""
+
+    def __init__(self, sensors: int, t_s: float, stale_s: float, timeout_s: float):
+        self.last_index: list = [None] * sensors
+        self._fresh_t = [t_s] * sensors
+        self.stale_s, self.timeout_s = stale_s, timeout_s
+        self.since_s: float | None = None
+
+    def check(self, t_s: float, frames) -> str | None:
+        """What is wrong with this cycle's frames (the last sensor's problem), or None."""
+        bad = None
+        for k, f in enumerate(frames):
+            if f is not None and f.frame_index != self.last_index[k]:
+                self.last_index[k], self._fresh_t[k] = f.frame_index, t_s
+            if f is None or t_s - self._fresh_t[k] > self.stale_s:
+                bad = f"tactile sensor {k} stale"
+            elif not f.valid.any():
+                bad = f"tactile sensor {k} invalid"
+        return bad
+
+    def hold(self, t_s: float, bad: str) -> bool:
+        """A cycle with ``bad``: True when the hold starts now; raises once it has lasted longer
+        than ``timeout_s``."""
+        if self.since_s is None:
+            self.since_s = t_s
+            return True
+        if t_s - self.since_s > self.timeout_s:
+            raise DriverError(f"safe hold for more than {self.timeout_s} s: {bad}")
+        return False
+
+    def release(self) -> bool:
+        """A cycle with good frames: True when a hold ends now."""
+        held, self.since_s = self.since_s is not None, None
+        return held
+
+    @property
+    def holding(self) -> bool:
+        return self.since_s is not None

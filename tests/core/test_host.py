@@ -133,6 +133,27 @@ def test_the_watchdog_holds_on_an_invalid_sensor_and_resumes(manager, rig_config
     assert result["outcome"] == "aborted"
 
 
+def test_the_watchdog_finds_stale_and_invalid_frames_holds_and_releases():
+    from types import SimpleNamespace
+    from tacframe.errors import DriverError
+    from tacframe.safety import Watchdog
+
+    def frame(index, valid=True):
+        return SimpleNamespace(frame_index=index, valid=np.array([valid, False]))
+    w = Watchdog(2, 0.0, stale_s=0.1, timeout_s=0.3)
+    assert w.check(0.0, [frame(1), frame(1)]) is None
+    assert w.check(0.1, [frame(1), frame(2)]) is None              # 0.1 s old: not yet stale
+    assert w.check(0.15, [frame(1), frame(3)]) == "tactile sensor 0 stale"
+    assert w.check(0.2, [frame(2), frame(4, valid=False)]) == "tactile sensor 1 invalid"
+    assert w.check(0.2, [None, frame(5)]) == "tactile sensor 0 stale"
+    assert w.hold(0.2, "x") is True and w.holding and w.hold(0.4, "x") is False
+    assert w.release() is True and not w.holding and w.release() is False
+    # A new hold counts its own time: the earlier one does not bring its timeout closer.
+    assert w.hold(0.6, "x") is True and w.hold(0.85, "x") is False
+    with pytest.raises(DriverError, match="safe hold for more than 0.3 s: x"):
+        w.hold(0.95, "x")
+
+
 def test_safety_limits_clamp_every_command():
     safety = {"grip_force_n": [1.0, 10.0], "max_speed_m_s": 0.03, "max_rotation_deg_per_cycle": 3.0,
               "workspace_m": {"min": [-0.1, -0.1, 0.0], "max": [0.1, 0.1, 0.5]}}
