@@ -10,6 +10,10 @@ ST is either no progress (the error improved by less than ``stall_min_progress_d
 instead: success once the object has moved ``insert_depth_mm`` along ``insert_direction``
 (from the pose source's position), ST below 1 mm of progress per stall window.
 
+A sample its source marks unreliable (``PoseSample.reliable``: the fiducials' ambiguous pose,
+docs/camera.md) is no measurement: it scores nothing and moves no rate, and only the stall
+window and the budget go on running; a hold check that sees no reliable sample is not held.
+
 SL ends the phase at once; when the object had also not rotated by ``stall_min_progress_deg``
 by then, both modes are reported (the paper's "ST&SL"). A drop (the grasp monitor finds a pad or
 the gripper without load: grasp_monitor.py) is SL too, with a reason that says dropped.
@@ -74,6 +78,7 @@ class OutcomeTracker:
         self.outcome: str | None = None
         self.reason = ""
         self.failure_modes: list[str] = []
+        self.unreliable_samples = 0         # samples the source marked unreliable: not scored
 
     def _error(self, R_HO: np.ndarray) -> float:
         """The angle of R_HO R_HO*^T: acos((trace - 1) / 2), the trace of a product of two
@@ -89,6 +94,9 @@ class OutcomeTracker:
         """Score one pose sample; returns the outcome once the phase has ended, else None."""
         if self.outcome is not None:
             return self.outcome
+        if not sample.reliable:  # an ambiguous pose (docs/camera.md): no measurement of the object
+            self.unreliable_samples += 1
+            return self._out_of_time(t_s)
         p = self.p
         self.error_deg = self._error(sample.rotation)
         t_last, R_last = self._last
@@ -124,15 +132,19 @@ class OutcomeTracker:
         if self.inserting:      # progress is depth: 1 mm per stall window
             if self.inserted_mm > self._ref_inserted + 1.0:
                 self._ref_inserted, self._t_ref = self.inserted_mm, t_s
-            if t_s - self._t_ref > p["stall_window_s"]:
+        elif self.error_deg < self._ref_error - p["stall_min_progress_deg"]:
+            self._ref_error, self._t_ref = self.error_deg, t_s
+        return self._out_of_time(t_s)
+
+    def _out_of_time(self, t_s: float) -> str | None:
+        """ST once the stall window has passed without progress, or the budget is spent."""
+        p = self.p
+        if t_s - self._t_ref > p["stall_window_s"]:
+            if self.inserting:
                 return self._end("stopped", f"less than 1 mm of insertion in "
                                  f"{p['stall_window_s']} s (at {self.inserted_mm:.1f} mm)", ["ST"])
-        else:
-            if self.error_deg < self._ref_error - p["stall_min_progress_deg"]:
-                self._ref_error, self._t_ref = self.error_deg, t_s
-            if t_s - self._t_ref > p["stall_window_s"]:
-                return self._end("stopped", f"less than {p['stall_min_progress_deg']}° of "
-                                 f"progress in {p['stall_window_s']} s", ["ST"])
+            return self._end("stopped", f"less than {p['stall_min_progress_deg']}° of "
+                             f"progress in {p['stall_window_s']} s", ["ST"])
         if t_s - self.t_start > p["budget_s"]:
             return self._end("stopped", f"budget of {p['budget_s']} s exhausted", ["ST"])
         return None
@@ -213,6 +225,7 @@ class HoldCheck:
         self._stop_sample_t = t_sample_s
         self.max_error_deg = tracker.error_deg
         self.max_rate_deg_s = 0.0
+        self.reliable_samples = 0
         self.held: bool | None = None if p["hold_check_s"] > 0 else True
         self.reason = ""
 
@@ -221,6 +234,12 @@ class HoldCheck:
         if self.held is not None:
             return self.held
         tr = self.tracker
+        if not sample.reliable:
+            if t_s >= self.t_end_s - 1e-9:
+                return self._end_of_window()
+            return None
+        if sample.timestamp_s > self._stop_sample_t:
+            self.reliable_samples += 1
         if tr.inserting:
             if sample.position_m is not None:
                 tr.inserted_mm = 1000.0 * float(
@@ -243,9 +262,14 @@ class HoldCheck:
             if self._last is None or sample.timestamp_s > self._last[0]:
                 self._last = (sample.timestamp_s, sample.rotation)
         if t_s >= self.t_end_s - 1e-9:
-            return self._decide(True, f"within {self.tol}° and below {self.max_rate}°/s for "
-                                      f"{tr.p['hold_check_s']} s")
+            return self._end_of_window()
         return None
+
+    def _end_of_window(self) -> bool:
+        if not self.reliable_samples:
+            return self._decide(False, "no reliable pose sample during the hold check")
+        return self._decide(True, f"within {self.tol}° and below {self.max_rate}°/s for "
+                                  f"{self.tracker.p['hold_check_s']} s")
 
     def _decide(self, held: bool, reason: str) -> bool:
         self.held, self.reason = held, reason

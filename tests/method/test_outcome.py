@@ -131,3 +131,28 @@ def test_the_early_stop_waits_for_the_object_to_come_to_rest_then_resumes():
     assert not early.waiting
     off = EarlyStop(dict(HOLD, stop_lead_s=None), 1 / 30)
     assert off.update(1.0, _approach([12.0, 22.0])) is None
+
+
+def test_an_unreliable_sample_scores_nothing():
+    """An ambiguous pose (the fiducials' planar flip) that happens to lie inside the window is
+    not a success, moves no rate, and the stall window runs on."""
+    tr = OutcomeTracker(PHASE, np.eye(3), 0.0)
+    assert tr.update(0.0, PoseSample(turned(10.0), 0.0)) is None
+    assert tr.update(1 / 30, PoseSample(turned(29.0), 1 / 30, reliable=False)) is None
+    assert tr.unreliable_samples == 1 and tr.error_deg == pytest.approx(20.0)
+    assert tr.rate_deg_s == 0.0 and tr.approach_deg_s == 0.0
+    assert tr.update(2 / 30, PoseSample(turned(11.0), 2 / 30)) is None
+    assert tr.rate_deg_s == pytest.approx(15.0)              # 1° over the two periods
+    assert tr.update(10.1, PoseSample(turned(29.0), 10.1, reliable=False)) == "stopped"
+
+
+def test_a_hold_check_without_a_reliable_sample_is_not_held():
+    from tacframe.method.outcome import HoldCheck
+    tr = OutcomeTracker(HOLD, np.eye(3), 0.0)
+    assert tr.update(0.0, PoseSample(turned(27.0), 0.0)) == "success"
+    check = HoldCheck(tr, 0.0, 0.0)
+    assert check.update(0.0, PoseSample(turned(27.0), 0.0)) is None       # the stop sample
+    verdict = None
+    for k in range(1, 17):
+        verdict = check.update(k / 30, PoseSample(turned(60.0), k / 30, reliable=False))
+    assert verdict is False and "no reliable pose sample" in check.reason
