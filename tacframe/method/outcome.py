@@ -80,6 +80,11 @@ class OutcomeTracker:
         self.failure_modes: list[str] = []
         self.unreliable_samples = 0         # samples the source marked unreliable: not scored
 
+    @property
+    def last_sample_s(self) -> float:
+        """The timestamp of the last measurement scored (-inf before the first)."""
+        return self._last[0]
+
     def _error(self, R_HO: np.ndarray) -> float:
         """The angle of R_HO R_HO*^T: acos((trace - 1) / 2), the trace of a product of two
         rotations being the sum of their elementwise product."""
@@ -187,13 +192,15 @@ class EarlyStop:
     def waiting(self) -> bool:
         return self.since_s is not None
 
-    def due(self, tr: OutcomeTracker) -> bool:
+    def due(self, tr: OutcomeTracker, t_s: float) -> bool:
         """Whether the object, turning toward the target, would reach the success window within
         the lead, or pass the target (the error at :func:`rest_point_deg`, with the off-axis part
-        as it is, below ``success_tolerance_deg``; or the rest point past the target)."""
+        as it is, below ``success_tolerance_deg``; or the rest point past the target). The lead
+        counts from the last measurement: a pose source's latency adds to it."""
         if tr.inserting or tr.approach_deg_s <= 0.0 or tr.outcome is not None:
             return False
-        rest = rest_point_deg(tr.remaining_deg, tr.approach_deg_s, self.lead_s)
+        lead_s = self.lead_s + max(0.0, t_s - tr.last_sample_s)
+        rest = rest_point_deg(tr.remaining_deg, tr.approach_deg_s, lead_s)
         return rest < 0.0 or math.hypot(rest, tr.off_axis_deg) < tr.p["success_tolerance_deg"]
 
     def update(self, t_s: float, tr: OutcomeTracker) -> str | None:
@@ -201,7 +208,7 @@ class EarlyStop:
         if self.lead_s is None or tr.outcome is not None:
             return None
         if self.since_s is None:
-            if self.due(tr):
+            if self.due(tr, t_s):
                 self.since_s = t_s
                 return "stop"
         elif t_s - self.since_s >= self.lead_s and (tr.rate_deg_s < self.max_rate

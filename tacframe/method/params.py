@@ -124,8 +124,8 @@ TASK_PARAMS: tuple[Param, ...] = (
     # does not: a stop short of the window is resumed, one past the target cannot be undone, so
     # the lead is the longest coast, two cycles. Chosen among 0.02-0.1 s on the built-in sweep.
     Param("stop_lead_s", (float, type(None)), 0.067, "stop the method early, at the pose sample "
-          "where the object, turning toward the target at its measured rate for this long, would "
-          "reach the success window or pass the target: the grip goes to the hold force and the "
+          "where the object, turning toward the target at its measured rate for this long after "
+          "the sample was taken, would reach the success window or pass the target: the grip goes to the hold force and the "
           "arm stops; the phase is scored as always, and the method goes on once the object is "
           "at rest outside the window (a deviation from the paper; null: stop only on a sample "
           "inside the window)", "s", min=0.0),

@@ -67,9 +67,10 @@ def test_the_check_waits_its_whole_window():
     assert held is None and check.held is None
 
 
-def _due(tr, lead=0.02):
+def _due(tr, lead=0.02, t_s=None):
     from tacframe.method.outcome import EarlyStop
-    return EarlyStop(dict(HOLD, stop_lead_s=lead), 1 / 30).due(tr)
+    return EarlyStop(dict(HOLD, stop_lead_s=lead), 1 / 30).due(
+        tr, tr.last_sample_s if t_s is None else t_s)
 
 
 def _approach(angles_deg):
@@ -156,3 +157,10 @@ def test_a_hold_check_without_a_reliable_sample_is_not_held():
     for k in range(1, 17):
         verdict = check.update(k / 30, PoseSample(turned(60.0), k / 30, reliable=False))
     assert verdict is False and "no reliable pose sample" in check.reason
+
+
+def test_the_early_stop_counts_the_lead_from_the_measurement():
+    """A pose that arrives 50 ms after it was taken: the object has turned on meanwhile."""
+    tr = _approach([6.0, 16.0])            # 14° to go at 300°/s, measured at 1/30 s
+    assert not _due(tr)                    # 6° in the lead: 8° out
+    assert _due(tr, t_s=1 / 30 + 0.05)     # 21° in lead and latency: past the target
