@@ -187,3 +187,33 @@ def test_the_early_stop_brings_a_swing_to_rest_at_the_target(tacframe_manager, l
     else:
         assert early and res["held"] is True, phase
         assert phase["final_rate_deg_s"] < 100.0 and phase["hold_max_error_deg"] < 5.0
+
+
+def test_an_early_stop_short_of_the_window_is_resumed(tacframe_manager):
+    """The glue bottle in the air is caught 10° from its target and comes to rest short of the
+    window: the method waits (no command) until it rests, then goes on and brings it in."""
+    from tacframe import config
+    from tacframe.host import Host
+    from tacframe.method.params import PHASE_PARAMS, TASK_PARAMS
+    import tacframe
+    cfg = config.load("examples/sim-air.yaml", tacframe_manager.registry,
+                      ["world.object=glue_bottle"], task_params=TASK_PARAMS,
+                      phase_params=PHASE_PARAMS)
+    commanded = []
+
+    class Commands:
+        @tacframe.hookimpl
+        def tacframe_cycle(self, record):
+            commanded.append((record.t_s, record.command is not None, record.hold))
+
+    host = Host(cfg, tacframe_manager, quiet=True, observers=[Commands()])
+    res = host.run()
+    stops = [e["t_s"] for e in host.events if e["kind"] == "early_stop"]
+    resumes = [e["t_s"] for e in host.events if e["kind"] == "resume"]
+    assert len(stops) >= 2 and len(resumes) >= 1 and res["held"] is True, res
+    for t_stop, t_resume in zip(stops, resumes):
+        waiting = [c for c in commanded if t_stop < c[0] < t_resume]
+        assert waiting and not any(cmd for _, cmd, _ in waiting)      # the method waited
+        assert all(hold for _, _, hold in waiting)
+        after = next(c for c in commanded if c[0] > t_resume)
+        assert after[1]                                               # and went on
