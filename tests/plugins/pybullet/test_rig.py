@@ -103,6 +103,16 @@ def _run(*args):
     return json.loads(out.stdout)
 
 
+def _host(manager, example: str, *sets: str, observers=()):
+    """A Host on an example config with overrides, in this process (its events and world at hand)."""
+    from tacframe import config
+    from tacframe.host import Host
+    from tacframe.method.params import PHASE_PARAMS, TASK_PARAMS
+    cfg = config.load(example, manager.registry, list(sets), task_params=TASK_PARAMS,
+                      phase_params=PHASE_PARAMS)
+    return Host(cfg, manager, quiet=True, observers=list(observers))
+
+
 def test_the_controller_runs_through_the_hardware_interfaces():
     """The method package imports nothing from the simulation, and a whole episode runs through
     the same driver interfaces as a rig: tactile frames, gripper state and arm pose only."""
@@ -120,20 +130,16 @@ def test_the_controller_runs_through_the_hardware_interfaces():
 def test_a_gripper_fault_mid_episode_aborts(tacframe_manager):
     """The host sees the simulated drive's fault and aborts (exit 3). (That the drive keeps its
     grip on a fault is the gripper contract's check: tests/plugins/pybullet/test_conformance.py.)"""
-    from tacframe import config
-    from tacframe.host import Host
-    from tacframe.method.params import PHASE_PARAMS, TASK_PARAMS
     import tacframe
-    cfg = config.load("examples/sim-air.yaml", tacframe_manager.registry,
-                      ["world.object=glue_bottle"], task_params=TASK_PARAMS,
-                      phase_params=PHASE_PARAMS)
+
     class FaultAt:
         @tacframe.hookimpl
         def tacframe_cycle(self, record):
             if record.cycle == 20:
                 host.rig.drivers["gripper"].inject_fault("overcurrent")
 
-    host = Host(cfg, tacframe_manager, quiet=True, observers=[FaultAt()])
+    host = _host(tacframe_manager, "examples/sim-air.yaml", "world.object=glue_bottle",
+                 observers=[FaultAt()])
     res = host.run()
     assert res["outcome"] == "aborted" and "overcurrent" in res["reason"]
     assert res["exit_code"] == 3
@@ -144,13 +150,7 @@ def test_a_slim_light_object_does_not_rock_against_the_table(tacframe_manager):
     pushed against the table it turns without rocking about its own axis. At 1/240 s its tip
     contact flipped its friction every step and the stick rocked at a median 8.5°/s until it
     slid out of the grasp (docs/simulation.md)."""
-    from tacframe import config
-    from tacframe.host import Host
-    from tacframe.method.params import PHASE_PARAMS, TASK_PARAMS
     import tacframe
-    cfg = config.load("examples/sim-contact.yaml", tacframe_manager.registry,
-                      ["world.object=glue_stick"], task_params=TASK_PARAMS,
-                      phase_params=PHASE_PARAMS)
     rates = []
 
     class RollRate:
@@ -160,7 +160,8 @@ def test_a_slim_light_object_does_not_rock_against_the_table(tacframe_manager):
             _, omega = pb.getBaseVelocity(w.object_body, physicsClientId=w.client)
             rates.append(abs(math.degrees(w.object_pose()[1][:, 0] @ np.array(omega))))
 
-    host = Host(cfg, tacframe_manager, quiet=True, observers=[RollRate()])
+    host = _host(tacframe_manager, "examples/sim-contact.yaml", "world.object=glue_stick",
+                 observers=[RollRate()])
     res = host.run()
     assert res["outcome"] == "success", res
     assert np.median(rates) < 3.0
@@ -171,13 +172,8 @@ def test_the_early_stop_brings_a_swing_to_rest_at_the_target(tacframe_manager, l
     """The glue stick in the air breaks away and swings. Stopped on its first sample inside the
     window (the paper: ``stop_lead_s: null``) it coasts past the target, a success not held;
     stopped one lead early (the default) it comes to rest inside the window and stays."""
-    from tacframe import config
-    from tacframe.host import Host
-    from tacframe.method.params import PHASE_PARAMS, TASK_PARAMS
-    sets = ["world.object=glue_stick", f"task.stop_lead_s={'null' if lead is None else lead}"]
-    cfg = config.load("examples/sim-air.yaml", tacframe_manager.registry, sets,
-                      task_params=TASK_PARAMS, phase_params=PHASE_PARAMS)
-    host = Host(cfg, tacframe_manager, quiet=True)
+    host = _host(tacframe_manager, "examples/sim-air.yaml", "world.object=glue_stick",
+                 f"task.stop_lead_s={'null' if lead is None else lead}")
     res = host.run()
     phase = res["phases"][0]
     early = [e for e in host.events if e["kind"] == "early_stop"]
@@ -192,13 +188,7 @@ def test_the_early_stop_brings_a_swing_to_rest_at_the_target(tacframe_manager, l
 def test_an_early_stop_short_of_the_window_is_resumed(tacframe_manager):
     """The glue bottle in the air is caught 10° from its target and comes to rest short of the
     window: the method waits (no command) until it rests, then goes on and brings it in."""
-    from tacframe import config
-    from tacframe.host import Host
-    from tacframe.method.params import PHASE_PARAMS, TASK_PARAMS
     import tacframe
-    cfg = config.load("examples/sim-air.yaml", tacframe_manager.registry,
-                      ["world.object=glue_bottle"], task_params=TASK_PARAMS,
-                      phase_params=PHASE_PARAMS)
     commanded = []
 
     class Commands:
@@ -206,7 +196,8 @@ def test_an_early_stop_short_of_the_window_is_resumed(tacframe_manager):
         def tacframe_cycle(self, record):
             commanded.append((record.t_s, record.command is not None, record.hold))
 
-    host = Host(cfg, tacframe_manager, quiet=True, observers=[Commands()])
+    host = _host(tacframe_manager, "examples/sim-air.yaml", "world.object=glue_bottle",
+                 observers=[Commands()])
     res = host.run()
     stops = [e["t_s"] for e in host.events if e["kind"] == "early_stop"]
     resumes = [e["t_s"] for e in host.events if e["kind"] == "resume"]
