@@ -8,7 +8,7 @@ import mujoco
 import numpy as np
 
 from tacframe.sim.grasp import MAP_PITCH_M, check, choose
-from tacframe.sim.hand import PAD_HALF_M
+from tacframe.sim.hand import PAD_FRICTION, PAD_HALF_M
 from tacframe_mujoco import scene
 
 
@@ -50,7 +50,8 @@ def plan_in_world(world, hand_pos: np.ndarray, R_GH: np.ndarray,
     xs, zs, y_plus, y_minus, hit = face_map(world.model, world.data, com_G, R_GK,
                                             points_K.min(axis=0), points_K.max(axis=0))
     chosen = choose(xs, zs, y_plus, y_minus, hit, world.grasp_x_m(g.size_m[0]), R_GH.T @ R_GK,
-                    PAD_HALF_M[0], world.p["max_opening_mm"] / 1000.0)
+                    PAD_HALF_M[0], world.p["max_opening_mm"] / 1000.0,
+                    PAD_FRICTION * world.object_friction)
     world.grasp_plan = chosen
     check(world, chosen, points_K, R_GK, R_GH, g.mass_kg, world.object_friction)
     return chosen.centre_K, chosen.width_m

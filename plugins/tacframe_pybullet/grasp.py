@@ -84,23 +84,24 @@ def _probe_map(client: int, body: int, com_G: np.ndarray, R_GK: np.ndarray, q_GK
 
 
 def plan(client: int, body: int, com_G: np.ndarray, R_GK: np.ndarray, q_GK, points_K: np.ndarray,
-         x_request_m: float, R_HK: np.ndarray, pad_half_m: float,
-         max_opening_m: float) -> GraspPlan:
+         x_request_m: float, R_HK: np.ndarray, pad_half_m: float, max_opening_m: float,
+         friction: float) -> GraspPlan:
     """The grasp centre nearest to ``x_request_m`` along the long axis that the pads can hold
     (tacframe.sim.grasp.choose). ``q_GK``: R_GK as PyBullet's quaternion; ``points_K``: the
-    collision points in K, which bound the map."""
+    collision points in K, which bound the map; ``friction``: μ between pad and object."""
     xs, zs, y_plus, y_minus, hit = _ray_map(client, body, com_G, R_GK, points_K.min(axis=0),
                                             points_K.max(axis=0))
     if rays_agree(xs, zs, hit, points_K) < RAYS_AGREE:
         y_plus, y_minus, hit = _probe_map(client, body, com_G, R_GK, q_GK, xs, zs, points_K)
-    return choose(xs, zs, y_plus, y_minus, hit, x_request_m, R_HK, pad_half_m, max_opening_m)
+    return choose(xs, zs, y_plus, y_minus, hit, x_request_m, R_HK, pad_half_m, max_opening_m,
+                  friction)
 
 
 def plan_in_world(world, hand_pos: np.ndarray, R_GH: np.ndarray,
                   R_GO: np.ndarray) -> tuple[np.ndarray, float]:
     """A URDF object's grasp centre in K and its section's width, planned on the object posed as
     it will be held in ``world`` (a PyBullet world); an object a pivot cannot turn is refused."""
-    from tacframe.sim.hand import PAD_HALF_M
+    from tacframe.sim.hand import PAD_FRICTION, PAD_HALF_M
     from tacframe_pybullet.world import quat
     c = world.client
     g = world.obj.geometry
@@ -109,10 +110,10 @@ def plan_in_world(world, hand_pos: np.ndarray, R_GH: np.ndarray,
     pb.resetBasePositionAndOrientation(world.obj.body, (com_G - R_GO @ g.com_B).tolist(),
                                        quat(R_GO), physicsClientId=c)
     points_K = (g.points_B - g.com_B) @ g.axes_B
+    object_friction = pb.getDynamicsInfo(world.obj.body, -1, physicsClientId=c)[1]
     chosen = plan(c, world.obj.body, com_G, R_GK, quat(R_GK), points_K,
                   world.grasp_x_m(g.size_m[0]), R_GH.T @ R_GK, PAD_HALF_M[0],
-                  world.p["max_opening_mm"] / 1000.0)
+                  world.p["max_opening_mm"] / 1000.0, PAD_FRICTION * object_friction)
     world.grasp_plan = chosen
-    check(world, chosen, points_K, R_GK, R_GH, g.mass_kg,
-          pb.getDynamicsInfo(world.obj.body, -1, physicsClientId=c)[1])
+    check(world, chosen, points_K, R_GK, R_GH, g.mass_kg, object_friction)
     return chosen.centre_K, chosen.width_m

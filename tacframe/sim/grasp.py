@@ -5,14 +5,19 @@ plane: where material is and where its two faces are); :func:`choose` picks the 
 :func:`refusal` states, with the physics, why a pivot cannot work.
 
 A candidate centre is good when, within the pads' area around it, the map has material on both
-sides over at least ``MIN_COVERAGE`` of the pad and the section (the outermost face point under
-each pad) fits the opening. The requested centre lies on the long axis at the requested offset
-from the composite centre of mass, at the middle of the material there; if it is not good, the
-nearest good one along the long axis is taken (and how far it moved is reported).
+sides over at least ``MIN_COVERAGE`` of the pad, the section (the outermost face point under
+each pad) fits the opening, and the pinch is antipodal: some line from a point where one pad
+touches to a point where the other does lies within the friction cone (half-angle atan μ) about
+both faces' normals there (:func:`pinch_angle_deg`). A pad that meets a face sloping more steeply
+than that, at its rim, pushes the object sideways harder than friction holds it, and the grip
+squeezes it out. The requested centre lies on the long axis at the requested offset from the
+composite centre of mass, at the middle of the material there; if it is not good, the nearest
+good one along the long axis is taken (and how far it moved is reported).
 
 Feasibility:
 
 - too wide: no section fits the opening;
+- no antipodal pinch: every section that fits is pinched on faces outside the friction cone;
 - too heavy: the weight exceeds what two pads hold by friction at the grip's maximum, 2 μ F_max;
 - air only, a lever too short: at the grip's minimum the pads' torsional friction exceeds the
   torque gravity can put on the grasp, so nothing turns the object;
@@ -34,6 +39,9 @@ from tacframe.sim.hand import PAD_FRICTION, PAD_SPIN_M
 MAP_PITCH_M = 0.002        # the ray map's spacing in the long-middle plane
 MIN_COVERAGE = 0.25        # the share of the pad's area with material on both sides
 GEL_CONFORM_M = 0.001      # face points within this of the outermost one touch the gel
+# The engines' pads and objects are rigid: a pad touches the face points within the depth a grip
+# presses it in (under 0.2 mm at 10 N, tests/plugins/pybullet/test_rig.py) of the outermost one.
+RIGID_CONTACT_M = 0.0002
 CLEARANCE_M = 0.002        # the opening must exceed the section by this
 RAYS_AGREE = 0.95          # the share of collision points the ray map must cover
 
@@ -45,7 +53,9 @@ class GraspPlan:
     coverage: float             # the share of the pad's area with material on both sides
     patch_radius_m: float       # the touching face points' mean distance from the centre
     moved_m: float              # how far along the long axis from the requested centre
-    fits: bool                  # a good centre was found
+    fits: bool                  # a section fits the opening with material under both pads
+    pinch_deg: float = 0.0      # the pinch's angle to the faces' normals (pinch_angle_deg)
+    antipodal: bool = True      # pinch_deg within the friction cone
 
 
 def rays_agree(xs, zs, hit: np.ndarray, points_K: np.ndarray) -> float:
@@ -60,19 +70,63 @@ def rays_agree(xs, zs, hit: np.ndarray, points_K: np.ndarray) -> float:
     return float(near[ix, iz].mean())
 
 
+def face_normals_K(face: np.ndarray, sign: float) -> np.ndarray:
+    """The outward unit normals (in K) of the face y = ``face``(x, z) seen from ``sign`` y, from
+    the map's slopes (central differences, one-sided at the material's edge; NaN where a cell
+    has no neighbour with material along x or z). The outward normal of y = f(x, z) seen from +y
+    is (-f_x, 1, -f_z) normalised, and from -y (f_x, -1, f_z)."""
+    def slope(axis: int) -> np.ndarray:
+        step = np.diff(face, axis=axis) / MAP_PITCH_M
+        pad = [(0, 0), (0, 0)]
+        pad[axis] = (0, 1)
+        forward = np.pad(step, pad, constant_values=np.nan)
+        pad[axis] = (1, 0)
+        backward = np.pad(step, pad, constant_values=np.nan)
+        return np.where(np.isnan(forward), backward,
+                        np.where(np.isnan(backward), forward, (forward + backward) / 2.0))
+    n = np.stack([-sign * slope(0), np.full(face.shape, sign), -sign * slope(1)], axis=-1)
+    return n / np.linalg.norm(n, axis=-1, keepdims=True)
+
+
+def pinch_angle_deg(points_plus: np.ndarray, normals_plus: np.ndarray,
+                    points_minus: np.ndarray, normals_minus: np.ndarray) -> float:
+    """How far from antipodal a pinch is: over every pair of a point where the +y pad touches
+    and one where the -y pad does, the larger of the angles between the line joining them and
+    the two faces' inward normals there; the smallest over the pairs (degrees). Two rigid
+    contacts squeezed together hold only if their forces, along that line, lie within both
+    friction cones: the pinch holds if this is at most atan μ (Nguyen's antipodal condition for
+    a two-finger frictional grasp). Points as (n, 3) in K; normals outward, NaN where unknown."""
+    keep_p = ~np.isnan(normals_plus).any(axis=1)
+    keep_m = ~np.isnan(normals_minus).any(axis=1)
+    if not keep_p.any() or not keep_m.any():
+        return 0.0                              # a sliver: no slope to judge it by
+    p, n_p = points_plus[keep_p], normals_plus[keep_p]
+    q, n_q = points_minus[keep_m], normals_minus[keep_m]
+    line = p[:, None, :] - q[None, :, :]          # from each -y contact to each +y contact
+    line /= np.linalg.norm(line, axis=-1, keepdims=True)
+    cos_p = np.einsum("ijk,ik->ij", line, n_p)    # the +y face pushed along -line
+    cos_q = -np.einsum("ijk,jk->ij", line, n_q)   # the -y face pushed along +line
+    worst = np.minimum(cos_p, cos_q)
+    return float(np.degrees(np.arccos(np.clip(worst.max(), -1.0, 1.0))))
+
+
 def choose(xs, zs, y_plus, y_minus, hit, x_request_m: float, R_HK: np.ndarray,
-           pad_half_m: float, max_opening_m: float) -> GraspPlan:
+           pad_half_m: float, max_opening_m: float, friction: float) -> GraspPlan:
     """The grasp centre nearest to ``x_request_m`` along the long axis that the pads can hold,
     from the face map (``y_plus``, ``y_minus``: the faces seen from +y and -y, NaN where
     ``hit`` is False, on the grid ``xs`` x ``zs`` of K's x-z plane). ``R_HK``: K's orientation
-    in the hand, so that the pad's square (the hand's x-z) is tested as the pad lies on it."""
+    in the hand, so that the pad's square (the hand's x-z) is tested as the pad lies on it;
+    ``friction``: μ between pad and object, whose cone the pinch must lie in."""
     X, Z = np.meshgrid(xs, zs, indexing="ij")
+    normals_plus, normals_minus = face_normals_K(y_plus, 1.0), face_normals_K(y_minus, -1.0)
+    cone_deg = math.degrees(math.atan(friction))
     best_width = math.inf
     columns = np.flatnonzero(hit.any(axis=1))
     if not len(columns):
         return GraspPlan(np.array([x_request_m, 0.0, 0.0]), math.inf, 0.0, 0.0, 0.0, False)
     order = sorted(columns, key=lambda i: (abs(xs[i] - x_request_m), xs[i]))
     fallback = None
+    squeezed = None
     for i in order:
         zc = float(np.mean(zs[hit[i]][[0, -1]]))          # the middle of the material there
         dx, dz = X - xs[i], Z - zc
@@ -87,13 +141,25 @@ def choose(xs, zs, y_plus, y_minus, hit, x_request_m: float, R_HK: np.ndarray,
         width = top - bottom
         best_width = min(best_width, width)
         near = touching & ((y_plus >= top - GEL_CONFORM_M) | (y_minus <= bottom + GEL_CONFORM_M))
+        on_plus = touching & (y_plus >= top - RIGID_CONTACT_M)
+        on_minus = touching & (y_minus <= bottom + RIGID_CONTACT_M)
         radius = float(np.mean(np.hypot(dx[near], dz[near])))
         candidate = GraspPlan(np.array([xs[i], (top + bottom) / 2.0, zc]), width, float(coverage),
                               radius, abs(xs[i] - x_request_m), True)
         if width + CLEARANCE_M <= max_opening_m and coverage >= MIN_COVERAGE:
-            return candidate
+            candidate.pinch_deg = pinch_angle_deg(
+                np.stack([X[on_plus], y_plus[on_plus], Z[on_plus]], axis=1), normals_plus[on_plus],
+                np.stack([X[on_minus], y_minus[on_minus], Z[on_minus]], axis=1),
+                normals_minus[on_minus])
+            if candidate.pinch_deg <= cone_deg:
+                return candidate
+            candidate.antipodal = False
+            if squeezed is None or candidate.pinch_deg < squeezed.pinch_deg:
+                squeezed = candidate
         if fallback is None:
             fallback = candidate
+    if squeezed is not None:
+        return squeezed                          # fits, but no section is antipodal
     fallback.fits, fallback.width_m = False, best_width
     return fallback
 
@@ -114,6 +180,11 @@ def refusal(plan_: GraspPlan, *, mass_kg: float, friction: float, force_range_n,
         return (f"too wide: no section has material on both pads over {MIN_COVERAGE:.0%} of "
                 f"their area within the {max_opening_m * 1000:.0f} mm opening (the narrowest "
                 f"is {plan_.width_m * 1000:.0f} mm)")
+    if not plan_.antipodal:
+        return (f"no antipodal pinch: at every section that fits, the pads meet faces whose "
+                f"normals lie at least {plan_.pinch_deg:.0f}° from any line between the "
+                f"contacts, outside the friction cone, atan μ = atan {friction:.2f} = "
+                f"{math.degrees(math.atan(friction)):.0f}°, so the grip would squeeze it out")
     weight = mass_kg * 9.81
     capacity = 2.0 * friction * f_max
     if weight > capacity:

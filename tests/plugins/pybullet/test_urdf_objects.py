@@ -139,6 +139,24 @@ def test_where_the_requested_section_is_empty_the_nearest_good_one_is_taken(rig,
     assert plan.moved_m * 1000 == pytest.approx(36, abs=3)
 
 
+
+def test_a_pinch_outside_the_friction_cone_is_moved_to_one_inside_it(rig):
+    """The teddy at 83 mm and 353 g (an object bench draw): at the requested section the left
+    pad's rim meets a face sloping 16° away while the right pad touches 12 mm along the long axis
+    from it; the line between them lies 30° off the sloped face's normal, outside atan 0.5 = 27°,
+    and the grip squeezed the teddy out within 0.2 s of letting go. The planner takes the
+    nearest section inside the cone, 3 mm along, where both pads keep their load."""
+    from tacframe_pybullet.drivers import pad_contacts
+    r = rig("air", f"world.object={DATA}/teddy_vhacd.urdf", "world.object_length_mm=83.47",
+            "world.object_mass_kg=0.353")
+    w = r.world
+    plan = w.grasp_plan
+    assert plan.antipodal and plan.pinch_deg <= np.degrees(np.arctan(0.5))
+    assert 0.0 < plan.moved_m < 0.006
+    w.advance(1.0)
+    for side in (0, 1):
+        assert sum(cp[9] for cp in pad_contacts(w, side)) > 5.0
+
 def _run(tmp_path, scenario, *sets):
     args = [sys.executable, "-m", "tacframe", "run", f"examples/sim-{scenario}.yaml", "--json"]
     for s in sets:

@@ -1,0 +1,90 @@
+"""The engine-free grasp planner (tacframe.sim.grasp) on face maps drawn by hand: where it pinches,
+and when it refuses, with the physics."""
+import math
+
+import numpy as np
+import pytest
+
+from tacframe.sim.grasp import MAP_PITCH_M, choose, face_normals_K, pinch_angle_deg, refusal
+
+PAD_HALF_M = 0.012
+OPENING_M = 0.11
+
+
+def _map(y_plus_fn, y_minus_fn, length_m=0.12, height_m=0.04):
+    """A face map over an object ``length_m`` long and ``height_m`` high in K's x-z plane."""
+    xs = np.arange(-length_m / 2, length_m / 2 + 1e-9, MAP_PITCH_M)
+    zs = np.arange(-height_m / 2, height_m / 2 + 1e-9, MAP_PITCH_M)
+    X, Z = np.meshgrid(xs, zs, indexing="ij")
+    y_plus, y_minus = y_plus_fn(X, Z), y_minus_fn(X, Z)
+    return xs, zs, y_plus, y_minus, np.ones(X.shape, bool)
+
+
+def _choose(m, friction, x_request_m=0.0):
+    return choose(*m, x_request_m, np.eye(3), PAD_HALF_M, OPENING_M, friction)
+
+
+def test_face_normals_follow_the_slope():
+    """y = 0.01 + x tan 30° seen from +y faces 30° from +y, tilted toward -x."""
+    xs, zs, y_plus, y_minus, _ = _map(lambda X, Z: 0.01 + X * math.tan(math.radians(30)),
+                                      lambda X, Z: -0.01 + 0 * X)
+    n = face_normals_K(y_plus, 1.0)
+    assert n[5, 5] == pytest.approx([-0.5, math.sqrt(3) / 2, 0.0], abs=1e-9)
+    assert face_normals_K(y_minus, -1.0)[5, 5] == pytest.approx([0.0, -1.0, 0.0])
+    edge = y_plus.copy()
+    edge[:3] = np.nan                            # the material's edge: a one-sided slope
+    assert face_normals_K(edge, 1.0)[3, 5] == pytest.approx(n[5, 5], abs=1e-9)
+
+
+def test_parallel_faces_are_antipodal_and_offset_points_are_not():
+    up, down = np.array([[0.0, 1.0, 0.0]]), np.array([[0.0, -1.0, 0.0]])
+    assert pinch_angle_deg(np.array([[0.0, 0.01, 0.0]]), up,
+                           np.array([[0.0, -0.01, 0.0]]), down) == pytest.approx(0.0, abs=1e-6)
+    # One contact 20 mm along x from the other, across a 20 mm section: 45° off both normals.
+    assert pinch_angle_deg(np.array([[0.02, 0.01, 0.0]]), up,
+                           np.array([[0.0, -0.01, 0.0]]), down) == pytest.approx(45.0)
+    # A tilted face whose normal points along the line between the contacts: antipodal again.
+    tilted = np.array([[math.sin(math.radians(45)), math.cos(math.radians(45)), 0.0]])
+    assert pinch_angle_deg(np.array([[0.02, 0.01, 0.0]]), tilted,
+                           np.array([[0.0, -0.01, 0.0]]), -tilted) == pytest.approx(0.0, abs=1e-6)
+
+
+def test_a_box_is_pinched_where_asked():
+    plan = _choose(_map(lambda X, Z: 0.015 + 0 * X, lambda X, Z: -0.015 + 0 * X), friction=0.5,
+                   x_request_m=-0.03)
+    assert plan.fits and plan.antipodal and plan.pinch_deg == pytest.approx(0.0, abs=1e-6)
+    assert plan.centre_K[0] == pytest.approx(-0.03, abs=MAP_PITCH_M)
+    assert plan.width_m == pytest.approx(0.03)
+
+
+def test_a_pad_rim_on_a_steep_face_moves_the_grasp_to_where_the_faces_are_parallel():
+    """A wedge whose +y face rises 30° for x > 0 and is flat for x < 0: at x = 0 the pad's rim
+    meets the 30° slope (outside atan 0.5 = 26.6°); the nearest section where the pad's outermost
+    point is on the flat lies about a pad's half-width along -x (within a cell of the map: the
+    slope at the kink is the mean of its two sides)."""
+    m = _map(lambda X, Z: 0.01 + np.maximum(X, 0.0) * math.tan(math.radians(30)),
+             lambda X, Z: -0.01 + 0 * X)
+    plan = _choose(m, friction=0.5)
+    assert plan.antipodal and plan.pinch_deg <= math.degrees(math.atan(0.5))
+    assert plan.centre_K[0] <= -PAD_HALF_M + MAP_PITCH_M + 1e-9
+    # With μ = 1 the cone's half-angle is 45°: the requested section holds.
+    plan = _choose(m, friction=1.0)
+    assert plan.antipodal and plan.centre_K[0] == pytest.approx(0.0, abs=1e-9)
+
+
+def test_faces_steeper_than_the_friction_cone_everywhere_are_refused_with_the_physics():
+    m = _map(lambda X, Z: 0.02 + X * math.tan(math.radians(35)), lambda X, Z: -0.01 + 0 * X,
+             length_m=0.06)
+    plan = _choose(m, friction=0.5)
+    assert plan.fits and not plan.antipodal and plan.pinch_deg > 30.0
+    why = refusal(plan, mass_kg=0.1, friction=0.5, force_range_n=(0.5, 20.0), lever_m=0.03,
+                  table_lever_m=0.03, spin_m=0.0015, scenario="air", max_opening_m=OPENING_M)
+    assert why.startswith("no antipodal pinch") and "atan 0.50 = 27°" in why and "squeeze" in why
+
+
+def test_too_wide_comes_before_the_pinch():
+    plan = _choose(_map(lambda X, Z: 0.06 + 0 * X, lambda X, Z: -0.06 + 0 * X), friction=0.5)
+    assert not plan.fits
+    why = refusal(plan, mass_kg=0.1, friction=0.5, force_range_n=(0.5, 20.0), lever_m=0.03,
+                  table_lever_m=0.03, spin_m=0.0015, scenario="air", max_opening_m=OPENING_M)
+    assert why.startswith("too wide")
