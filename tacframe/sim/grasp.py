@@ -21,6 +21,10 @@ Feasibility:
 - too heavy: the weight exceeds what two pads hold by friction at the grip's maximum, 2 μ F_max;
 - air only, a lever too short: at the grip's minimum the pads' torsional friction exceeds the
   torque gravity can put on the grasp, so nothing turns the object;
+- air only, too heavy for its lever: at the grip's maximum the pads' torsional friction is below
+  gravity's torque, so the object turns as soon as it is let go and nothing can stop it at a
+  target. The torsional friction is 2 F (μ r + s): r the contacts' mean distance from their
+  centroid (each pad's contacts turn about it), s the torsion of the gel's patch around a point.
 - contact only, a lever too short: the table pushes up at a horizontal distance d from the grasp.
   The object pivots if that push's torque f d reaches the pads' torsional limit, 2 F (μ r + s),
   before the push itself reaches their translational limit, 2 μ F: so only if d > r + s / μ,
@@ -38,7 +42,6 @@ from tacframe.sim.hand import PAD_FRICTION, PAD_SPIN_M
 
 MAP_PITCH_M = 0.002        # the ray map's spacing in the long-middle plane
 MIN_COVERAGE = 0.25        # the share of the pad's area with material on both sides
-GEL_CONFORM_M = 0.001      # face points within this of the outermost one touch the gel
 # The engines' pads and objects are rigid: a pad touches the face points within the depth a grip
 # presses it in (under 0.2 mm at 10 N, tests/plugins/pybullet/test_rig.py) of the outermost one.
 RIGID_CONTACT_M = 0.0002
@@ -51,7 +54,7 @@ class GraspPlan:
     centre_K: np.ndarray        # the grasp centre in K, from the composite centre of mass (m)
     width_m: float              # the section across the pads
     coverage: float             # the share of the pad's area with material on both sides
-    patch_radius_m: float       # the touching face points' mean distance from the centre
+    patch_radius_m: float       # the contacts' mean distance from their centroid, per pad
     moved_m: float              # how far along the long axis from the requested centre
     fits: bool                  # a section fits the opening with material under both pads
     pinch_deg: float = 0.0      # the pinch's angle to the faces' normals (pinch_angle_deg)
@@ -140,10 +143,11 @@ def choose(xs, zs, y_plus, y_minus, hit, x_request_m: float, R_HK: np.ndarray,
         top, bottom = float(np.nanmax(y_plus[touching])), float(np.nanmin(y_minus[touching]))
         width = top - bottom
         best_width = min(best_width, width)
-        near = touching & ((y_plus >= top - GEL_CONFORM_M) | (y_minus <= bottom + GEL_CONFORM_M))
         on_plus = touching & (y_plus >= top - RIGID_CONTACT_M)
         on_minus = touching & (y_minus <= bottom + RIGID_CONTACT_M)
-        radius = float(np.mean(np.hypot(dx[near], dz[near])))
+        # The torsional lever: each pad turns the object about its contacts' centroid.
+        radius = float(np.mean([np.mean(np.hypot(X[on] - X[on].mean(), Z[on] - Z[on].mean()))
+                                for on in (on_plus, on_minus)]))
         candidate = GraspPlan(np.array([xs[i], (top + bottom) / 2.0, zc]), width, float(coverage),
                               radius, abs(xs[i] - x_request_m), True)
         if width + CLEARANCE_M <= max_opening_m and coverage >= MIN_COVERAGE:
@@ -192,8 +196,15 @@ def refusal(plan_: GraspPlan, *, mass_kg: float, friction: float, force_range_n,
                 f"at the grip's maximum, 2 μ F_max = 2 × {friction:.2f} × {f_max:g} N = "
                 f"{capacity:.2f} N")
     if scenario == "air":
-        torsion = 2.0 * f_min * (friction * plan_.patch_radius_m + spin_m)
         torque = weight * lever_m
+        grip_max = 2.0 * f_max * (friction * plan_.patch_radius_m + spin_m)
+        if torque > grip_max:
+            return (f"too heavy for its lever: gravity's torque about the grasp, m g d = "
+                    f"{weight:.2f} N × {lever_m * 1000:.1f} mm = {torque * 1000:.1f} N·mm, "
+                    f"exceeds the pads' torsional friction at the grip's maximum, 2 F_max "
+                    f"(μ r + s) = {grip_max * 1000:.1f} N·mm, so it turns as soon as it is let "
+                    f"go and no grip can stop it at a target")
+        torsion = 2.0 * f_min * (friction * plan_.patch_radius_m + spin_m)
         if torque <= torsion:
             return (f"a lever too short: gravity's torque about the grasp, m g d = {weight:.2f} N "
                     f"× {lever_m * 1000:.1f} mm = {torque * 1000:.1f} N·mm, does not exceed the "

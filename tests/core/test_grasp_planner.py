@@ -88,3 +88,17 @@ def test_too_wide_comes_before_the_pinch():
     why = refusal(plan, mass_kg=0.1, friction=0.5, force_range_n=(0.5, 20.0), lever_m=0.03,
                   table_lever_m=0.03, spin_m=0.0015, scenario="air", max_opening_m=OPENING_M)
     assert why.startswith("too wide")
+
+
+def test_in_the_air_the_torsion_bounds_gravitys_torque_from_both_sides():
+    """2 F_min (μ r + s) < m g d <= 2 F_max (μ r + s), r the contacts' spread about their
+    centroid: 0 for the single point where a pad's rim meets a slope."""
+    plan = _choose(_map(lambda X, Z: 0.015 + 0 * X, lambda X, Z: -0.015 + 0 * X), friction=1.0)
+    assert plan.patch_radius_m == pytest.approx(0.0092, abs=0.0005)   # a 24 mm square's mean
+    kw = dict(friction=1.0, force_range_n=(0.5, 20.0), table_lever_m=0.03, spin_m=0.003,
+              scenario="air", max_opening_m=OPENING_M)
+    torsion_max = 2 * 20.0 * (plan.patch_radius_m + 0.003)            # about 490 N·mm
+    heavy = torsion_max / (9.81 * 0.05) * 1.05
+    assert refusal(plan, mass_kg=heavy, lever_m=0.05, **kw).startswith("too heavy for its lever")
+    assert refusal(plan, mass_kg=heavy / 1.1, lever_m=0.05, **kw) is None
+    assert refusal(plan, mass_kg=0.01, lever_m=0.01, **kw).startswith("a lever too short")

@@ -170,6 +170,10 @@ def _run(tmp_path, scenario, *sets):
     (("world.object={DATA}/jenga/jenga.urdf", "world.object_scale=5"), "too wide"),
     (("world.object={DATA}/jenga/jenga.urdf", "world.object_mass_kg=3.0"), "too heavy"),
     (("world.object={DATA}/lego/lego.urdf",), "a lever too short: gravity's torque"),
+    # Pinched at the pads' rims, 53 mm from its centre of mass: 164 N·mm of gravity against
+    # 2 F_max s = 120 N·mm of torsion, so it turns as soon as it is let go.
+    (("world.object={DATA}/duck_vhacd.urdf", "world.object_length_mm=210.56",
+      "world.object_mass_kg=0.318"), "too heavy for its lever"),
 ])
 def test_an_object_outside_a_pivot_is_refused_with_the_physics(tmp_path, sets, why):
     code, res, err = _run(tmp_path, "air", *(s.format(DATA=DATA) for s in sets))
@@ -178,16 +182,22 @@ def test_an_object_outside_a_pivot_is_refused_with_the_physics(tmp_path, sets, w
     assert res["held"] is False
 
 
+SLIPPERY_GRASP = "world.grasp_offset_fraction=0.08"
+
+
 @pytest.fixture
 def slippery(tmp_path):
-    """A 100 g stick with μ = 0.05 on the pads: held above F = m g / (2 μ) = 9.8 N only."""
+    """A 100 g stick with μ = 0.05 on the pads: held above F = m g / (2 μ) = 9.8 N only. Its
+    torsional friction is as small (24 N·mm at 20 N): it is pinched 10 mm from its centre of
+    mass (``SLIPPERY_GRASP``) so that 20 N still holds gravity's torque, 9.6 N·mm."""
     return _urdf(tmp_path / "slip.urdf", _link("s", "<box size='0.12 0.025 0.025'/>",
                                                friction=0.05))
 
 
 @pytest.mark.slow
 def test_an_object_the_grip_cannot_hold_aborts_as_grasp_failed(tmp_path, slippery):
-    code, res, err = _run(tmp_path, "air", f"world.object={slippery}", "task.grip_force_n=5")
+    code, res, err = _run(tmp_path, "air", f"world.object={slippery}", SLIPPERY_GRASP,
+                          "task.grip_force_n=5")
     assert code == 3 and res["outcome"] == "aborted", res
     assert res["reason"].startswith("grasp failed:") and "carries" in res["reason"]
     assert res["cycles"] == 0                  # the method never ran
@@ -196,7 +206,8 @@ def test_an_object_the_grip_cannot_hold_aborts_as_grasp_failed(tmp_path, slipper
 @pytest.mark.slow
 def test_a_dropped_object_is_reported_as_dropped(tmp_path, slippery):
     """Held at 15 N, the air task-oriented action lowers the grip until it slides out."""
-    code, res, err = _run(tmp_path, "air", f"world.object={slippery}", "task.grip_force_n=15",
+    code, res, err = _run(tmp_path, "air", f"world.object={slippery}", SLIPPERY_GRASP,
+                          "task.grip_force_n=15",
                           "world.grasp_force_n=15")
     assert code == 1 and res["outcome"] == "slipped", res
     assert res["reason"].startswith("dropped:"), res["reason"]
