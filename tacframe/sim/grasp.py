@@ -23,8 +23,7 @@ Feasibility:
   torque gravity can put on the grasp, so nothing turns the object;
 - air only, too heavy for its lever: at the grip's maximum the pads' torsional friction is below
   gravity's torque, so the object turns as soon as it is let go and nothing can stop it at a
-  target. The torsional friction is 2 F (μ r + s): r the contacts' mean distance from their
-  centroid (each pad's contacts turn about it), s the torsion of the gel's patch around a point.
+  target. The torsional friction is :func:`torsion_nm`.
 - contact only, a lever too short: the table pushes up at a horizontal distance d from the grasp.
   The object pivots if that push's torque f d reaches the pads' torsional limit, 2 F (μ r + s),
   before the push itself reaches their translational limit, 2 μ F: so only if d > r + s / μ,
@@ -168,6 +167,13 @@ def choose(xs, zs, y_plus, y_minus, hit, x_request_m: float, R_HK: np.ndarray,
     return fallback
 
 
+def torsion_nm(force_n: float, friction: float, radius_m: float, spin_m: float) -> float:
+    """The torque two pads resist about the pivot axis by friction, 2 F (μ r + s) (N·m): each
+    pad's contacts at a mean distance r from their centroid, which they turn about, and s the
+    torsion of the gel's patch around each point, as a length."""
+    return 2.0 * force_n * (friction * radius_m + spin_m)
+
+
 def refusal(plan_: GraspPlan, *, mass_kg: float, friction: float, force_range_n, lever_m: float,
             table_lever_m: float, spin_m: float, scenario: str,
             max_opening_m: float) -> str | None:
@@ -197,14 +203,14 @@ def refusal(plan_: GraspPlan, *, mass_kg: float, friction: float, force_range_n,
                 f"{capacity:.2f} N")
     if scenario == "air":
         torque = weight * lever_m
-        grip_max = 2.0 * f_max * (friction * plan_.patch_radius_m + spin_m)
+        grip_max = torsion_nm(f_max, friction, plan_.patch_radius_m, spin_m)
         if torque > grip_max:
             return (f"too heavy for its lever: gravity's torque about the grasp, m g d = "
                     f"{weight:.2f} N × {lever_m * 1000:.1f} mm = {torque * 1000:.1f} N·mm, "
                     f"exceeds the pads' torsional friction at the grip's maximum, 2 F_max "
                     f"(μ r + s) = {grip_max * 1000:.1f} N·mm, so it turns as soon as it is let "
                     f"go and no grip can stop it at a target")
-        torsion = 2.0 * f_min * (friction * plan_.patch_radius_m + spin_m)
+        torsion = torsion_nm(f_min, friction, plan_.patch_radius_m, spin_m)
         if torque <= torsion:
             return (f"a lever too short: gravity's torque about the grasp, m g d = {weight:.2f} N "
                     f"× {lever_m * 1000:.1f} mm = {torque * 1000:.1f} N·mm, does not exceed the "
