@@ -343,9 +343,11 @@ class Host:
         return check
 
     def _hold_force(self, phase: dict) -> float:
-        """The grip that holds the object still: ``hold_force_n``, or the phase's first grip."""
-        force = phase["hold_force_n"] if phase["hold_force_n"] is not None else phase["grip_force_n"]
-        return self.safety.clamp_force(force)
+        """The grip that holds the object still: ``hold_force_n``, or the most the safety range
+        allows."""
+        if phase["hold_force_n"] is None:
+            return self.safety.force_max_n
+        return self.safety.clamp_force(phase["hold_force_n"])
 
     def _optimiser_events(self, now: float, ctrl: Controller, command: Command) -> None:
         if not self.hook.tacframe_event.get_hookimpls():

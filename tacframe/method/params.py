@@ -129,8 +129,12 @@ TASK_PARAMS: tuple[Param, ...] = (
           "arm stops; the phase is scored as always, and the method goes on once the object is "
           "at rest outside the window (a deviation from the paper; null: stop only on a sample "
           "inside the window)", "s", min=0.0),
-    Param("hold_force_n", (float, type(None)), None, "the grip during the hold check (default: "
-          "the phase's grip_force_n, the force it was grasped with)", "N", min=0.0),
+    # Once an object turns, kinetic friction is below static, and the grip that held it still
+    # before it broke away no longer stops it: the hold squeezes as hard as the safety range
+    # allows. Chosen on the development objects (docs/results.md, "Holding at the maximum").
+    Param("hold_force_n", (float, type(None)), None, "the grip after a stop, early or on "
+          "success, and during the hold check (default null: the safety range's maximum, "
+          "safety.grip_force_n[1]; a number: that force, within the range)", "N", min=0.0),
 )
 
 #: Keys only a phase in ``task.phases`` may carry.

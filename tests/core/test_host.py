@@ -244,3 +244,16 @@ def test_paced_mode_follows_the_sensors_in_real_time(manager, rig_config):
     # at 30 Hz, one per new frame (fewer when a loaded machine makes the loop miss frames).
     assert 0.3 < wall < 15.0 and 3 <= result["cycles"] <= 16
     assert result["duration_s"] == pytest.approx(0.375, abs=0.25)
+
+
+@pytest.mark.parametrize("hold, expected_n", [(None, 20.0), (7.0, 7.0), (50.0, 20.0)])
+def test_after_the_stop_the_grip_holds_at_the_safety_maximum_or_as_set(manager, rig_config, hold,
+                                                                        expected_n):
+    """A turning object slips at kinetic friction, below the static friction that held it: the
+    hold squeezes as hard as ``safety.grip_force_n`` allows, unless ``task.hold_force_n`` says
+    otherwise (within the range)."""
+    sets = [] if hold is None else [f"task.hold_force_n={hold}"]
+    h = host_for(manager, rig_config(), sets)
+    assert h.run()["outcome"] == "success"
+    assert tuple(h.cfg.safety["grip_force_n"])[1] == 20.0
+    assert h.rig.get("gripper").commands[-1] == expected_n

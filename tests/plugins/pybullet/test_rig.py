@@ -167,18 +167,22 @@ def test_a_slim_light_object_does_not_rock_against_the_table(tacframe_manager):
     assert np.median(rates) < 3.0
 
 
-@pytest.mark.parametrize("lead", [None, 0.067])
-def test_the_early_stop_brings_a_swing_to_rest_at_the_target(tacframe_manager, lead):
+@pytest.mark.parametrize("lead, hold", [(None, "10"), (0.067, "10"), (None, "null")])
+def test_the_early_stop_brings_a_swing_to_rest_at_the_target(tacframe_manager, lead, hold):
     """The glue stick in the air breaks away and swings. Stopped on its first sample inside the
-    window (the paper: ``stop_lead_s: null``) it coasts past the target, a success not held;
-    stopped one lead early (the default) it comes to rest inside the window and stays."""
+    window (the paper: ``stop_lead_s: null``) and held at its first grip, 10 N, it coasts past
+    the target, a success not held; stopped one lead early it comes to rest inside the window
+    and stays; so it does stopped on the sample but held at the grip's maximum (the default)."""
     host = _host(tacframe_manager, "examples/sim-air.yaml", "world.object=glue_stick",
-                 f"task.stop_lead_s={'null' if lead is None else lead}")
+                 f"task.stop_lead_s={'null' if lead is None else lead}",
+                 f"task.hold_force_n={hold}")
     res = host.run()
     phase = res["phases"][0]
     early = [e for e in host.events if e["kind"] == "early_stop"]
     assert res["outcome"] == "success", res
-    if lead is None:
+    if hold == "null":
+        assert not early and res["held"] is True, phase
+    elif lead is None:
         assert not early and res["held"] is False and "left the target" in phase["held_reason"]
     else:
         assert early and res["held"] is True, phase
