@@ -131,7 +131,8 @@ TASK_PARAMS: tuple[Param, ...] = (
           "inside the window)", "s", min=0.0),
     # Once an object turns, kinetic friction is below static, and the grip that held it still
     # before it broke away no longer stops it: the hold squeezes as hard as the safety range
-    # allows. Chosen on the development objects (docs/results.md, "Holding at the maximum").
+    # allows. Chosen on the development objects (docs/results.md, "The built-in objects: held
+    # success").
     Param("hold_force_n", (float, type(None)), None, "the grip after a stop, early or on "
           "success, and during the hold check (default null: the safety range's maximum, "
           "safety.grip_force_n[1]; a number: that force, within the range)", "N", min=0.0),
