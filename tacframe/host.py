@@ -199,7 +199,7 @@ class Host:
                                  sample.position_m)
         stale_s = self.cfg.host["watchdog_periods"] * self.period_s
         watchdog = Watchdog(len(sensors), self._now(), stale_s, self.cfg.host["hold_timeout_s"])
-        early = EarlyStop(phase, self.period_s)
+        early = EarlyStop(phase)
         observing = bool(self.hook.tacframe_cycle.get_hookimpls())
         perf = time.perf_counter_ns
         while True:

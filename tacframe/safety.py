@@ -10,7 +10,6 @@ import numpy as np
 from tacframe.errors import DriverError
 
 
-
 @dataclass(frozen=True)
 class Applied:
     """A command after the clamps, and which clamps engaged."""

@@ -181,9 +181,8 @@ class EarlyStop:
     and turns slower than ``hold_max_rate_deg_s``, or ``hold_check_s`` has passed, outside the
     window (inside it the tracker has scored a success and the phase is over)."""
 
-    def __init__(self, phase: dict, period_s: float):
+    def __init__(self, phase: dict):
         self.lead_s = phase["stop_lead_s"]
-        self.period_s = period_s
         self.max_rate = phase["hold_max_rate_deg_s"]
         self.max_wait_s = phase["hold_check_s"]
         self.since_s: float | None = None

@@ -125,10 +125,10 @@ TASK_PARAMS: tuple[Param, ...] = (
     # the lead is the longest coast, two cycles. Chosen among 0.02-0.1 s on the built-in sweep.
     Param("stop_lead_s", (float, type(None)), 0.067, "stop the method early, at the pose sample "
           "where the object, turning toward the target at its measured rate for this long after "
-          "the sample was taken, would reach the success window or pass the target: the grip goes to the hold force and the "
-          "arm stops; the phase is scored as always, and the method goes on once the object is "
-          "at rest outside the window (a deviation from the paper; null: stop only on a sample "
-          "inside the window)", "s", min=0.0),
+          "the sample was taken, would reach the success window or pass the target: the grip "
+          "goes to the hold force and the arm stops; the phase is scored as always, and the "
+          "method goes on once the object is at rest outside the window (a deviation from the "
+          "paper; null: stop only on a sample inside the window)", "s", min=0.0),
     # Once an object turns, kinetic friction is below static, and the grip that held it still
     # before it broke away no longer stops it: the hold squeezes as hard as the safety range
     # allows. Chosen on the development objects (docs/results.md, "The built-in objects: held

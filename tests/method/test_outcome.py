@@ -69,7 +69,7 @@ def test_the_check_waits_its_whole_window():
 
 def _due(tr, lead=0.02, t_s=None):
     from tacframe.method.outcome import EarlyStop
-    return EarlyStop(dict(HOLD, stop_lead_s=lead), 1 / 30).due(
+    return EarlyStop(dict(HOLD, stop_lead_s=lead)).due(
         tr, tr.last_sample_s if t_s is None else t_s)
 
 
@@ -119,7 +119,7 @@ def test_the_early_stop_counts_the_error_off_the_pivot_axis():
 
 def test_the_early_stop_waits_for_the_object_to_come_to_rest_then_resumes():
     from tacframe.method.outcome import EarlyStop
-    early = EarlyStop(dict(HOLD, stop_lead_s=0.067), 1 / 30)
+    early = EarlyStop(dict(HOLD, stop_lead_s=0.067))
     tr = OutcomeTracker(PHASE, np.eye(3), 0.0)
     angles = [12.0, 22.0, 23.5, 23.6, 23.6, 23.6]      # caught at 8° to go, at rest 6.4° out
     steps = []
@@ -130,7 +130,7 @@ def test_the_early_stop_waits_for_the_object_to_come_to_rest_then_resumes():
     # the lead (0.067 s, just over two periods) turning slower than 5°/s.
     assert steps == [None, "stop", None, None, "resume", None]
     assert not early.waiting
-    off = EarlyStop(dict(HOLD, stop_lead_s=None), 1 / 30)
+    off = EarlyStop(dict(HOLD, stop_lead_s=None))
     assert off.update(1.0, _approach([12.0, 22.0])) is None
 
 
