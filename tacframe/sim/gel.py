@@ -70,7 +70,8 @@ def polygon_distance(points: np.ndarray, poly: np.ndarray) -> np.ndarray:
     """Signed distance from each point to a convex polygon's boundary: negative inside.
     ``poly``: (K, 2), K >= 1 (a point or a segment has no inside). All edges at once, with the
     plane's vectors as complex numbers (x + i y): for an edge ab and a point offset ap from a,
-    conj(ab) ap = (ab · ap) + i (ab × ap), the projection and the side in one product."""
+    conj(ab) ap = (ab · ap) + i (ab × ap), the projection and the side in one product. The arrays
+    are (edge, point), so that the reductions over the few edges run along whole rows."""
     z = _as_complex(points)
     k = len(poly)
     if k == 1:
@@ -82,16 +83,21 @@ def polygon_distance(points: np.ndarray, poly: np.ndarray) -> np.ndarray:
         b = np.concatenate((a[1:], a[:1]))               # each vertex's successor
     else:
         a, b = _as_complex(poly[:1]), _as_complex(poly[1:2])
-    ab = b - a                                            # (E,)
+    ab = (b - a)[:, None]                                 # (E, 1)
     L2 = np.maximum(ab.real * ab.real + ab.imag * ab.imag, 1e-18)
-    ap = z[:, None] - a                                   # (N, E)
+    ap = z - a[:, None]                                   # (E, N)
     q = ap * ab.conj()
     t = q.real / L2
-    np.clip(t, 0.0, 1.0, out=t)
-    e = ap - t * ab                                       # from the nearest point of each edge
-    dist = np.sqrt((e.real * e.real + e.imag * e.imag).min(axis=1))
+    np.maximum(t, 0.0, out=t)                             # the nearest point of each edge ...
+    np.minimum(t, 1.0, out=t)
+    ex = ap.real - t * ab.real                            # ... and the offset from it
+    ey = ap.imag - t * ab.imag
+    ex *= ex
+    ey *= ey
+    ex += ey
+    dist = np.sqrt(np.minimum.reduce(ex, axis=0))
     if k > 2:
-        inside = (q.imag >= -1e-12).all(axis=1)
+        inside = np.logical_and.reduce(q.imag >= -1e-12, axis=0)
         dist[inside] *= -1.0
     return dist
 
@@ -103,13 +109,18 @@ def pressure(grid_mm: np.ndarray, contact_xy_mm: np.ndarray, normal_force_n: flo
         return np.zeros(len(grid_mm))
     a = g.contact_radius_mm * normal_force_n ** (1.0 / 3.0)
     e = a - polygon_distance(grid_mm, contact_xy_mm)      # depth inside the widened patch
-    x = np.clip(e / (2.0 * a), 0.0, 1.0)
+    x = e / (2.0 * a)
+    np.maximum(x, 0.0, out=x)
+    np.minimum(x, 1.0, out=x)
     w = x * (2.0 - x)                                     # parabolic over a rim 2a wide
     total = w.sum()
     if total <= 0.0:  # the patch fell between markers: give it to the nearest one
         w[np.argmax(e)] = 1.0
         total = 1.0
     return w * (normal_force_n / total)
+
+
+_EYE2 = np.eye(2)
 
 
 @dataclass
@@ -126,7 +137,7 @@ def relative_surface_motion(grid_mm: np.ndarray, R_delta: np.ndarray, t_delta_mm
     """In-plane motion of the object's surface points at the markers, for a rigid relative motion
     x -> R_delta x + t_delta of the object in the pad frame since the last frame (mm). The markers
     lie in the plane z = 0, so only R_delta's upper-left block acts on them."""
-    return grid_mm @ (R_delta[:2, :2].T - np.eye(2)) + t_delta_mm[:2]
+    return grid_mm @ (R_delta[:2, :2].T - _EYE2) + t_delta_mm[:2]
 
 
 def tangential_field(grid_mm: np.ndarray, p_n: np.ndarray, force_t_n: np.ndarray,
@@ -179,24 +190,24 @@ def tangential_field(grid_mm: np.ndarray, p_n: np.ndarray, force_t_n: np.ndarray
     theta = moment_n_nmm / (kt * polar)
     stuck_fraction = 1.0
     add = np.add.reduce                          # ndarray.sum without its Python wrapper
-    with np.errstate(divide="ignore"):
-        for _ in range(passes):
-            d = bi + u
-            d += theta * ir
-            mag = np.abs(d)
-            over = mag > cap
-            n_over = int(np.count_nonzero(over))
-            if n_over:
-                d *= np.minimum(cap / mag, 1.0)           # the saturated ones to μ p_i / k_t
-            stuck_fraction = 1.0 - n_over / n
-            if not n_over or n_over == n:
-                break
-            # Re-solve u and θ on the stuck markers so the total force and moment are carried.
-            carried_f = kt * add(d)
-            carried_m = kt * float(np.vdot(r, d).imag)
-            u = u + (force - carried_f) / (kt * (n - n_over))
-            theta = theta + (moment - carried_m) / (kt * max(polar - float(add(r2[over])),
-                                                             1e-12))
+    d, twist = np.empty_like(bi), np.empty_like(bi)
+    for _ in range(passes):
+        np.add(bi, u, out=d)
+        np.multiply(ir, theta, out=twist)
+        d += twist
+        mag = np.abs(d)
+        over = mag > cap
+        n_over = int(np.count_nonzero(over))
+        if n_over:
+            d[over] *= cap[over] / mag[over]              # the saturated ones to μ p_i / k_t
+        stuck_fraction = 1.0 - n_over / n
+        if not n_over or n_over == n:
+            break
+        # Re-solve u and θ on the stuck markers so the total force and moment are carried.
+        carried_f = kt * add(d)
+        carried_m = kt * float(np.vdot(r, d).imag)
+        u = u + (force - carried_f) / (kt * (n - n_over))
+        theta = theta + (moment - carried_m) / (kt * max(polar - float(add(r2[over])), 1e-12))
     _as_complex(out)[idx] = d
     return out, {"stuck_fraction": stuck_fraction, "centroid_mm": np.array([c.real, c.imag])}
 
