@@ -72,7 +72,11 @@ def plot(path: str, out: str) -> dict:
               fontsize=7, loc="upper right")
     tf = [f["t_s"] for f in feats]
     bx.plot(tf, [f["slip_mm"] for f in feats], "c-", lw=1.2, label="|S1| (mm)")
-    bx.axhline(d_lim, color="c", ls=":", lw=1, label=f"d_lim {d_lim:g} mm")
+    limits = [(a["t_s"], a["d_lim_mm"]) for a in acts if "d_lim_mm" in a]
+    if limits:              # as the controller used it each cycle (a share of the indentation)
+        bx.plot(*zip(*limits), "c:", lw=1, label="d_lim (mm)")
+    else:
+        bx.axhline(d_lim, color="c", ls=":", lw=1, label=f"d_lim {d_lim:g} mm")
     bx.plot(tf, [f["s2_mm"] for f in feats], "m-", lw=1.2, label="S2 (mm)")
     bx.set_xlabel("time (s)")
     bx.set_ylabel("tactile features")
@@ -81,6 +85,7 @@ def plot(path: str, out: str) -> dict:
     fig.savefig(out, dpi=110)
     plt.close(fig)
     series = {"error": len(err), "force": len(cmd), "S1": len(feats), "S2": len(feats),
-              "probes": len(probes), "updates": len(updates), "early_stops": len(stops)}
+              "probes": len(probes), "updates": len(updates), "early_stops": len(stops),
+              "d_lim": len(limits)}
     return {"cycles": len(cmd), "complete": complete, "out": out, "series": series,
             "d_lim_mm": d_lim, "tolerance_deg": tol}

@@ -253,6 +253,7 @@ class Controller:
     def _command(self, move: np.ndarray, rpy: np.ndarray, feats: Features, L: float, plan: Plan,
                  parts: dict) -> Command:
         parts["q"] = self.opt.q.copy()
+        parts["d_lim_mm"] = self.slip_threshold_mm(feats)
         if plan.kind == PROBE:
             parts["probe"] = (plan.component, plan.sign)
         return Command(self.force_n, move, rpy, norm(move) / self.period_s,

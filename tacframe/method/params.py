@@ -50,11 +50,14 @@ TASK_PARAMS: tuple[Param, ...] = (
     # patch by m g / (2 k_t N) whatever the grip, so on a point contact |S1| can sit above d_lim
     # while nothing slips, pinning the grip (the air task-oriented action never lowers it). Scaled
     # by the indentation, d_lim = u |S1·n| compares the tangential to the normal load per marker
-    # (k_t = k_n in the gel's model): the patch's friction utilisation F_t / F_n against u.
-    Param("slip_threshold_ratio", (float, type(None)), None, "if set, d_lim is this fraction of "
-          "the mean indentation |S1·n| instead of slip_threshold_mm (a deviation from the "
-          "paper: a threshold on the friction utilisation F_t / F_n; null: the paper's fixed "
-          "d_lim)", min=0.0),
+    # (k_t = k_n in the gel's model): the patch's friction utilisation F_t / F_n against u. u = 0.3
+    # sits above a held object's own load (the mouse at 6 N: 0.05 in PyBullet, 0.07 in MuJoCo)
+    # and far below a face sliding through the grip (0.90; gross slip is μ = 1); both measured in
+    # the same tests as the fixed d_lim's ends. Against the paper's fixed d_lim on the built-in
+    # sweep and the development objects: docs/results.md.
+    Param("slip_threshold_ratio", (float, type(None)), 0.3, "d_lim as this fraction of the mean "
+          "indentation |S1·n|, the patch's friction utilisation F_t / F_n (a deviation from the "
+          "paper; null: the paper's fixed slip_threshold_mm)", min=0.0),
     # An object held in the air creeps while the grip falls (S2 rises to several λ0) and then
     # breaks away: kinetic friction is below static, and the swing that follows crosses the 10°
     # success window in one or two cycles. Holding the grip while S2 exceeds a multiple of λ0,

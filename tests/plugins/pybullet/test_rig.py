@@ -73,16 +73,17 @@ def test_the_contact_layout_rests_the_chosen_end_on_the_table(rig, obj, end, lev
 
 def test_a_box_sliding_through_the_grip_shears_the_gels_more_than_d_lim(rig):
     """The reason for the default d_lim (tacframe.method.params), its upper side: a box face
-    sliding through a 10 N grip shears the gels more than d_lim (the lower side, a held mouse's
-    own weight: tests/plugins/sim). If the tactile model or the physics moves it, this says so."""
+    sliding through a 10 N grip shears the gels more than d_lim, both the paper's fixed one and
+    the default's share of the indentation (the lower side, a held mouse's own weight:
+    tests/plugins/sim). If the tactile model or the physics moves it, this says so."""
     from tacframe.method.params import TASK_PARAMS
     from tacframe.params import default_of
     d_lim = default_of(TASK_PARAMS, "slip_threshold_mm")
 
-    def hand_slip(r):
+    def hand(r):
         feats = [sensor_features(s.read()) for _, s in r.tactile()]
         return hand_features(feats, [R_HC[s.side] for _, s in r.tactile()],
-                             np.array([0, 1.0, 0]), 1.0).slip_mm
+                             np.array([0, 1.0, 0]), 1.0)
 
     quiet = ("tactile.left.noise_mm=0", "tactile.right.noise_mm=0")
     eraser = rig("air", "world.object=board_eraser", "world.grasp_offset_fraction=0", *quiet)
@@ -93,7 +94,10 @@ def test_a_box_sliding_through_the_grip_shears_the_gels_more_than_d_lim(rig):
                         pos.tolist(), physicsClientId=w.client)   # drags the pads over it
     eraser.get("arm").translate(np.array([0.004, 0.0, 0.0]), 0.005)
     w.advance(0.6)
-    assert hand_slip(eraser) > d_lim                  # measured 0.214 mm
+    feats = hand(eraser)
+    assert feats.slip_mm > d_lim                      # measured 0.214 mm
+    ratio = default_of(TASK_PARAMS, "slip_threshold_ratio")
+    assert feats.slip_mm > 2 * ratio * feats.indentation_mm     # utilisation 0.90
 
 
 def _run(*args):
@@ -169,11 +173,13 @@ def test_a_slim_light_object_does_not_rock_against_the_table(tacframe_manager):
 
 @pytest.mark.parametrize("lead, hold", [(None, "10"), (0.067, "10"), (None, "null")])
 def test_the_early_stop_brings_a_swing_to_rest_at_the_target(tacframe_manager, lead, hold):
-    """The glue stick in the air breaks away and swings. Stopped on its first sample inside the
-    window (the paper: ``stop_lead_s: null``) and held at its first grip, 10 N, it coasts past
-    the target, a success not held; stopped one lead early it comes to rest inside the window
-    and stays; so it does stopped on the sample but held at the grip's maximum (the default)."""
+    """The glue stick in the air, with the paper's fixed d_lim, breaks away and swings. Stopped
+    on its first sample inside the window (the paper: ``stop_lead_s: null``) and held at its
+    first grip, 10 N, it coasts past the target, a success not held; stopped one lead early it
+    comes to rest inside the window and stays; so it does stopped on the sample but held at the
+    grip's maximum (the default)."""
     host = _host(tacframe_manager, "examples/sim-air.yaml", "world.object=glue_stick",
+                 "task.slip_threshold_ratio=null",
                  f"task.stop_lead_s={'null' if lead is None else lead}",
                  f"task.hold_force_n={hold}")
     res = host.run()
@@ -190,8 +196,9 @@ def test_the_early_stop_brings_a_swing_to_rest_at_the_target(tacframe_manager, l
 
 
 def test_an_early_stop_short_of_the_window_is_resumed(tacframe_manager):
-    """The glue bottle in the air is caught 10° from its target and comes to rest short of the
-    window: the method waits (no command) until it rests, then goes on and brings it in."""
+    """The glue bottle in the air, with the paper's fixed d_lim, is caught 10° from its target
+    and comes to rest short of the window: the method waits (no command) until it rests, then
+    goes on and brings it in."""
     import tacframe
     commanded = []
 
@@ -201,7 +208,7 @@ def test_an_early_stop_short_of_the_window_is_resumed(tacframe_manager):
             commanded.append((record.t_s, record.command is not None, record.hold))
 
     host = _host(tacframe_manager, "examples/sim-air.yaml", "world.object=glue_bottle",
-                 observers=[Commands()])
+                 "task.slip_threshold_ratio=null", observers=[Commands()])
     res = host.run()
     stops = [e["t_s"] for e in host.events if e["kind"] == "early_stop"]
     resumes = [e["t_s"] for e in host.events if e["kind"] == "resume"]

@@ -87,9 +87,7 @@ def test_plot_draws_the_episode(recorded, tmp_path):
     assert all(info["series"][k] > 10 for k in ("error", "force", "S1", "S2"))
     assert info["series"]["probes"] > 0
     assert info["series"]["early_stops"] > 0          # the bottle stops early near its target
-    from tacframe.method.params import TASK_PARAMS
-    from tacframe.params import default_of
-    assert info["d_lim_mm"] == default_of(TASK_PARAMS, "slip_threshold_mm")
+    assert info["series"]["d_lim"] > 10               # d_lim as used, cycle by cycle
     import matplotlib.image as mpimg
     img = mpimg.imread(out)
     assert img.shape[0] > 400 and img[..., :3].std() > 0.05     # not a blank canvas

@@ -86,17 +86,20 @@ def test_the_fingers_are_coupled_so_a_side_load_does_not_shove_the_object(rig):
 
 def test_a_held_mouse_shears_the_gels_less_than_d_lim(rig):
     """The reason for the default d_lim (tacframe.method.params), its lower side: a held mouse's
-    own weight at a 6 N grip shears the gels less than d_lim."""
+    own weight at a 6 N grip shears the gels less than d_lim, both the paper's fixed one and the
+    default's share of the indentation (the patch's friction utilisation)."""
     from tacframe.method.params import TASK_PARAMS
     from tacframe.params import default_of
     d_lim = default_of(TASK_PARAMS, "slip_threshold_mm")
+    ratio = default_of(TASK_PARAMS, "slip_threshold_ratio")
     mouse = rig("air", "world.object=mouse", *QUIET)
     mouse.get("gripper").set_force(6.0)
     mouse.world.advance(1.0)
     feats = [sensor_features(s.read()) for _, s in mouse.tactile()]
-    slip = hand_features(feats, [R_HC[s.side] for _, s in mouse.tactile()],
-                         np.array([0, 1.0, 0]), 1.0).slip_mm
-    assert 0.03 < slip < d_lim            # PyBullet 0.066 mm (0.110 uncoupled)
+    hand = hand_features(feats, [R_HC[s.side] for _, s in mouse.tactile()],
+                         np.array([0, 1.0, 0]), 1.0)
+    assert 0.03 < hand.slip_mm < d_lim            # PyBullet 0.066 mm (0.110 uncoupled)
+    assert hand.slip_mm < 0.5 * ratio * hand.indentation_mm    # PyBullet 0.05, MuJoCo 0.07
 
 
 def test_floating_arm_translates_and_rotates_accurately(rig):
