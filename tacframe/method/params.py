@@ -67,8 +67,9 @@ TASK_PARAMS: tuple[Param, ...] = (
           "constraint-based action raises it by its step (a deviation from the paper; null: off)",
           min=0.0),
     Param("coordinating_deadband_mm", float, 0.15,
-          "v2 acts only while |S1| exceeds this (default: d_lim): the conflict it resolves exists "
-          "only once the constraint-based action is needed, and below it e_tan is noise", "mm",
+          "v2 acts only while |S1| exceeds this (default: the paper's fixed d_lim): the conflict "
+          "it resolves exists only once the constraint-based action is needed, and below it "
+          "e_tan is noise", "mm",
           min=0.0),
     Param("n_task_initial", list, [0.0, 0.0, -1.0],
           "initial task direction n_task, world frame (contact)", shape=(3,), check=_unit_vector),
