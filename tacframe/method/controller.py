@@ -111,6 +111,7 @@ class Controller:
         self._C = np.eye(3)           # rotation commanded since the probe started
         self._N = np.eye(3)           # rotation the nominal action would have commanded
         self.cycles = 0
+        self.d_lim_mm = phase["slip_threshold_mm"]   # this cycle's d_lim (slip_threshold_mm)
 
     # -- features ----------------------------------------------------------------------------
     def features(self, frames: list[TactileFrame]) -> Features:
@@ -135,6 +136,7 @@ class Controller:
         self.cycles += 1
         self._R_GH = obs.arm.rotation
         feats = self.features(obs.frames)
+        self.d_lim_mm = self.slip_threshold_mm(feats)
         L = loss(feats.slip_mm, feats.s2_mm, self.p["lambda0_mm"])
         plan = self.opt.tick(L) if self.optimising else Plan(NOMINAL, self.opt.q)
         if self.scenario == "contact":
@@ -179,7 +181,7 @@ class Controller:
         before = self.force_n
         force = before
         if self.constraint_on:
-            force = actions.constraint_force(force, feats.slip_mm, self.slip_threshold_mm(feats),
+            force = actions.constraint_force(force, feats.slip_mm, self.d_lim_mm,
                                              p["force_step_n"])
         v2 = _ZERO3
         if self.coordinating_on:
@@ -197,7 +199,7 @@ class Controller:
         before = self.force_n
         # 1. Task-oriented action first: lower the force while nothing slips (Eq. (A1)).
         force = before
-        d_lim = self.slip_threshold_mm(feats)
+        d_lim = self.d_lim_mm
         brake = p["air_rotation_brake_ratio"]
         braking = brake is not None and feats.s2_mm > brake * p["lambda0_mm"]
         if self.task_on and not braking:
@@ -253,7 +255,7 @@ class Controller:
     def _command(self, move: np.ndarray, rpy: np.ndarray, feats: Features, L: float, plan: Plan,
                  parts: dict) -> Command:
         parts["q"] = self.opt.q.copy()
-        parts["d_lim_mm"] = self.slip_threshold_mm(feats)
+        parts["d_lim_mm"] = self.d_lim_mm
         if plan.kind == PROBE:
             parts["probe"] = (plan.component, plan.sign)
         return Command(self.force_n, move, rpy, norm(move) / self.period_s,
