@@ -65,7 +65,8 @@ class MuJoCoWorld(SimWorld):
         self.pad_qpos = {s: m.joint(scene.PAD_NAMES[s]).qposadr[0] for s in (LEFT, RIGHT)}
         self.pad_dof = {s: m.joint(scene.PAD_NAMES[s]).dofadr[0] for s in (LEFT, RIGHT)}
         self.pad_act = {s: m.actuator(scene.PAD_NAMES[s]).id for s in (LEFT, RIGHT)}
-        self.object_geom_ids = {m.geom(g).id for g in b.object_geoms}
+        self.is_object_geom = np.zeros(m.ngeom, bool)         # indexed by geom id
+        self.is_object_geom[[m.geom(g).id for g in b.object_geoms]] = True
         free = m.body_jntadr[self.body_object]
         self.obj_qpos = m.jnt_qposadr[free]
         self.obj_dof = m.jnt_dofadr[free]
@@ -286,25 +287,36 @@ class MuJoCoWorld(SimWorld):
         d, b = self.data, self.pad_bodies[side]
         return d.xpos[b].copy(), d.xmat[b].reshape(3, 3).copy()
 
+    def _pad_hits(self, side: int):
+        """The indices of the active contacts between one pad and the object, and each one's
+        force in its contact frame (normal first), pressing ones only."""
+        m, d = self.model, self.data
+        n = d.ncon
+        if not n:
+            return [], []
+        geom = d.contact.geom[:n]                # all contacts' geom pairs at once
+        rows = np.flatnonzero((geom[:, 0] == self.pad_geoms[side])
+                              & self.is_object_geom[geom[:, 1]])
+        hits, forces = [], []
+        for i in rows:
+            f6 = np.zeros(6)
+            mujoco.mj_contactForce(m, d, int(i), f6)
+            if f6[0] > 0:
+                hits.append(int(i))
+                forces.append(f6)
+        return hits, forces
+
     def pad_contacts(self, side: int):
         """The contacts between one pad and the object: (positions (K, 3) m, normals (K, 3)
         from the pad to the object, forces on the pad (K, 3) N, normal forces (K,) N), world
         frame."""
-        m, d = self.model, self.data
-        pad = self.pad_geoms[side]
-        rows = []
-        f6 = np.zeros(6)
-        for i in range(d.ncon):
-            c = d.contact[i]
-            if c.geom1 == pad and c.geom2 in self.object_geom_ids:
-                mujoco.mj_contactForce(m, d, i, f6)
-                if f6[0] > 0:
-                    frame = c.frame.reshape(3, 3)
-                    rows.append((c.pos.copy(), frame[0].copy(), -(frame.T @ f6[:3]), f6[0]))
-        if not rows:
+        hits, forces = self._pad_hits(side)
+        if not hits:
             return np.zeros((0, 3)), np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(0)
-        pos, normal, force, fn = zip(*rows)
-        return np.array(pos), np.array(normal), np.array(force), np.array(fn)
+        c = self.data.contact
+        pos, frames = c.pos[hits], c.frame[hits]
+        force = [-(f.reshape(3, 3).T @ f6[:3]) for f, f6 in zip(frames, forces)]
+        return pos, frames[:, :3].copy(), np.array(force), np.array([f6[0] for f6 in forces])
 
     def surface_normals(self, points_G: np.ndarray, normals_G: np.ndarray) -> np.ndarray:
         """The object's surface normal under each contact point, pointing from the pad into the
@@ -323,7 +335,7 @@ class MuJoCoWorld(SimWorld):
         return out
 
     def pad_normal_force(self, side: int) -> float:
-        return float(self.pad_contacts(side)[3].sum())
+        return float(np.array([f6[0] for f6 in self._pad_hits(side)[1]]).sum())
 
     def opening_m(self) -> float:
         d = self.data
