@@ -288,35 +288,43 @@ class MuJoCoWorld(SimWorld):
         return d.xpos[b].copy(), d.xmat[b].reshape(3, 3).copy()
 
     def _pad_hits(self, side: int):
-        """The indices of the active contacts between one pad and the object, and each one's
-        force in its contact frame (normal first), pressing ones only."""
+        """The active contacts between one pad and the object, pressing ones only: their
+        indices, each one's force in its contact frame (normal first), and each one's sense, +1
+        where the pad is the contact's first geom and -1 where it is the second. MuJoCo orders a
+        pair's geoms by type (a cylinder's or a sphere's contact with the box pad lists the
+        object first), and the contact frame's normal points from the first to the second."""
         m, d = self.model, self.data
         n = d.ncon
         if not n:
-            return [], []
+            return [], [], []
         geom = d.contact.geom[:n]                # all contacts' geom pairs at once
-        rows = np.flatnonzero((geom[:, 0] == self.pad_geoms[side])
-                              & self.is_object_geom[geom[:, 1]])
-        hits, forces = [], []
-        for i in rows:
+        pad = self.pad_geoms[side]
+        first = (geom[:, 0] == pad) & self.is_object_geom[geom[:, 1]]
+        second = (geom[:, 1] == pad) & self.is_object_geom[geom[:, 0]]
+        hits, forces, senses = [], [], []
+        for i in np.flatnonzero(first | second):
             f6 = np.zeros(6)
             mujoco.mj_contactForce(m, d, int(i), f6)
             if f6[0] > 0:
                 hits.append(int(i))
                 forces.append(f6)
-        return hits, forces
+                senses.append(1.0 if first[i] else -1.0)
+        return hits, forces, senses
 
     def pad_contacts(self, side: int):
         """The contacts between one pad and the object: (positions (K, 3) m, normals (K, 3)
         from the pad to the object, forces on the pad (K, 3) N, normal forces (K,) N), world
         frame."""
-        hits, forces = self._pad_hits(side)
+        hits, forces, senses = self._pad_hits(side)
         if not hits:
             return np.zeros((0, 3)), np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(0)
         c = self.data.contact
         pos, frames = c.pos[hits], c.frame[hits]
-        force = [-(f.reshape(3, 3).T @ f6[:3]) for f, f6 in zip(frames, forces)]
-        return pos, frames[:, :3].copy(), np.array(force), np.array([f6[0] for f6 in forces])
+        # The first geom pushes the second along +normal: a pad listed first feels the force's
+        # opposite, a pad listed second the force itself.
+        force = [-k * (f.reshape(3, 3).T @ f6[:3]) for f, f6, k in zip(frames, forces, senses)]
+        normals = frames[:, :3] * np.array(senses)[:, None]
+        return pos, normals, np.array(force), np.array([f6[0] for f6 in forces])
 
     def surface_normals(self, points_G: np.ndarray, normals_G: np.ndarray) -> np.ndarray:
         """The object's surface normal under each contact point, pointing from the pad into the

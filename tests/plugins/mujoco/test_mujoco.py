@@ -220,6 +220,31 @@ def test_a_urdf_object_measures_as_in_pybullet(rig, pybullet_rig, name):
     assert (abs(margin) < 2e-4) if name.startswith("jenga") else (1.5e-3 < margin < 2.5e-3)
 
 
+@pytest.mark.parametrize("geometry", ['<cylinder radius="0.015" length="0.12"/>',
+                                      '<sphere radius="0.02"/>',
+                                      '<capsule radius="0.014" length="0.09"/>',
+                                      '<box size="0.12 0.03 0.03"/>'])
+def test_a_primitive_urdf_object_is_felt_by_both_pads(rig, tmp_path, geometry):
+    """MuJoCo lists a pair's geoms by type, so a cylinder's, a sphere's or a capsule's contact
+    with a box pad names the object first and its normal points toward the pad: each pad still
+    carries the grasp force, its normals point into the object and its forces push it back."""
+    path = tmp_path / "primitive.urdf"
+    path.write_text(f"""<robot name="p"><link name="a">
+      <inertial><mass value="0.1"/><inertia ixx="1e-4" iyy="1e-4" izz="1e-4" ixy="0" ixz="0"
+        iyz="0"/></inertial>
+      <collision><geometry>{geometry}</geometry></collision></link></robot>""")
+    w = rig("air", f"world.object={path}").world
+    w.advance(0.5)
+    centre = w.object_pose()[0]
+    for side in (0, 1):
+        pos, normal, force, fn = w.pad_contacts(side)
+        assert fn.sum() == pytest.approx(10.0, rel=0.05), f"pad {side}"
+        assert w.pad_normal_force(side) == pytest.approx(fn.sum())
+        inward = (centre - w.pad_pose(side)[0]) @ normal.T
+        assert (inward > 0).all(), "the normals point from the pad into the object"
+        assert (np.einsum("ij,ij->i", force, normal) < 0).all(), "the object pushes the pad back"
+
+
 def test_a_v_hacd_file_collides_as_its_convex_pieces(rig):
     """The duck's OBJ holds several convex pieces: each is a mesh geom of its own, as PyBullet's
     compound; one hull over all of them would fill the duck's concave parts."""
