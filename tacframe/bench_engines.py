@@ -100,6 +100,11 @@ def run(args) -> int:
     return 130 if interrupted else 0
 
 
+def _error(error_deg) -> str:
+    """An episode's final error for a table cell; an episode that never measured one says so."""
+    return "no error measured" if error_deg is None else f"{error_deg:.1f}°"
+
+
 def _episode_key(r: dict) -> tuple:
     return r["scenario"], r["object"], r["group"], r["seed"]
 
@@ -180,7 +185,7 @@ def report(engines: list[str], ablation: dict, sweep: dict, seeds: int, objects=
             if len({cell_label(r) for r in rs}) > 1:
                 example = f"seed {rs[0]['seed']}: " + " / ".join(
                     f"{r['outcome']} ({str(r.get('reason', '')).replace('|', '/')}, "
-                    f"{r.get('final_error_deg', float('nan')):.1f}°, "
+                    f"{_error(r.get('final_error_deg'))}, "
                     f"{r.get('max_slip_mm', 0.0):.1f} mm)" for r in rs)
                 break
         lines.append(f"| {s} | {o.replace('_', ' ')} | {g} | " + " | ".join(outcomes)

@@ -129,7 +129,9 @@ def cmd_run(args, manager) -> int:
         if result["outcome"] == "success":
             why = "; ".join(ph.get("held_reason", "") for ph in result.get("phases", []))
             held = f"; held: {'yes' if result.get('held') else 'no'} ({why})"
-        print(f"{result['outcome']}: {result['reason']} (error {result['final_error_deg']}°, "
+        error = result["final_error_deg"]
+        print(f"{result['outcome']}: {result['reason']} (error "
+              f"{'not measured' if error is None else f'{error}°'}, "
               f"slip {result['max_slip_mm']} mm, {result['cycles']} cycles, "
               f"{result['duration_s']} s simulated/controller time, {result['wall_s']} s wall)"
               f"{held}")

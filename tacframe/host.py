@@ -91,7 +91,7 @@ class Host:
     # -- the episode -------------------------------------------------------------------------
     def run(self) -> dict:
         wall0 = time.perf_counter()
-        result: dict = {"outcome": "aborted", "reason": "", "final_error_deg": float("nan"),
+        result: dict = {"outcome": "aborted", "reason": "", "final_error_deg": None,
                         "max_slip_mm": 0.0, "failure_modes": []}
         for obs in self.observers:
             self.manager.pm.register(obs)

@@ -162,7 +162,9 @@ def _run(tmp_path, scenario, *sets):
     for s in sets:
         args += ["--set", s]
     proc = subprocess.run(args, capture_output=True, text=True, timeout=300)
-    return proc.returncode, json.loads(proc.stdout), proc.stderr
+    def strict(constant):                      # NaN and Infinity are not JSON
+        raise ValueError(f"{constant} in the JSON output")
+    return proc.returncode, json.loads(proc.stdout, parse_constant=strict), proc.stderr
 
 
 @pytest.mark.slow
@@ -201,6 +203,7 @@ def test_an_object_the_grip_cannot_hold_aborts_as_grasp_failed(tmp_path, slipper
     assert code == 3 and res["outcome"] == "aborted", res
     assert res["reason"].startswith("grasp failed:") and "carries" in res["reason"]
     assert res["cycles"] == 0                  # the method never ran
+    assert res["final_error_deg"] is None      # nor measured an error
 
 
 @pytest.mark.slow
