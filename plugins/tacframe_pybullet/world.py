@@ -216,7 +216,7 @@ class PyBulletWorld(SimWorld):
         pb.resetBasePositionAndOrientation(self.obj.body, obj_pos.tolist(), quat(R_GO),
                                            physicsClientId=c)
         if self.scenario == "contact":
-            drop = self._object_lowest_z() - self.p["contact_depth_m"]
+            drop = self._object_gap_m() - self.p["contact_depth_m"]
             hand_pos = hand_pos - np.array([0, 0, drop])
             obj_pos = obj_pos - np.array([0, 0, drop])
             pb.resetBasePositionAndOrientation(self.obj.body, obj_pos.tolist(), quat(R_GO),
@@ -259,13 +259,18 @@ class PyBulletWorld(SimWorld):
             pb.setJointMotorControl2(self.hand, j, pb.TORQUE_CONTROL, force=-force_n,
                                      physicsClientId=self.client)
 
-    def _object_lowest_z(self) -> float:
-        """The lowest point of the object in the world: a built-in's AABB (its model is exact
-        primitives and hulls), a URDF object's collision points."""
+    def _object_gap_m(self) -> float:
+        """How far the object's lowest point is above the table (m): a built-in's AABB (its
+        model is exact primitives and hulls); a URDF object's as the narrow phase sees it, which
+        is what touches: a convex mesh carries a collision margin, so the table meets it about
+        1 mm below its lowest vertex."""
+        c = self.client
         if self.obj.geometry is None:
-            return float(pb.getAABB(self.obj.body, -1, physicsClientId=self.client)[0][2])
-        pos, q = pb.getBasePositionAndOrientation(self.obj.body, physicsClientId=self.client)
-        return float((self.obj.geometry.points_B @ matrix(q).T + np.array(pos))[:, 2].min())
+            return float(pb.getAABB(self.obj.body, -1, physicsClientId=c)[0][2])
+        pos, q = pb.getBasePositionAndOrientation(self.obj.body, physicsClientId=c)
+        lowest_z = float((self.obj.geometry.points_B @ matrix(q).T + np.array(pos))[:, 2].min())
+        near = pb.getClosestPoints(self.obj.body, self.plane, lowest_z + 0.01, physicsClientId=c)
+        return min([lowest_z] + [float(cp[8]) for cp in near])
 
     # -- per-step physics --------------------------------------------------------------------
     def _apply_disturbances(self) -> None:

@@ -157,6 +157,25 @@ def test_a_pinch_outside_the_friction_cone_is_moved_to_one_inside_it(rig):
     for side in (0, 1):
         assert sum(cp[9] for cp in pad_contacts(w, side)) > 5.0
 
+
+def test_a_mesh_object_starts_the_documented_gap_above_the_table(rig):
+    """A convex mesh's collision margin (1 mm) lies outside its vertices: placed by its lowest
+    vertex, random_urdfs/109 (91 mm, 224 g, a development draw) met the table while the pads
+    closed, and the right pad wedged it against the table (412 N) clear of the left one. It is
+    placed by what touches, the narrow phase: the gap is world.contact_depth_m, and both pads
+    hold it."""
+    from tacframe_pybullet.drivers import pad_contacts
+    r = rig("contact", f"world.object={DATA}/random_urdfs/109/109.urdf",
+            "world.object_length_mm=90.66", "world.object_mass_kg=0.2238")
+    w = r.world
+    gap = min(cp[8] for cp in pb.getClosestPoints(w.obj.body, w.plane, 0.01,
+                                                  physicsClientId=w.client))
+    assert gap == pytest.approx(w.p["contact_depth_m"], abs=5e-5)
+    w.advance(0.5)
+    for side in (0, 1):
+        assert sum(cp[9] for cp in pad_contacts(w, side)) > 5.0
+
+
 def _run(tmp_path, scenario, *sets):
     args = [sys.executable, "-m", "tacframe", "run", f"examples/sim-{scenario}.yaml", "--json"]
     for s in sets:
