@@ -24,7 +24,7 @@ from tacframe.errors import ConfigError, DriverError, ObjectRefused  # noqa: E40
 from tacframe.sim import disturbances, obstacles  # noqa: E402
 from tacframe.sim import objects as sim_objects  # noqa: E402
 from tacframe.sim.base import SimWorld  # noqa: E402
-from tacframe.sim.hand import LEFT, RIGHT  # noqa: E402
+from tacframe.sim.hand import LEFT, PAD_TRAVEL_END_M, RIGHT  # noqa: E402
 from tacframe_mujoco import grasp, scene, urdf_object  # noqa: E402
 
 CLOSING_S = 0.25          # how long the pads take to close on the object
@@ -240,7 +240,7 @@ class MuJoCoWorld(SimWorld):
         stops at its travel end rather than push on."""
         d = self.data
         for s in (LEFT, RIGHT):
-            closed = d.qpos[self.pad_qpos[s]] <= 0.0005 and force_n > 0
+            closed = d.qpos[self.pad_qpos[s]] <= PAD_TRAVEL_END_M and force_n > 0
             d.ctrl[self.pad_act[s]] = 0.0 if closed else -force_n
 
     # -- per-step physics --------------------------------------------------------------------

@@ -10,6 +10,7 @@ import pybullet as pb
 
 from tacframe.errors import ConfigError
 from tacframe.sim.base import ForceGripper, GelSensor, PoseSource
+from tacframe.sim.hand import PAD_TRAVEL_END_M
 from tacframe_pybullet.world import LEFT, RIGHT, PyBulletWorld
 
 
@@ -40,7 +41,7 @@ class SimGripper(ForceGripper):
         w = self.world
         states = pb.getJointStates(w.hand, (LEFT, RIGHT), physicsClientId=w.client)
         # Fingers closed on nothing: the drive stops at its travel end rather than push on.
-        forces = [0.0 if (st[0] <= 0.0005 and force_n > 0) else -force_n for st in states]
+        forces = [0.0 if (st[0] <= PAD_TRAVEL_END_M and force_n > 0) else -force_n for st in states]
         pb.setJointMotorControlArray(w.hand, (LEFT, RIGHT), pb.TORQUE_CONTROL, forces=forces,
                                      physicsClientId=w.client)
 

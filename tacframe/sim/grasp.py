@@ -6,7 +6,7 @@ plane: where material is and where its two faces are); :func:`choose` picks the 
 
 A candidate centre is good when, within the pads' area around it, the map has material on both
 sides over at least ``MIN_COVERAGE`` of the pad, the section (the outermost face point under
-each pad) fits the opening, and the pinch is antipodal: some line from a point where one pad
+each pad) fits the opening and is no thinner than ``THINNEST_SECTION_M``, and the pinch is antipodal: some line from a point where one pad
 touches to a point where the other does lies within the friction cone (half-angle atan μ) about
 both faces' normals there (:func:`pinch_angle_deg`). A pad that meets a face sloping more steeply
 than that, at its rim, pushes the object sideways harder than friction holds it, and the grip
@@ -17,6 +17,7 @@ good one along the long axis is taken (and how far it moved is reported).
 Feasibility:
 
 - too wide: no section fits the opening;
+- too thin: every section that fits the opening is thinner than the pads can squeeze;
 - no antipodal pinch: every section that fits is pinched on faces outside the friction cone;
 - too heavy: the weight exceeds what two pads hold by friction at the grip's maximum, 2 μ F_max;
 - air only, a lever too short: at the grip's minimum the pads' torsional friction exceeds the
@@ -37,7 +38,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from tacframe.errors import ObjectRefused
-from tacframe.sim.hand import PAD_FRICTION, PAD_SPIN_M
+from tacframe.sim.hand import PAD_FRICTION, PAD_SPIN_M, PAD_TRAVEL_END_M
 
 MAP_PITCH_M = 0.002        # the ray map's spacing in the long-middle plane
 MIN_COVERAGE = 0.25        # the share of the pad's area with material on both sides
@@ -45,6 +46,10 @@ MIN_COVERAGE = 0.25        # the share of the pad's area with material on both s
 # presses it in (under 0.2 mm at 10 N, tests/plugins/pybullet/test_rig.py) of the outermost one.
 RIGID_CONTACT_M = 0.0002
 CLEARANCE_M = 0.002        # the opening must exceed the section by this
+# The thinnest section the pads can squeeze: each pad's drive stops PAD_TRAVEL_END_M short of
+# the centre, and a pad sinks up to 0.5 mm into what it squeezes (MuJoCo's soft contact at
+# 10 N), so a thinner section leaves the drives at their travel ends, pressing on nothing.
+THINNEST_SECTION_M = 2.0 * (PAD_TRAVEL_END_M + 0.0005)
 RAYS_AGREE = 0.95          # the share of collision points the ray map must cover
 
 
@@ -58,6 +63,7 @@ class GraspPlan:
     fits: bool                  # a section fits the opening with material under both pads
     pinch_deg: float = 0.0      # the pinch's angle to the faces' normals (pinch_angle_deg)
     antipodal: bool = True      # pinch_deg within the friction cone
+    too_thin: bool = False      # sections fit the opening, but none is THINNEST_SECTION_M thick
 
 
 def rays_agree(xs, zs, hit: np.ndarray, points_K: np.ndarray) -> float:
@@ -129,6 +135,7 @@ def choose(xs, zs, y_plus, y_minus, hit, x_request_m: float, R_HK: np.ndarray,
     order = sorted(columns, key=lambda i: (abs(xs[i] - x_request_m), xs[i]))
     fallback = None
     squeezed = None
+    thin = None                                   # the thickest section too thin to squeeze
     for i in order:
         zc = float(np.mean(zs[hit[i]][[0, -1]]))          # the middle of the material there
         dx, dz = X - xs[i], Z - zc
@@ -149,7 +156,11 @@ def choose(xs, zs, y_plus, y_minus, hit, x_request_m: float, R_HK: np.ndarray,
                                 for on in (on_plus, on_minus)]))
         candidate = GraspPlan(np.array([xs[i], (top + bottom) / 2.0, zc]), width, float(coverage),
                               radius, abs(xs[i] - x_request_m), True)
-        if width + CLEARANCE_M <= max_opening_m and coverage >= MIN_COVERAGE:
+        opens = width + CLEARANCE_M <= max_opening_m and coverage >= MIN_COVERAGE
+        if opens and width < THINNEST_SECTION_M:
+            if thin is None or width > thin.width_m:
+                thin = candidate
+        elif opens:
             candidate.pinch_deg = pinch_angle_deg(
                 np.stack([X[on_plus], y_plus[on_plus], Z[on_plus]], axis=1), normals_plus[on_plus],
                 np.stack([X[on_minus], y_minus[on_minus], Z[on_minus]], axis=1),
@@ -163,6 +174,9 @@ def choose(xs, zs, y_plus, y_minus, hit, x_request_m: float, R_HK: np.ndarray,
             fallback = candidate
     if squeezed is not None:
         return squeezed                          # fits, but no section is antipodal
+    if thin is not None:
+        thin.fits, thin.too_thin = False, True
+        return thin
     fallback.fits, fallback.width_m = False, best_width
     return fallback
 
@@ -186,6 +200,12 @@ def refusal(plan_: GraspPlan, *, mass_kg: float, friction: float, force_range_n,
     ``spin_m``: the torsional friction length each contact point adds (the pads' spinning
     friction as Bullet combines it)."""
     f_min, f_max = float(force_range_n[0]), float(force_range_n[1])
+    if plan_.too_thin:
+        return (f"too thin: every section with material on both pads over {MIN_COVERAGE:.0%} "
+                f"of their area is under {THINNEST_SECTION_M * 1000:.0f} mm across (the "
+                f"thickest is {plan_.width_m * 1000:.1f} mm); each pad's drive stops "
+                f"{PAD_TRAVEL_END_M * 1000:.1f} mm short of the centre and sinks up to 0.5 mm "
+                f"into what it squeezes, so the grip would press on nothing")
     if not plan_.fits:
         return (f"too wide: no section has material on both pads over {MIN_COVERAGE:.0%} of "
                 f"their area within the {max_opening_m * 1000:.0f} mm opening (the narrowest "

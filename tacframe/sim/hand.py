@@ -12,6 +12,9 @@ import numpy as np
 
 PAD_HALF_M = (0.012, 0.004, 0.012)     # x (along the object), y (thickness), z
 PAD_MASS_KG = 0.05
+# A pad's force drive stops pushing this close to its closed end: closed on nothing, it does not
+# push on against the stop.
+PAD_TRAVEL_END_M = 0.0005
 PAD_FRICTION = 1.0
 # Torsional friction of the gel patch around each contact point, as a length: (2/3) a for a
 # uniformly loaded patch of radius a = 4.5 mm (the soft gel conforming to a curved surface at a

@@ -90,6 +90,22 @@ def test_too_wide_comes_before_the_pinch():
     assert why.startswith("too wide")
 
 
+def test_a_sheet_is_pinched_where_it_is_thick_enough_or_refused_as_too_thin():
+    """A 1 mm sheet: the pads' drives stop 0.5 mm short of the centre each, so the grip would
+    press on nothing. Where a 3 mm rib runs across it, the nearest section whose pads reach the rib is taken."""
+    sheet = _map(lambda X, Z: 0.0005 + 0 * X, lambda X, Z: -0.0005 + 0 * X)
+    plan = _choose(sheet, friction=0.5)
+    assert not plan.fits and plan.too_thin and plan.width_m == pytest.approx(0.001)
+    why = refusal(plan, mass_kg=0.1, friction=0.5, force_range_n=(0.5, 20.0), lever_m=0.03,
+                  table_lever_m=0.03, spin_m=0.0015, scenario="air", max_opening_m=OPENING_M)
+    assert why.startswith("too thin") and "1.0 mm" in why and "press on nothing" in why
+    rib = _map(lambda X, Z: np.where(X > 0.03, 0.0015, 0.0005),
+               lambda X, Z: np.where(X > 0.03, -0.0015, -0.0005))
+    plan = _choose(rib, friction=0.5)
+    assert plan.fits and not plan.too_thin and plan.width_m == pytest.approx(0.003)
+    assert 0.03 - PAD_HALF_M < plan.centre_K[0] <= 0.03 - PAD_HALF_M + MAP_PITCH_M + 1e-9
+
+
 def test_in_the_air_the_torsion_bounds_gravitys_torque_from_both_sides():
     """2 F_min (μ r + s) < m g d <= 2 F_max (μ r + s), r the contacts' spread about their
     centroid: 0 for the single point where a pad's rim meets a slope."""
