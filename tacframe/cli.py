@@ -2,7 +2,9 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
+import os
 import sys
 from typing import Sequence
 
@@ -107,6 +109,22 @@ def cmd_plugins(args, manager) -> int:
     return 0
 
 
+@contextlib.contextmanager
+def _c_output_to_stderr():
+    """While an episode runs, whatever is written to file descriptor 1 goes to stderr: engines
+    print from C (PyBullet's URDF importer warns on stdout), and stdout carries the result alone
+    (`run --json`: exactly one JSON object)."""
+    sys.stdout.flush()
+    saved = os.dup(1)
+    os.dup2(2, 1)
+    try:
+        yield
+    finally:
+        sys.stdout.flush()
+        os.dup2(saved, 1)
+        os.close(saved)
+
+
 def cmd_run(args, manager) -> int:
     from tacframe.host import Host
     cfg = _load(args, manager, RUN_REQUIRES)
@@ -117,8 +135,9 @@ def cmd_run(args, manager) -> int:
     observers = manager.observers_for(options)
     if args.record and not observers:
         raise UsageError("--record needs a recorder plugin; none is installed")
-    host = Host(cfg, manager, seed=args.seed, observers=observers, quiet=args.quiet or False)
-    result = host.run()
+    with _c_output_to_stderr():
+        host = Host(cfg, manager, seed=args.seed, observers=observers, quiet=args.quiet or False)
+        result = host.run()
     picture = getattr(host.rig.world, "last_picture", None)
     if picture:
         result["picture"] = picture

@@ -27,7 +27,8 @@ import mujoco
 import numpy as np
 
 from tacframe.errors import ConfigError
-from tacframe.sim.shape import KEY, ObjectGeometry, composite, primitive_points
+from tacframe.sim.shape import (KEY, ObjectGeometry, composite, links_without_inertial,
+                                 primitive_points)
 
 DEFAULT_FRICTION = 0.5              # PyBullet's lateral friction for a link that sets none
 PREFIX = "object_"
@@ -81,6 +82,7 @@ def load(path: str, scale: float, inertia_from_file: bool, mass_kg: float | None
     except ValueError as exc:
         raise ConfigError(f"MuJoCo could not load {path}: {' '.join(str(exc).split())}",
                           key=KEY) from None
+    links_without_inertial(str(p))      # massless, as MuJoCo takes them; none at all: an error
     # Its importer drops geoms that collide with nothing as visual; here every geom collides
     # through explicit pairs, with contype and conaffinity 0.
     child.compiler.discardvisual = False

@@ -13,7 +13,9 @@ URDF_USE_INERTIA_FROM_FILE) ignores the URDF's inertia tensor and computes each 
 collision shape and mass: many published URDFs carry a placeholder such as ``ixx=1``, which on a
 100 g object is a body 6 m across. The URDF's mass and inertial origin are always used; a
 placeholder mass is overridden with ``world.object_mass_kg``, which scales every link's mass and
-inertia by one factor (so the centre of mass stays where the file puts it).
+inertia by one factor (so the centre of mass stays where the file puts it). A link without an
+``<inertial>`` has no mass, by the URDF's rule (PyBullet would give it 1 kg): it is given
+``MASSLESS_KG``.
 """
 from __future__ import annotations
 
@@ -24,7 +26,11 @@ import pybullet as pb
 
 from tacframe.errors import ConfigError
 from tacframe.sim.shape import KEY as _KEY
-from tacframe.sim.shape import ObjectGeometry, composite, primitive_points
+from tacframe.sim.shape import ObjectGeometry, composite, links_without_inertial, primitive_points
+
+# A link without an <inertial>: no mass by the URDF's rule. Bullet needs some on a link that
+# moves; a microgram with its inertia moves no centre of mass a measurable distance.
+MASSLESS_KG = 1e-9
 
 
 def _matrix(q) -> np.ndarray:
@@ -85,6 +91,17 @@ def load(client: int, path: str, position, orientation, *, scale: float = 1.0,
             pb.removeBody(body, physicsClientId=client)
             raise ConfigError(f"{path}: joint {info[1].decode()!r} is {kind}; an object to "
                               f"reorient must be rigid (fixed joints only)", key=_KEY)
+    try:
+        massless = links_without_inertial(str(p))
+    except ConfigError:
+        pb.removeBody(body, physicsClientId=client)
+        raise
+    for k in links(client, body):
+        name = (pb.getBodyInfo(body, physicsClientId=client)[0] if k < 0 else
+                pb.getJointInfo(body, k, physicsClientId=client)[12]).decode()
+        if name in massless:
+            pb.changeDynamics(body, k, mass=MASSLESS_KG, localInertiaDiagonal=[MASSLESS_KG] * 3,
+                              physicsClientId=client)
     return body
 
 

@@ -15,6 +15,7 @@ per-link numbers.
 from __future__ import annotations
 
 import math
+import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 
 import numpy as np
@@ -38,6 +39,21 @@ class ObjectGeometry:
     @property
     def R_BK(self) -> np.ndarray:
         return self.axes_B
+
+
+def links_without_inertial(path: str) -> set[str]:
+    """The URDF's links that carry no ``<inertial>``: by the URDF's rule such a link has no mass
+    (a frame, a sensor mount, a visual part). PyBullet's importer gives it 1 kg at the link's
+    origin instead, which moves a small object's centre of mass onto the helper link. A file
+    whose every link lacks one has no mass or centre of mass to simulate: a config error.
+    (Called once the engine has loaded the file, so it parses.)"""
+    links = ET.parse(path).getroot().findall("link")
+    missing = {link.get("name", "") for link in links if link.find("inertial") is None}
+    if links and len(missing) == len(links):
+        raise ConfigError(f"{path}: no link has an <inertial>, and by the URDF's rule a link "
+                          f"without one has no mass, so the object has no mass or centre of "
+                          f"mass; give its links <inertial> elements", key=KEY)
+    return missing
 
 
 def primitive_points(kind: str, dims) -> np.ndarray:

@@ -245,6 +245,23 @@ def test_a_primitive_urdf_object_is_felt_by_both_pads(rig, tmp_path, geometry):
         assert (np.einsum("ij,ij->i", force, normal) < 0).all(), "the object pushes the pad back"
 
 
+def test_a_link_without_an_inertial_has_no_mass_and_an_object_without_any_is_an_error(
+        rig, tmp_path):
+    box = "<collision><geometry><box size='0.12 0.03 0.03'/></geometry></collision>"
+    inertial = ("<inertial><mass value='0.1'/><inertia ixx='1e-4' iyy='1e-4' izz='1e-4' "
+                "ixy='0' ixz='0' iyz='0'/></inertial>")
+    mounted = tmp_path / "mounted.urdf"
+    mounted.write_text(f"""<robot name='t'><link name='s'>{inertial}{box}</link>
+      <link name='mount'/><joint name='m' type='fixed'><parent link='s'/><child link='mount'/>
+      <origin xyz='0.3 0 0'/></joint></robot>""")
+    assert rig("air", f"world.object={mounted}").world.geometry.mass_kg == pytest.approx(0.1)
+    bare = tmp_path / "bare.urdf"
+    bare.write_text(f"<robot name='t'><link name='s'>{box}</link></robot>")
+    with pytest.raises(ConfigError) as e:
+        rig("air", f"world.object={bare}")
+    assert e.value.key == "world.object" and "no link has an <inertial>" in str(e.value)
+
+
 def test_a_v_hacd_file_collides_as_its_convex_pieces(rig):
     """The duck's OBJ holds several convex pieces: each is a mesh geom of its own, as PyBullet's
     compound; one hull over all of them would fill the duck's concave parts."""

@@ -176,6 +176,40 @@ def test_a_mesh_object_starts_the_documented_gap_above_the_table(rig):
         assert sum(cp[9] for cp in pad_contacts(w, side)) > 5.0
 
 
+
+HELPER_LINK = """<link name='mount'/>
+    <joint name='m' type='fixed'><parent link='s'/><child link='mount'/>
+      <origin xyz='0.3 0 0'/></joint>"""
+
+
+def test_a_link_without_an_inertial_has_no_mass(rig, tmp_path):
+    """By the URDF's rule; PyBullet's importer would give the helper link 1 kg 0.3 m away."""
+    stick = _link("s", "<box size='0.12 0.03 0.03'/>", mass=0.1)
+    plain = rig("air", f"world.object={_urdf(tmp_path / 'a.urdf', stick)}").world.obj.geometry
+    mounted = rig("air", f"world.object={_urdf(tmp_path / 'b.urdf', stick + HELPER_LINK)}"
+                  ).world.obj.geometry
+    assert mounted.mass_kg == pytest.approx(0.1, rel=1e-6)
+    assert mounted.com_B == pytest.approx(plain.com_B, abs=1e-6)
+    assert mounted.size_m == pytest.approx(plain.size_m)
+
+
+def test_an_object_without_any_inertial_is_a_config_error(rig, tmp_path):
+    path = _urdf(tmp_path / "c.urdf", "<link name='s'><collision><geometry>"
+                                      "<box size='0.12 0.03 0.03'/></geometry></collision></link>")
+    with pytest.raises(ConfigError) as e:
+        rig("air", f"world.object={path}")
+    assert e.value.key == "world.object" and "no link has an <inertial>" in str(e.value)
+
+
+@pytest.mark.slow
+def test_stdout_carries_one_json_object_while_pybullet_warns(tmp_path):
+    """PyBullet's importer prints its warning about the helper link on stdout, from C."""
+    path = _urdf(tmp_path / "d.urdf", _link("s", "<box size='0.12 0.03 0.03'/>") + HELPER_LINK)
+    code, res, err = _run(tmp_path, "air", f"world.object={path}")
+    assert res["outcome"] == "success" and code == 0, res
+    assert "No inertial data" in err
+
+
 def _run(tmp_path, scenario, *sets):
     args = [sys.executable, "-m", "tacframe", "run", f"examples/sim-{scenario}.yaml", "--json"]
     for s in sets:
