@@ -28,7 +28,7 @@ import numpy as np
 
 from tacframe.errors import ConfigError
 from tacframe.sim.shape import (KEY, ObjectGeometry, composite, links_without_inertial,
-                                 primitive_points)
+                                 mesh_path, primitive_points)
 
 DEFAULT_FRICTION = 0.5              # PyBullet's lateral friction for a link that sets none
 PREFIX = "object_"
@@ -95,7 +95,7 @@ def load(path: str, scale: float, inertia_from_file: bool, mass_kg: float | None
     bodies = [b for b in child.bodies if b.name != "world"]
     file_inertials = {b.name: (b.mass, np.asarray(b.ipos, float) * scale,
                                np.array(b.fullinertia), np.array(b.inertia)) for b in bodies}
-    _pieces(child, p.parent, scale, group)
+    _pieces(child, p, scale, group)
     for b in bodies:
         b.pos = [x * scale for x in b.pos]
     _inertials(child, bodies, file_inertials, inertia_from_file, path)
@@ -111,7 +111,7 @@ def load(path: str, scale: float, inertia_from_file: bool, mass_kg: float | None
     return child, friction
 
 
-def _pieces(child: mujoco.MjSpec, folder: Path, scale: float, group: int) -> None:
+def _pieces(child: mujoco.MjSpec, urdf: Path, scale: float, group: int) -> None:
     """Each OBJ mesh geom replaced by one geom per convex piece; every geom scaled, colliding
     through explicit pairs only, in ``group``."""
     meshes = {m.name: m for m in child.meshes}
@@ -123,7 +123,10 @@ def _pieces(child: mujoco.MjSpec, folder: Path, scale: float, group: int) -> Non
             g.size = [x * scale for x in g.size]
             continue
         mesh = meshes[g.meshname]
-        file = (folder / mesh.file) if not Path(mesh.file).is_absolute() else Path(mesh.file)
+        file = mesh_path(urdf, mesh.file)
+        if file is None:
+            raise ConfigError(f"{urdf}: no mesh file at link {g.parent.name!r}: {mesh.file}",
+                              key=KEY)
         mscale = np.asarray(mesh.scale, float) * scale
         if file.suffix.lower() != ".obj":
             mesh.file, mesh.scale = str(file), mscale.tolist()

@@ -26,7 +26,8 @@ import pybullet as pb
 
 from tacframe.errors import ConfigError
 from tacframe.sim.shape import KEY as _KEY
-from tacframe.sim.shape import ObjectGeometry, composite, links_without_inertial, primitive_points
+from tacframe.sim.shape import (ObjectGeometry, composite, links_without_inertial,
+                                 missing_meshes, primitive_points)
 
 # A link without an <inertial>: no mass by the URDF's rule. Bullet needs some on a link that
 # moves; a microgram with its inertia moves no centre of mass a measurable distance.
@@ -82,7 +83,9 @@ def load(client: int, path: str, position, orientation, *, scale: float = 1.0,
         body = pb.loadURDF(str(p), position, orientation, globalScaling=float(scale), flags=flags,
                            physicsClientId=client)
     except pb.error as exc:
-        raise ConfigError(f"PyBullet could not load {path}: {exc}", key=_KEY) from None
+        missing = missing_meshes(p)
+        why = (f"no mesh file at {', '.join(missing)}" if missing else str(exc))
+        raise ConfigError(f"PyBullet could not load {path}: {why}", key=_KEY) from None
     for j in range(pb.getNumJoints(body, physicsClientId=client)):
         info = pb.getJointInfo(body, j, physicsClientId=client)
         if info[2] != pb.JOINT_FIXED:

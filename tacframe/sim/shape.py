@@ -17,6 +17,7 @@ from __future__ import annotations
 import math
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
@@ -39,6 +40,35 @@ class ObjectGeometry:
     @property
     def R_BK(self) -> np.ndarray:
         return self.axes_B
+
+
+PACKAGE = "package://"
+
+
+def mesh_path(urdf: Path, filename: str) -> Path | None:
+    """Where a URDF's mesh file is, or None: an absolute path, one relative to the URDF's
+    folder, or a ROS ``package://NAME/...`` reference, looked for from the URDF's folder up
+    through its parents (a package's folder NAME holds its urdf/ and meshes/ folders)."""
+    if filename.startswith(PACKAGE):
+        rest = filename[len(PACKAGE):]
+        for folder in [urdf.parent, *urdf.parent.parents]:
+            if (folder / rest).is_file():
+                return folder / rest
+        return None
+    p = Path(filename) if Path(filename).is_absolute() else urdf.parent / filename
+    return p if p.is_file() else None
+
+
+def missing_meshes(urdf: Path) -> list[str]:
+    """Each collision mesh of the URDF that :func:`mesh_path` cannot find, as "link 'L': F"."""
+    try:
+        root = ET.parse(urdf).getroot()
+    except ET.ParseError:
+        return []
+    return [f"link {link.get('name', '')!r}: {mesh.get('filename', '')}"
+            for link in root.findall("link")
+            for mesh in link.findall("collision/geometry/mesh")
+            if mesh_path(urdf, mesh.get("filename", "")) is None]
 
 
 def links_without_inertial(path: str) -> set[str]:

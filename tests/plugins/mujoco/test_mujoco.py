@@ -262,6 +262,38 @@ def test_a_link_without_an_inertial_has_no_mass_and_an_object_without_any_is_an_
     assert e.value.key == "world.object" and "no link has an <inertial>" in str(e.value)
 
 
+def _ros_package(root):
+    """A ROS package's layout: part/urdf/part.urdf names its mesh package://part/meshes/box.obj."""
+    (root / "part" / "meshes").mkdir(parents=True)
+    (root / "part" / "urdf").mkdir()
+    v = [(sx * 0.06, sy * 0.015, sz * 0.02) for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)]
+    faces = [(1, 2, 4), (1, 4, 3), (5, 7, 8), (5, 8, 6), (1, 5, 6), (1, 6, 2), (3, 4, 8),
+             (3, 8, 7), (1, 3, 7), (1, 7, 5), (2, 6, 8), (2, 8, 4)]
+    (root / "part" / "meshes" / "box.obj").write_text(
+        "".join(f"v {a} {b} {c}\n" for a, b, c in v) + "".join(f"f {a} {b} {c}\n" for a, b, c in faces))
+    urdf = root / "part" / "urdf" / "part.urdf"
+    urdf.write_text("""<robot name='part'><link name='body'><inertial><mass value='0.1'/>
+      <inertia ixx='1e-4' iyy='1e-4' izz='1e-4' ixy='0' ixz='0' iyz='0'/></inertial>
+      <collision><geometry><mesh filename='package://part/meshes/box.obj'/></geometry>
+      </collision></link></robot>""")
+    return urdf
+
+
+def test_a_package_mesh_is_found_and_a_missing_one_named_in_both_engines(rig, pybullet_rig,
+                                                                          tmp_path):
+    urdf = _ros_package(tmp_path)
+    mj = rig("air", f"world.object={urdf}").world
+    pb_ = pybullet_rig("air", f"world.object={urdf}").world
+    assert mj.geometry.size_m == pytest.approx([0.12, 0.03, 0.04], abs=1e-6)
+    assert pb_.obj.geometry.size_m == pytest.approx(mj.geometry.size_m, abs=1e-6)
+    urdf.write_text(urdf.read_text().replace("box.obj", "gone.obj"))
+    for make in (rig, pybullet_rig):
+        with pytest.raises(ConfigError) as e:
+            make("air", f"world.object={urdf}")
+        assert e.value.key == "world.object"
+        assert "no mesh file at link 'body': package://part/meshes/gone.obj" in str(e.value)
+
+
 def test_a_v_hacd_file_collides_as_its_convex_pieces(rig):
     """The duck's OBJ holds several convex pieces: each is a mesh geom of its own, as PyBullet's
     compound; one hull over all of them would fill the duck's concave parts."""
