@@ -210,6 +210,27 @@ def test_stdout_carries_one_json_object_while_pybullet_warns(tmp_path):
     assert "No inertial data" in err
 
 
+
+def test_the_documented_mesh_urdf_is_measured_as_written(rig, tmp_path):
+    """docs/simulation.md's six-line URDF around a CAD mesh in millimetres: a 120 x 30 x 40 mm
+    box whose centre lies 20 mm along x from the mesh's origin, 150 g there."""
+    doc = open("docs/simulation.md").read()
+    (tmp_path / "part.urdf").write_text(doc.split("```xml\n")[1].split("```")[0])
+    corners = np.array([(sx * 60.0 + 20.0, sy * 15.0, sz * 20.0)
+                        for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)])
+    faces = [(0, 1, 3), (0, 3, 2), (4, 6, 7), (4, 7, 5), (0, 4, 5), (0, 5, 1), (2, 3, 7),
+             (2, 7, 6), (0, 2, 6), (0, 6, 4), (1, 5, 7), (1, 7, 3)]
+    record = np.dtype([("normal", "<f4", 3), ("corners", "<f4", (3, 3)), ("attr", "<u2")])
+    triangles = np.zeros(len(faces), record)        # a binary STL: header, count, triangles
+    triangles["corners"] = corners[np.array(faces)]
+    (tmp_path / "part.stl").write_bytes(bytes(80) + np.uint32(len(faces)).tobytes()
+                                        + triangles.tobytes())
+    g = rig("air", f"world.object={tmp_path / 'part.urdf'}").world.obj.geometry
+    assert g.mass_kg == pytest.approx(0.15)
+    assert g.size_m == pytest.approx([0.12, 0.03, 0.04], abs=1e-6)
+    centre = g.points_B.min(axis=0) + np.ptp(g.points_B, axis=0) / 2
+    assert centre == pytest.approx(g.com_B, abs=1e-6)    # the inertial origin at the box's centre
+
 def _run(tmp_path, scenario, *sets):
     args = [sys.executable, "-m", "tacframe", "run", f"examples/sim-{scenario}.yaml", "--json"]
     for s in sets:
