@@ -41,7 +41,8 @@ class SimGripper(ForceGripper):
         w = self.world
         states = pb.getJointStates(w.hand, (LEFT, RIGHT), physicsClientId=w.client)
         # Fingers closed on nothing: the drive stops at its travel end rather than push on.
-        forces = [0.0 if (st[0] <= PAD_TRAVEL_END_M and force_n > 0) else -force_n for st in states]
+        forces = [0.0 if (st[0] <= PAD_TRAVEL_END_M and force_n > 0) else -force_n
+                  for st in states]
         pb.setJointMotorControlArray(w.hand, (LEFT, RIGHT), pb.TORQUE_CONTROL, forces=forces,
                                      physicsClientId=w.client)
 

@@ -6,9 +6,10 @@ plane: where material is and where its two faces are); :func:`choose` picks the 
 
 A candidate centre is good when, within the pads' area around it, the map has material on both
 sides over at least ``MIN_COVERAGE`` of the pad, the section (the outermost face point under
-each pad) fits the opening and is no thinner than ``THINNEST_SECTION_M``, and the pinch is antipodal: some line from a point where one pad
-touches to a point where the other does lies within the friction cone (half-angle atan μ) about
-both faces' normals there (:func:`pinch_angle_deg`). A pad that meets a face sloping more steeply
+each pad) fits the opening and is no thinner than ``THINNEST_SECTION_M``, and the pinch is
+antipodal: some line from a point where one pad touches to a point where the other does lies
+within the friction cone (half-angle atan μ) about both faces' normals there
+(:func:`pinch_angle_deg`). A pad that meets a face sloping more steeply
 than that, at its rim, pushes the object sideways harder than friction holds it, and the grip
 squeezes it out. The requested centre lies on the long axis at the requested offset from the
 composite centre of mass, at the middle of the material there; if it is not good, the nearest

@@ -270,7 +270,8 @@ def _ros_package(root):
     faces = [(1, 2, 4), (1, 4, 3), (5, 7, 8), (5, 8, 6), (1, 5, 6), (1, 6, 2), (3, 4, 8),
              (3, 8, 7), (1, 3, 7), (1, 7, 5), (2, 6, 8), (2, 8, 4)]
     (root / "part" / "meshes" / "box.obj").write_text(
-        "".join(f"v {a} {b} {c}\n" for a, b, c in v) + "".join(f"f {a} {b} {c}\n" for a, b, c in faces))
+        "".join(f"v {a} {b} {c}\n" for a, b, c in v)
+        + "".join(f"f {a} {b} {c}\n" for a, b, c in faces))
     urdf = root / "part" / "urdf" / "part.urdf"
     urdf.write_text("""<robot name='part'><link name='body'><inertial><mass value='0.1'/>
       <inertia ixx='1e-4' iyy='1e-4' izz='1e-4' ixy='0' ixz='0' iyz='0'/></inertial>
