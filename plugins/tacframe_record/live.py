@@ -11,8 +11,6 @@ from __future__ import annotations
 
 import time
 
-import numpy as np
-
 import tacframe
 from tacframe.extras import require
 from tacframe_record import foxglove_scene

@@ -6,7 +6,6 @@ it checks."""
 import json
 import shutil
 import subprocess
-import sys
 import venv
 from pathlib import Path
 
