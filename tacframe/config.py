@@ -321,12 +321,26 @@ def validate_task(section: dict, task_params: tuple[Param, ...], phase_params: t
 def load(path: str | Path, registry: Registry, overrides: Iterable[str] = (), *,
          require: Iterable[str] = (), task_params: tuple[Param, ...] = (),
          phase_params: tuple[Param, ...] = ()) -> Config:
-    """Read, override and validate; every error is located in the file."""
+    """Read, override and validate; every error is located: at the ``--set`` that gave the key
+    its value, or in the file."""
     data, text = read_yaml(path)
+    overrides = list(overrides)
     try:
         data = apply_overrides(data, overrides)
         return validate(data, registry, source=str(path), require=require,
                         task_params=task_params, phase_params=phase_params)
     except ConfigError as exc:
+        given = _override_of(overrides, exc.key)
+        if given is not None:
+            raise exc.located(file=f"{path} (--set {given})") from None
         line = line_of(text, exc.key) if exc.key else None
         raise exc.located(file=str(path), line=line) from None
+
+
+def _override_of(overrides: list[str], key: str | None) -> str | None:
+    """The last ``--set`` whose key is ``key`` or holds it, or None."""
+    for item in reversed(overrides):
+        name = item.split("=", 1)[0].strip()
+        if key and (key == name or key.startswith(name + ".")):
+            return item
+    return None

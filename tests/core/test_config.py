@@ -184,6 +184,16 @@ def test_set_of_an_unknown_key_is_rejected(manager, rig_config):
     assert e.key == "task.traget_deg" and "did you mean 'target_deg'" in str(e)
 
 
+def test_an_error_in_a_set_value_is_located_at_the_set_not_at_a_line(manager, rig_config):
+    path = rig_config()
+    e = error(manager, path, ["host.rate_hz=60", "task.target_deg=[1]"])
+    assert e.line is None and str(e).startswith(f"{path} (--set task.target_deg=[1]): "
+                                                f"task.target_deg: ")
+    e = error(manager, rig_config(RIG_YAML.replace("target_deg: 20", "target_deg: [1]")),
+              ["host.rate_hz=60"])
+    assert e.line is not None and "--set" not in str(e)      # the file's own error, its line
+
+
 def test_check_exits_2_without_traceback(run_cli, rig_config):
     bad = rig_config(RIG_YAML.replace("target_deg: 20", "target_deg: [1]"))
     r = run_cli("check", bad)
