@@ -15,11 +15,20 @@ collision shape and mass: many published URDFs carry a placeholder such as ``ixx
 placeholder mass is overridden with ``world.object_mass_kg``, which scales every link's mass and
 inertia by one factor (so the centre of mass stays where the file puts it). A link without an
 ``<inertial>`` has no mass, by the URDF's rule (PyBullet would give it 1 kg): it is given
-``MASSLESS_KG``.
+``MASSLESS_KG``. PyBullet's own ``<contact><inertia_scaling>`` extension (a stability aid for its
+solver, 3 in every ``random_urdfs`` file) multiplies the inertia, computed or the file's: it is
+taken out again, so the object turns with its shape's inertia.
+
+What "computed from the collision shape" means in PyBullet: the inertia of the shape's
+axis-aligned bounding box in the link's inertial frame, at the link's mass. For a box that is
+exact; for a mesh (its convex hull) it is more than the hull's own (MuJoCo computes the hull's:
+docs/simulation.md, "Two engines").
 """
 from __future__ import annotations
 
 from pathlib import Path
+
+import xml.etree.ElementTree as ET
 
 import numpy as np
 import pybullet as pb
@@ -99,13 +108,28 @@ def load(client: int, path: str, position, orientation, *, scale: float = 1.0,
     except ConfigError:
         pb.removeBody(body, physicsClientId=client)
         raise
+    scaling = _inertia_scaling(p)
     for k in links(client, body):
         name = (pb.getBodyInfo(body, physicsClientId=client)[0] if k < 0 else
                 pb.getJointInfo(body, k, physicsClientId=client)[12]).decode()
         if name in massless:
             pb.changeDynamics(body, k, mass=MASSLESS_KG, localInertiaDiagonal=[MASSLESS_KG] * 3,
                               physicsClientId=client)
+        elif scaling.get(name, 1.0) != 1.0:
+            inertia = pb.getDynamicsInfo(body, k, physicsClientId=client)[2]
+            pb.changeDynamics(body, k, localInertiaDiagonal=[x / scaling[name] for x in inertia],
+                              physicsClientId=client)
     return body
+
+
+def _inertia_scaling(path: Path) -> dict[str, float]:
+    """Each link's ``<contact><inertia_scaling value=...>``, where one is given."""
+    out = {}
+    for link in ET.parse(path).getroot().findall("link"):
+        node = link.find("contact/inertia_scaling")
+        if node is not None and node.get("value") is not None:
+            out[link.get("name", "")] = float(node.get("value"))
+    return out
 
 
 def links(client: int, body: int) -> range:

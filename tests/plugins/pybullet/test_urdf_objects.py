@@ -93,6 +93,19 @@ def test_placeholder_inertia_is_recomputed_unless_asked_and_mass_can_be_overridd
     assert inertia3[0] == pytest.approx(2.5 * inertia[0], rel=1e-6)
 
 
+def test_pybullets_inertia_scaling_is_taken_out(rig, tmp_path):
+    """random_urdfs' files ask PyBullet to triple each link's inertia, a stability aid for its
+    solver: the object turns with its shape's inertia instead, as in MuJoCo."""
+    plain = _link("b", "<box size='0.12 0.03 0.05'/>")
+    scaled = plain.replace("<inertial>", "<contact><inertia_scaling value='3.0'/></contact>"
+                                         "<inertial>")
+    inertia = []
+    for name, link in (("plain", plain), ("scaled", scaled)):
+        w = rig("air", f"world.object={_urdf(tmp_path / f'{name}.urdf', link)}").world
+        inertia.append(pb.getDynamicsInfo(w.obj.body, -1, physicsClientId=w.client)[2])
+    assert inertia[1] == pytest.approx(inertia[0], rel=1e-12)
+    assert inertia[0][0] == pytest.approx(0.1 * (0.03 ** 2 + 0.05 ** 2) / 12, rel=1e-3)
+
 def test_length_scales_the_object_to_its_long_side(rig):
     w = rig("contact", f"world.object={DATA}/duck_vhacd.urdf", "world.object_length_mm=150").world
     assert w.obj.size_m[0] * 1000 == pytest.approx(150.0, abs=0.5)
