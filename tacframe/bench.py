@@ -150,6 +150,7 @@ def run_episode(job: dict) -> dict:
         result["plot"] = job["plot"]
     result.update({k: job[k] for k in ("object", "group", "scenario", "seed")})
     result["config"] = job["config"]
+    result["set"] = list(job["set"])      # the bench's own --set overrides, to reproduce it
     if "label" in job:                   # the object bench: the manifest's name for the object
         result.update(object=job["label"], library=job["library"])
     phases = result.get("phases") or []

@@ -92,7 +92,8 @@ def test_the_object_bench_runs_objects_and_leaves_held_out_libraries_alone(tmp_p
                  "  heldout: {objects: [lego/lego.urdf], held_out: true}\n")
     out = tmp_path / "o"
     r = subprocess.run([sys.executable, "-m", "tacframe", "bench", "objects", "--manifest", str(f),
-                        "--scenarios", "air", "--workers", "1", "--out", str(out)],
+                        "--scenarios", "air", "--workers", "1", "--out", str(out),
+                        "--set", "task.budget_s=30"],
                        capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stderr
     records = json.loads((out / "results.json").read_text())
@@ -102,6 +103,7 @@ def test_the_object_bench_runs_objects_and_leaves_held_out_libraries_alone(tmp_p
     for key in ("outcome", "held", "reason", "final_error_deg", "max_slip_mm", "final_rate_deg_s"):
         assert key in rec
     assert 120 <= rec["draw"]["length_mm"] <= 140
+    assert rec["set"] == ["task.budget_s=30"]       # what reproduces it
     assert "| dev | air | 1 |" in (out / "tables.md").read_text()
 
 
