@@ -29,6 +29,15 @@ def test_the_shipped_manifest_lists_its_libraries_with_their_draws():
     assert draw == {"length_mm": (60.0, 220.0), "mass_kg": (0.03, 0.4)}
 
 
+
+def test_the_study_manifest_is_the_first_hundred_development_objects_as_drawn_there():
+    """Run alone, each library's objects are numbered from 0, so the same draws come out."""
+    pytest.importorskip("pybullet_data", reason="the manifest's root is the pybullet package")
+    full = read_manifest(str(MANIFEST))["random_urdfs_dev"]["objects"][:100]
+    study = read_manifest(str(MANIFEST.parent / "objects-pybullet-data-dev100.yaml"))
+    (name, lib), = study.items()
+    assert not lib["held_out"] and lib["objects"] == full
+
 def test_a_draw_depends_on_the_seed_and_object_and_stays_in_its_range():
     draw = {"length_mm": (60.0, 220.0), "mass_kg": (0.03, 0.4)}
     a, b = episode_draw(1, 7, draw), episode_draw(1, 7, draw)
