@@ -1,6 +1,7 @@
 """A user's object as any engine holds it: its collision points, composite inertials and the
 canonical frame K the grasp is planned in, computed the same way whatever engine supplied the
-per-link numbers.
+per-link numbers; and what both engines take from the URDF file alike (where its meshes are,
+which links have no mass).
 
 - the collision geometry as points in the base link's frame B (a mesh's vertices as the engine
   holds them, a primitive's corners and rims);
