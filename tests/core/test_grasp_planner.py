@@ -92,7 +92,8 @@ def test_too_wide_comes_before_the_pinch():
 
 def test_a_sheet_is_pinched_where_it_is_thick_enough_or_refused_as_too_thin():
     """A 1 mm sheet: the pads' drives stop 0.5 mm short of the centre each, so the grip would
-    press on nothing. Where a 3 mm rib runs across it, the nearest section whose pads reach the rib is taken."""
+    press on nothing. Where a 3 mm rib runs across it, the nearest section whose pads reach the
+    rib is taken."""
     sheet = _map(lambda X, Z: 0.0005 + 0 * X, lambda X, Z: -0.0005 + 0 * X)
     plan = _choose(sheet, friction=0.5)
     assert not plan.fits and plan.too_thin and plan.width_m == pytest.approx(0.001)

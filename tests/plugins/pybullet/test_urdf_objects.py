@@ -189,7 +189,6 @@ def test_a_mesh_object_starts_the_documented_gap_above_the_table(rig):
         assert sum(cp[9] for cp in pad_contacts(w, side)) > 5.0
 
 
-
 HELPER_LINK = """<link name='mount'/>
     <joint name='m' type='fixed'><parent link='s'/><child link='mount'/>
       <origin xyz='0.3 0 0'/></joint>"""
