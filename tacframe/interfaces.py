@@ -154,6 +154,15 @@ class SteppedWorld(World, Protocol):
         """Advance simulated time by dt_s, stepping physics and every device's emulation."""
 
 
+@runtime_checkable
+class ExplainsGrasp(Protocol):
+    """A world that knows the physics of its grasp (a simulation): why a grasp that failed could
+    not hold, for the abort's reason."""
+
+    def explain_grasp(self, force_n: float) -> str | None:
+        """The physical reason the pads cannot hold the object at ``force_n`` (N), or None."""
+
+
 KINDS = ("world", "tactile", "gripper", "arm", "pose")
 
 PROTOCOL_BY_KIND = {

@@ -288,6 +288,10 @@ class PyBulletWorld(SimWorld):
         R_GB = matrix(q)
         return np.array(pos) + R_GB @ self.obj.com_B, R_GB @ self.R_KO.T
 
+    def pad_normal_force(self, side: int) -> float:
+        from tacframe_pybullet.drivers import pad_normal_force
+        return pad_normal_force(self, side)
+
     def pad_pose(self, side: int) -> tuple[np.ndarray, np.ndarray]:
         st = pb.getLinkState(self.hand, side, computeForwardKinematics=1, physicsClientId=self.client)
         return np.array(st[4]), matrix(st[5])

@@ -45,6 +45,7 @@ class SimWorld:
         self.force_range_n = safety.get("grip_force_n") or default_of(SAFETY_PARAMS,
                                                                          "grip_force_n")
         self.grasp_plan = None
+        self.grasp_physics = None          # what the grasp's explanation needs (sim.grasp.check)
         self.grasp_levers_m: dict | None = None   # a planned grasp's levers (sim.grasp.check)
         self._step_hooks: list = []       # called before every physics step
         self._samplers: list = []         # called after every physics step, sample when due
@@ -64,6 +65,20 @@ class SimWorld:
                 sampler(self.time_s)
 
     def _physics_step(self) -> None:  # pragma: no cover - abstract
+        raise NotImplementedError
+
+    def explain_grasp(self, force_n: float) -> str | None:
+        """Why a planned grasp (a URDF object's) cannot hold at ``force_n``, or None
+        (tacframe.sim.grasp.explain; tacframe.interfaces.ExplainsGrasp)."""
+        if self.grasp_plan is None or self.grasp_physics is None:
+            return None
+        from tacframe.sim.grasp import explain
+        loads = (self.pad_normal_force(0), self.pad_normal_force(1))
+        return explain(self.grasp_plan, lever_m=self.grasp_levers_m["gravity"], force_n=force_n,
+                       scenario=self.scenario, loads_n=loads, **self.grasp_physics)
+
+    def pad_normal_force(self, side: int) -> float:  # pragma: no cover - abstract
+        """The normal load between one pad and the object in the engine (N)."""
         raise NotImplementedError
 
     def save_picture(self, render) -> None:

@@ -246,6 +246,37 @@ def refusal(plan_: GraspPlan, *, mass_kg: float, friction: float, force_range_n,
     return None
 
 
+def explain(plan_: GraspPlan, *, mass_kg: float, friction: float, spin_m: float,
+            lever_m: float, force_n: float, scenario: str,
+            loads_n: tuple[float, float]) -> str | None:
+    """Why a grasp the host found short at ``force_n`` fell short, with the numbers, or None.
+    ``loads_n``: each pad's normal load in the engine. Both pads still loaded: the object is
+    held, and what fell short is what a sensor sees of it. Otherwise it was lost as soon as it
+    was let go, though the feasibility check (which allows for the grip's maximum) passed it:
+    its weight above what the pads hold by friction at that force; gravity's torque above their
+    torsion (air); or a pinch within a quarter of the friction cone's half-angle of its edge."""
+    if min(loads_n) >= 0.25 * force_n:
+        return (f"the pads hold it ({loads_n[0]:.1f} and {loads_n[1]:.1f} N in the engine): what "
+                f"falls short is what a tactile sensor sees of the contact, as where it lies at "
+                f"a pad's rim, off the markers")
+    weight = mass_kg * 9.81
+    if weight > 2.0 * friction * force_n:
+        return (f"its weight, {weight:.2f} N, exceeds what two pads hold by friction at "
+                f"{force_n:g} N, 2 μ F = {2.0 * friction * force_n:.2f} N")
+    torque, torsion = weight * lever_m, torsion_nm(force_n, friction, plan_.patch_radius_m, spin_m)
+    if scenario == "air" and torque > torsion:
+        return (f"gravity's torque about the grasp, m g d = {weight:.2f} N × {lever_m * 1000:.1f} "
+                f"mm = {torque * 1000:.1f} N·mm, exceeds the pads' torsional friction at "
+                f"{force_n:g} N, 2 F (μ r + s) = {torsion * 1000:.1f} N·mm, so it turned as soon "
+                f"as it was let go")
+    cone_deg = math.degrees(math.atan(friction))
+    if plan_.pinch_deg > 0.75 * cone_deg:
+        return (f"the pads pinch it {plan_.pinch_deg:.0f}° off the faces' normals, near the edge "
+                f"of the friction cone's {cone_deg:.0f}°, where little load beyond the squeeze "
+                f"slides it out")
+    return None
+
+
 def check(world, chosen: GraspPlan, points_K: np.ndarray, R_GK: np.ndarray, R_GH: np.ndarray,
           mass_kg: float, object_friction: float) -> None:
     """Refuse (ObjectRefused, naming world.object) an object a pivot cannot turn from this
@@ -261,6 +292,8 @@ def check(world, chosen: GraspPlan, points_K: np.ndarray, R_GK: np.ndarray, R_GH
     table_lever = abs(table_x)
     world.grasp_levers_m = {"gravity": lever, "table_x": table_x, "table_depth": float(-to_low[2])}
     friction = PAD_FRICTION * object_friction
+    world.grasp_physics = {"mass_kg": mass_kg, "friction": friction,
+                           "spin_m": PAD_SPIN_M * friction / PAD_FRICTION}
     why = refusal(chosen, mass_kg=mass_kg, friction=friction,
                   force_range_n=world.force_range_n, lever_m=lever, table_lever_m=table_lever,
                   spin_m=PAD_SPIN_M * friction / PAD_FRICTION, scenario=world.scenario,

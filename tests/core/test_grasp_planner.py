@@ -5,7 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from tacframe.sim.grasp import MAP_PITCH_M, choose, face_normals_K, pinch_angle_deg, refusal
+from tacframe.sim.grasp import (MAP_PITCH_M, GraspPlan, choose, explain, face_normals_K,
+                                 pinch_angle_deg, refusal)
 
 PAD_HALF_M = 0.012
 OPENING_M = 0.11
@@ -119,3 +120,19 @@ def test_in_the_air_the_torsion_bounds_gravitys_torque_from_both_sides():
     assert refusal(plan, mass_kg=heavy, lever_m=0.05, **kw).startswith("too heavy for its lever")
     assert refusal(plan, mass_kg=heavy / 1.1, lever_m=0.05, **kw) is None
     assert refusal(plan, mass_kg=0.01, lever_m=0.01, **kw).startswith("a lever too short")
+
+
+def test_a_lost_grasp_is_explained_by_the_physics_at_the_force_it_was_held_with():
+    """The feasibility check allows for the grip's maximum; at the grasp force itself the weight,
+    gravity's torque or a pinch near its cone's edge can still lose the object."""
+    plan = GraspPlan(np.zeros(3), 0.03, 1.0, 0.002, 0.0, True, pinch_deg=10.0)
+    kw = dict(friction=1.0, spin_m=0.003, force_n=10.0, scenario="air", loads_n=(0.0, 9.0))
+    assert explain(plan, mass_kg=0.05, lever_m=0.02, **kw) is None       # 9.8 under 100 N·mm
+    why = explain(plan, mass_kg=0.3, lever_m=0.05, **kw)                   # 147 N·mm over 100
+    assert why.startswith("gravity's torque") and "147.2 N·mm" in why and "100.0 N·mm" in why
+    assert explain(plan, mass_kg=0.3, lever_m=0.05, **{**kw, "scenario": "contact"}) is None
+    assert explain(plan, mass_kg=3.0, lever_m=0.0, **kw).startswith("its weight, 29.43 N")
+    plan.pinch_deg = 40.0
+    assert "40° off the faces' normals" in explain(plan, mass_kg=0.05, lever_m=0.02, **kw)
+    held = explain(plan, mass_kg=0.3, lever_m=0.05, **{**kw, "loads_n": (7.7, 9.2)})
+    assert held.startswith("the pads hold it (7.7 and 9.2 N")        # the sensor's view, then

@@ -288,6 +288,8 @@ def test_an_object_the_grip_cannot_hold_aborts_as_grasp_failed(tmp_path, slipper
                           "task.grip_force_n=5")
     assert code == 3 and res["outcome"] == "aborted", res
     assert res["reason"].startswith("grasp failed:") and "carries" in res["reason"]
+    # and the simulation says why: m g = 0.98 N against 2 μ F = 2 × 0.05 × 5 N
+    assert "its weight, 0.98 N, exceeds what two pads hold by friction at 5 N" in res["reason"]
     assert res["cycles"] == 0                  # the method never ran
     assert res["final_error_deg"] is None      # nor measured an error
 
