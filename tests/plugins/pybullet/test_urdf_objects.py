@@ -173,10 +173,10 @@ def test_a_pinch_outside_the_friction_cone_is_moved_to_one_inside_it(rig):
 
 def test_a_mesh_object_starts_the_documented_gap_above_the_table(rig):
     """A convex mesh's collision margin (1 mm) lies outside its vertices: placed by its lowest
-    vertex, random_urdfs/109 (91 mm, 224 g, a development draw) met the table while the pads
-    closed, and the right pad wedged it against the table (412 N) clear of the left one. It is
-    placed by what touches, the narrow phase: the gap is world.contact_depth_m, and both pads
-    hold it."""
+    vertex, random_urdfs/109 (91 mm, 224 g, a development draw) meets the table while the pads
+    close, and the right pad wedges it against the table (412 N) clear of the left one. Placed
+    by what touches, the narrow phase, it starts world.contact_depth_m above the table, and both
+    pads hold it."""
     from tacframe_pybullet.drivers import pad_contacts
     r = rig("contact", f"world.object={DATA}/random_urdfs/109/109.urdf",
             "world.object_length_mm=90.66", "world.object_mass_kg=0.2238")
