@@ -134,6 +134,9 @@ def _pieces(child: mujoco.MjSpec, urdf: Path, scale: float, group: int) -> None:
         pieces = obj_pieces(file)
         if not pieces:
             raise ConfigError(f"{file}: no vertices to collide with", key=KEY)
+        if not all(np.isfinite(p).all() for p in pieces):
+            raise ConfigError(f"{file}: vertices that are not numbers (a broken mesh file)",
+                              key=KEY)
         body = g.parent
         for i, verts in enumerate(pieces):
             name = f"{g.meshname}_{i}_{len(child.meshes)}"

@@ -332,6 +332,14 @@ def test_a_missing_or_broken_file_is_a_config_error(rig, tmp_path):
     with pytest.raises(ConfigError) as e:
         rig("air", f"world.object={bad}")
     assert e.value.key == "world.object"
+    (tmp_path / "nan.obj").write_text("v nan nan nan\n" * 4 + "f 1 2 3\nf 1 3 4\nf 1 2 4\n")
+    broken = tmp_path / "broken.urdf"              # random_urdfs/168's mesh is such a file
+    broken.write_text("<robot name='b'><link name='a'><inertial><mass value='0.1'/><inertia "
+                      "ixx='1e-4' iyy='1e-4' izz='1e-4' ixy='0' ixz='0' iyz='0'/></inertial>"
+                      "<collision><geometry><mesh filename='nan.obj'/></geometry></collision>"
+                      "</link></robot>")
+    with pytest.raises(ConfigError, match="vertices that are not numbers"):
+        rig("air", f"world.object={broken}")
 
 
 @pytest.mark.slow
