@@ -165,5 +165,6 @@ def measure(client: int, body: int, path: str = "") -> ObjectGeometry:
         masses.append(info[0])
         coms.append(p_BL)
         R_BI = R_BL @ R_LI
-        inertias.append(R_BI @ np.diag(info[2]) @ R_BI.T)
+        with np.errstate(invalid="ignore"):   # a broken mesh's NaN inertia: composite names it
+            inertias.append(R_BI @ np.diag(info[2]) @ R_BI.T)
     return composite(points, masses, coms, inertias, path, "PyBullet")
