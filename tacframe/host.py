@@ -32,11 +32,11 @@ import numpy as np
 
 from tacframe import __version__
 from tacframe.config import Config
-from tacframe.errors import (DeviceFault, DriverError, GraspFailed, ObjectRefused, TacframeError,
+from tacframe.errors import (DeviceFault, DriverError, ObjectRefused, TacframeError,
                              exit_code_for)
-from tacframe.interfaces import ExplainsGrasp, SteppedWorld
+from tacframe.interfaces import SteppedWorld
 from tacframe.method.controller import Command, Controller, Observation
-from tacframe.method.grasp_monitor import DropDetector, grasp_problem
+from tacframe.method.grasp_monitor import DropDetector, grasp_failed, grasp_problem
 from tacframe.method.outcome import EarlyStop, HoldCheck, OutcomeTracker
 from tacframe.records import CycleRecord, Timing
 from tacframe.rig import Rig
@@ -320,12 +320,7 @@ class Host:
             if self.interrupted:
                 raise KeyboardInterrupt
             if self._now() - t0 >= h["grasp_timeout_s"]:
-                physics = (self.world.explain_grasp(force_n)
-                           if isinstance(self.world, ExplainsGrasp) else None)
-                raise GraspFailed(f"grasp failed: {why} after {h['grasp_timeout_s']} s (each pad "
-                                  f"must carry {h['drop_force_fraction']:.0%} of it, the "
-                                  f"gripper measure {h['grasp_min_force_fraction']:.0%})"
-                                  + (f"; {physics}" if physics else ""))
+                raise grasp_failed(why, h, self.world, force_n)
             self._wait(self.period_s)
 
     def _hold_check(self, phase: dict, tracker: OutcomeTracker, gripper, arm, pose_src,

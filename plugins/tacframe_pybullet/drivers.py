@@ -11,23 +11,13 @@ import pybullet as pb
 from tacframe.errors import ConfigError
 from tacframe.sim.base import ForceGripper, GelSensor, PoseSource
 from tacframe.sim.hand import PAD_TRAVEL_END_M
-from tacframe_pybullet.world import LEFT, RIGHT, PyBulletWorld
+from tacframe_pybullet.world import LEFT, RIGHT, PyBulletWorld, pad_contacts, pad_normal_force
 
 
 def _world(ctx, role: str) -> PyBulletWorld:
     if not isinstance(ctx.world, PyBulletWorld):
         raise ConfigError("needs the pybullet world: add `world: {driver: pybullet}`", key=role)
     return ctx.world
-
-
-def pad_contacts(world: PyBulletWorld, side: int):
-    """PyBullet's contact points between the object (A) and one pad (B)."""
-    return pb.getContactPoints(bodyA=world.object_body, bodyB=world.hand, linkIndexB=side,
-                               physicsClientId=world.client)
-
-
-def pad_normal_force(world: PyBulletWorld, side: int) -> float:
-    return float(sum(cp[9] for cp in pad_contacts(world, side)))
 
 
 class SimGripper(ForceGripper):

@@ -289,9 +289,18 @@ class PyBulletWorld(SimWorld):
         return np.array(pos) + R_GB @ self.obj.com_B, R_GB @ self.R_KO.T
 
     def pad_normal_force(self, side: int) -> float:
-        from tacframe_pybullet.drivers import pad_normal_force
         return pad_normal_force(self, side)
 
     def pad_pose(self, side: int) -> tuple[np.ndarray, np.ndarray]:
         st = pb.getLinkState(self.hand, side, computeForwardKinematics=1, physicsClientId=self.client)
         return np.array(st[4]), matrix(st[5])
+
+
+def pad_contacts(world: PyBulletWorld, side: int):
+    """PyBullet's contact points between the object (A) and one pad (B)."""
+    return pb.getContactPoints(bodyA=world.object_body, bodyB=world.hand, linkIndexB=side,
+                               physicsClientId=world.client)
+
+
+def pad_normal_force(world: PyBulletWorld, side: int) -> float:
+    return float(sum(cp[9] for cp in pad_contacts(world, side)))

@@ -13,6 +13,7 @@ the object is still firmly held.
   ``grasp_min_force_fraction`` of it. Otherwise the episode aborts with "grasp failed": the method
   never runs on an empty grip. A pad's own load may read below the grip on a slanted face, where
   the gel measures the part of the contact force along its normal and friction carries the rest.
+  A world that knows its grasp's physics (``ExplainsGrasp``, a simulation) adds why.
 - **Drop check** (each cycle): a pad's load, or the gripper's measured force, below
   ``drop_force_fraction`` of the force commanded for ``drop_cycles`` cycles in a row means the
   object has left the pads: the phase ends at once as slipped, dropped.
@@ -23,7 +24,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from tacframe.interfaces import GripperState, TactileFrame
+from tacframe.errors import GraspFailed
+from tacframe.interfaces import ExplainsGrasp, GripperState, TactileFrame
 from tacframe.method.features import contact_mask
 
 
@@ -67,6 +69,16 @@ def grasp_problem(frames: list[TactileFrame], grip: GripperState, force_n: float
                   thresholds: tuple[float, float]) -> str | None:
     """Why the settled grasp does not hold the object at ``force_n``, or None."""
     return _short(frames, grip, force_n, touch_fraction, thresholds, grip_fraction)
+
+
+def grasp_failed(why: str, host: dict, world, force_n: float) -> GraspFailed:
+    """The abort for a grasp still short after ``host.grasp_timeout_s``: what fell short, the
+    thresholds, and the physics where the world knows it."""
+    physics = world.explain_grasp(force_n) if isinstance(world, ExplainsGrasp) else None
+    return GraspFailed(f"grasp failed: {why} after {host['grasp_timeout_s']} s (each pad must "
+                       f"carry {host['drop_force_fraction']:.0%} of it, the gripper measure "
+                       f"{host['grasp_min_force_fraction']:.0%})"
+                       + (f"; {physics}" if physics else ""))
 
 
 class DropDetector:
