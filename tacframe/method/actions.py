@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from tacframe.geometry import norm, rpy_world
+from tacframe.geometry import matrix_from_rotvec, norm, rpy_from_matrix, rpy_world
 
 
 def task_translation(n_task: np.ndarray, speed_m_s: float, period_s: float) -> np.ndarray:
@@ -62,6 +62,13 @@ def coordinating_rotation(n_coor_rad: np.ndarray) -> np.ndarray:
     """Air, coordinating: R(θ1, θ2, θ3) = R(Z_G, θ1) R(Y_G, θ2) R(X_G, θ3), n_coor = [θ1, θ2, θ3]
     (Eqs. (A3)-(A4)). Returns the world-frame rotation for one cycle."""
     return rpy_world(n_coor_rad)
+
+
+def pivot_rotation(rate_rad: float, pivot_world: np.ndarray) -> np.ndarray:
+    """Air, coordinating, about the pivot axis only (a deviation from the paper,
+    ``task.n_coor_about_pivot_axis``): the rotation R(a_G, s) by the rate s per cycle about the
+    pivot axis in the world, a_G = R_GH a_H, as the [θ1, θ2, θ3] of Eq. (A3)."""
+    return rpy_from_matrix(matrix_from_rotvec(rate_rad * pivot_world))
 
 
 def clamp_force(force_n: float, force_range_n: tuple[float, float]) -> float:

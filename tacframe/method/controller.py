@@ -70,6 +70,7 @@ class Controller:
         self.pivot = np.asarray(phase["pivot_axis_hand"], dtype=float)
         self.pivot /= norm(self.pivot)
         self.in_pivot_plane = False
+        self.about_pivot = False
         self._R_GH = None           # the arm's latest rotation: the pivot axis in the world is R_GH a_H
         self.direction = 1.0 if phase["target_deg"] >= 0 else -1.0
         g = phase["ablation"]
@@ -101,10 +102,15 @@ class Controller:
             # return fit within the per-cycle rotation limit (METHOD.md: clip to 3°).
             self.coor_limit_rad = max(self.max_rot_rad - eps, 0.0)
             lr = phase["learning_rate_coor"] * math.pi / 180.0
+            step = phase["fd_max_step_coor_deg"]
+            # About the pivot axis, q is the one rate s about it, found from n_coor_initial_deg
+            # at the first cycle, once the arm has said where the pivot axis is in the world.
+            self.about_pivot = bool(phase["n_coor_about_pivot_axis"])
+            q0 = np.zeros(1) if self.about_pivot else np.radians(phase["n_coor_initial_deg"])
             self.opt = FiniteDifferenceOptimiser(
-                np.radians(phase["n_coor_initial_deg"]), eps, lr,
-                phase["probe_interval_cycles"], phase["probe_cycles"],
-                lambda q: actions.clip_angles(q, self.coor_limit_rad))
+                q0, eps, lr, phase["probe_interval_cycles"], phase["probe_cycles"],
+                lambda q: actions.clip_angles(q, self.coor_limit_rad),
+                max_step=math.inf if step is None else math.radians(step))
         self.force_n = actions.clamp_force(phase["grip_force_n"], self.force_range_n)
         # Probe bookkeeping, in command space: the deviation from the un-probed trajectory.
         self._offset_m = np.zeros(3)
@@ -132,9 +138,22 @@ class Controller:
         return self.p["slip_threshold_mm"] if ratio is None else ratio * feats.indentation_mm
 
     # -- one cycle ---------------------------------------------------------------------------
+    def _n_coor(self, q: np.ndarray) -> np.ndarray:
+        """n_coor = [θ1, θ2, θ3] per cycle (Eq. (A3)) for the optimiser's q: q itself, or, about
+        the pivot axis (``n_coor_about_pivot_axis``), the rotation by q's one rate about it."""
+        if not self.about_pivot:
+            return q
+        return actions.pivot_rotation(float(q[0]), self._R_GH @ self.pivot)
+
     def step(self, obs: Observation) -> Command:
         self.cycles += 1
+        first = self._R_GH is None
         self._R_GH = obs.arm.rotation
+        if first and self.scenario == "air" and self.about_pivot:
+            # n_coor_initial_deg's part about the pivot axis, as the arm holds it now.
+            w = rotvec_from_matrix(actions.coordinating_rotation(
+                np.radians(self.p["n_coor_initial_deg"])))
+            self.opt.q = self.opt.project(np.array([float(w @ (self._R_GH @ self.pivot))]))
         feats = self.features(obs.frames)
         self.d_lim_mm = self.slip_threshold_mm(feats)
         L = loss(feats.slip_mm, feats.s2_mm, self.p["lambda0_mm"])
@@ -216,13 +235,13 @@ class Controller:
         rpy = _ZERO3
         if self.coordinating_on:
             if plan.kind == NOMINAL:
-                rpy = self.opt.q.copy()
+                rpy = self._n_coor(self.opt.q).copy()
             else:
-                nominal = actions.coordinating_rotation(self.opt.q)
+                nominal = actions.coordinating_rotation(self._n_coor(self.opt.q))
                 if plan.first:
                     self._C, self._N = np.eye(3), np.eye(3)
                 if plan.kind == PROBE:
-                    rpy = actions.clip_angles(plan.q, self.max_rot_rad)
+                    rpy = actions.clip_angles(self._n_coor(plan.q), self.max_rot_rad)
                     delta = actions.coordinating_rotation(rpy)
                 else:
                     delta, rpy, done = self._return_rotation(nominal)
@@ -254,7 +273,7 @@ class Controller:
 
     def _command(self, move: np.ndarray, rpy: np.ndarray, feats: Features, L: float, plan: Plan,
                  parts: dict) -> Command:
-        parts["q"] = self.opt.q.copy()
+        parts["q"] = (self._n_coor(self.opt.q) if self.scenario == "air" else self.opt.q).copy()
         parts["d_lim_mm"] = self.d_lim_mm
         if plan.kind == PROBE:
             parts["probe"] = (plan.component, plan.sign)

@@ -2,7 +2,8 @@
 
 The schedule knows nothing of motion. Each cycle the controller hands it the loss it just measured
 and asks for a :class:`Plan`: run the nominal q, run a probe q ± ε e_m, or return. One gradient
-costs six probes (m = 1, 2, 3, each sign), each ``probe_cycles`` long; after each probe the
+costs two probes per component of q (six for the paper's three, m = 1, 2, 3, each sign), each
+``probe_cycles`` long; after each probe the
 controller returns to the nominal trajectory and calls :meth:`FiniteDifferenceOptimiser.returned`.
 A probe's loss is the mean of the losses observed after each of its cycles, so the tactile
 response to the probe motion is what is measured.
@@ -52,12 +53,12 @@ class FiniteDifferenceOptimiser:
         self.max_step = float(max_step)
         self.state = NOMINAL
         self._countdown = self.interval_cycles
-        self._probe = 0             # 0..5: component = probe // 2, sign = + for even
+        self._probe = 0             # 0..2n-1: component = probe // 2, sign = + for even
         self._step = 0
         self._samples: list[float] = []
         self._returned = False
-        self._plus = np.zeros(3)
-        self._minus = np.zeros(3)
+        self._plus = np.zeros(len(self.q))
+        self._minus = np.zeros(len(self.q))
         self.updates = 0
         self.last_update: Update | None = None
 
@@ -78,7 +79,7 @@ class FiniteDifferenceOptimiser:
         elif self.state == RETURN:
             if not self._returned:
                 return Plan(RETURN, self.q)
-            if self._probe < 5:
+            if self._probe < 2 * len(self.q) - 1:
                 self._start_probe(self._probe + 1)
             else:
                 self._finish()
@@ -86,7 +87,7 @@ class FiniteDifferenceOptimiser:
         self._step += 1
         m, sign = divmod(self._probe, 2)
         sign = 1 if sign == 0 else -1
-        e = np.zeros(3)
+        e = np.zeros(len(self.q))
         e[m] = 1.0
         return Plan(PROBE, self.q + sign * self.eps * e, m, sign, self._step == 1)
 

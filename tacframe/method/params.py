@@ -94,10 +94,26 @@ TASK_PARAMS: tuple[Param, ...] = (
     Param("n_task_in_pivot_plane", bool, True, "contact: after each update remove n_task's "
           "component along the pivot axis (in the world, R_GH a_H) before renormalising; false "
           "optimises all three components, as the paper does"),
-    Param("learning_rate_coor", float, 0.05, "α for n_coor", "deg/(cycle·mm²)", min=0.0),
+    # The air's α: L is small on an object held in the air (|L| about 1e-3 mm², S2 a few
+    # hundredths of a mm), so α = 0.05 moved n_coor by about 0.02° a cycle per update while a
+    # wrong initial n_coor turned the hand at up to 15°/s. With α = 5 nearly every update is the
+    # trust region's step (below): the gradient's sign, at 0.1° a cycle (3°/s) per update. A
+    # longer step (0.25° a cycle) lets the hand follow an object that swings the wrong way (the
+    # tactile loss falls as the pads turn with it). α and the step were chosen on the initial-q
+    # sweep and the robustness sweep together (docs/results.md, "The initial q drawn").
+    Param("learning_rate_coor", float, 5.0, "α for n_coor", "deg/(cycle·mm²)", min=0.0),
+    Param("fd_max_step_coor_deg", (float, type(None)), 0.1, "the longest step one update may "
+          "take n_coor, as fd_max_step_task does n_task (a trust region, a deviation from the "
+          "paper; null: no bound)", "deg/cycle", min=1e-6),
+    # tacframe's deviation from the paper (docs/results.md, "The initial q drawn"): a hand turned
+    # about any other axis tilts the object off the pivot axis, which the pivot cannot take out.
+    Param("n_coor_about_pivot_axis", bool, True, "air: the coordinating rotation turns the hand "
+          "about the pivot axis only (in the world, R_GH a_H), at one rate the online "
+          "optimisation adjusts with two probes per gradient, starting from n_coor_initial_deg's "
+          "part about that axis; false turns it about the world's three axes, as the paper does"),
     Param("probe_interval_cycles", int, 15, "nominal cycles between two gradient estimates",
           min=1),
-    Param("probe_cycles", int, 2, "cycles each of the six probes lasts", min=1),
+    Param("probe_cycles", int, 2, "cycles each probe lasts", min=1),
     # Features
     Param("contact_threshold_mm", float, 0.02, "indentation above which a marker is in contact",
           "mm", min=0.0),

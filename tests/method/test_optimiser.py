@@ -182,3 +182,26 @@ def test_n_task_stays_in_the_pivot_plane_when_asked(in_plane):
         assert max(along) < 1e-12 and np.isclose(np.linalg.norm(ctrl.opt.q), 1.0)
     else:
         assert max(along) > 0.05
+
+
+@pytest.mark.parametrize("about_pivot", [True, False])
+def test_n_coor_turns_the_hand_about_the_pivot_axis_only_when_asked(about_pivot):
+    """With the hand turned (R_GH ≠ I), the pivot axis in the world is R_GH a_H: every rotation
+    the air's coordinating action commands, probes and returns included, is about it, and a
+    gradient costs two probes; with the option off (the paper), n_coor's three world angles turn
+    the hand about other axes too, and a gradient costs six."""
+    from tacframe.geometry import matrix_from_rotvec
+    R_GH = matrix_from_rotvec(np.array([0.3, -0.2, 0.5]))
+    ph = phase(scenario="air", n_coor_initial_deg=[1.0, -0.5, 2.0],
+               n_coor_about_pivot_axis=about_pivot)
+    ctrl, cmds = _run_controller(ph, 400, 6, R_GH=R_GH)
+    a_G = R_GH @ np.array([0.0, 1.0, 0.0])
+    w = [rotvec_from_matrix(rpy_world(c.rotate_rpy_rad)) for c in cmds if c.rotate_rpy_rad.any()]
+    off = max(np.linalg.norm(np.cross(v, a_G)) for v in w)
+    assert ctrl.opt.updates >= 3
+    first_update = next(i for i, c in enumerate(cmds) if c.plan != NOMINAL)
+    probes = {c.parts["probe"] for c in cmds[first_update:first_update + 40] if c.plan == PROBE}
+    if about_pivot:
+        assert off < 1e-12 and probes == {(0, 1), (0, -1)}
+    else:
+        assert off > 1e-3 and len(probes) == 6
