@@ -94,15 +94,13 @@ TASK_PARAMS: tuple[Param, ...] = (
     Param("n_task_in_pivot_plane", bool, True, "contact: after each update remove n_task's "
           "component along the pivot axis (in the world, R_GH a_H) before renormalising; false "
           "optimises all three components, as the paper does"),
-    # The air's α: L is small on an object held in the air (|L| about 1e-3 mm², S2 a few
-    # hundredths of a mm), so α = 0.05 moved n_coor by about 0.02° a cycle per update while a
-    # wrong initial n_coor turned the hand at up to 15°/s. With α = 5 nearly every update is the
-    # trust region's step (below): the gradient's sign, at 0.1° a cycle (3°/s) per update. A
-    # longer step (0.25° a cycle) lets the hand follow an object that swings the wrong way (the
-    # tactile loss falls as the pads turn with it). α and the step were chosen on the initial-q
-    # sweep and the robustness sweep together (docs/results.md, "The initial q drawn").
-    Param("learning_rate_coor", float, 5.0, "α for n_coor", "deg/(cycle·mm²)", min=0.0),
-    Param("fd_max_step_coor_deg", (float, type(None)), 0.1, "the longest step one update may "
+    # The air's α: L is small on an object held in the air (|L| about 1e-3 mm² in PyBullet, S2 a
+    # few hundredths of a mm), so α = 0.05 moves n_coor by hundredths of a degree a cycle per
+    # update. A larger α (0.5, or 5 within a 0.1°/cycle trust region) recovers more of a wrong
+    # initial n_coor but turns the hand the way that unloads the pads, which in MuJoCo is away
+    # from the target (docs/results.md, "The initial q drawn").
+    Param("learning_rate_coor", float, 0.05, "α for n_coor", "deg/(cycle·mm²)", min=0.0),
+    Param("fd_max_step_coor_deg", (float, type(None)), None, "the longest step one update may "
           "take n_coor, as fd_max_step_task does n_task (a trust region, a deviation from the "
           "paper; null: no bound)", "deg/cycle", min=1e-6),
     # tacframe's deviation from the paper (docs/results.md, "The initial q drawn"): a hand turned
