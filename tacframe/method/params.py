@@ -97,8 +97,9 @@ TASK_PARAMS: tuple[Param, ...] = (
     # The air's α: L is small on an object held in the air (|L| about 1e-3 mm² in PyBullet, S2 a
     # few hundredths of a mm), so α = 0.05 moves n_coor by hundredths of a degree a cycle per
     # update. A larger α (0.5, or 5 within a 0.1°/cycle trust region) recovers more of a wrong
-    # initial n_coor but turns the hand the way that unloads the pads, which in MuJoCo is away
-    # from the target (docs/results.md, "The initial q drawn").
+    # initial n_coor in PyBullet, but the loss also falls as the hand turns with the object, and
+    # in MuJoCo the hand then left the glue bottle and stick stalled (docs/results.md, "The
+    # initial q drawn").
     Param("learning_rate_coor", float, 0.05, "α for n_coor", "deg/(cycle·mm²)", min=0.0),
     Param("fd_max_step_coor_deg", (float, type(None)), None, "the longest step one update may "
           "take n_coor, as fd_max_step_task does n_task (a trust region, a deviation from the "
