@@ -173,13 +173,13 @@ def test_a_slim_light_object_does_not_rock_against_the_table(tacframe_manager):
 
 @pytest.mark.parametrize("lead, hold", [(None, "10"), (0.067, "10"), (None, "null")])
 def test_the_early_stop_brings_a_swing_to_rest_at_the_target(tacframe_manager, lead, hold):
-    """The glue stick in the air, with the paper's fixed d_lim, breaks away and swings. Stopped
-    on its first sample inside the window (the paper: ``stop_lead_s: null``) and held at its
-    first grip, 10 N, it coasts past the target, a success not held; stopped one lead early it
-    comes to rest inside the window and stays; so it does stopped on the sample but held at the
-    grip's maximum (the default)."""
+    """The glue stick in the air, with the paper's fixed d_lim and its three-angle n_coor, breaks
+    away and swings. Stopped on its first sample inside the window (the paper: ``stop_lead_s:
+    null``) and held at its first grip, 10 N, it coasts past the target, a success not held;
+    stopped one lead early it comes to rest inside the window and stays; so it does stopped on
+    the sample but held at the grip's maximum (the default)."""
     host = _host(tacframe_manager, "examples/sim-air.yaml", "world.object=glue_stick",
-                 "task.slip_threshold_ratio=null",
+                 "task.slip_threshold_ratio=null", "task.n_coor_about_pivot_axis=false",
                  f"task.stop_lead_s={'null' if lead is None else lead}",
                  f"task.hold_force_n={hold}")
     res = host.run()
@@ -196,9 +196,9 @@ def test_the_early_stop_brings_a_swing_to_rest_at_the_target(tacframe_manager, l
 
 
 def test_an_early_stop_short_of_the_window_is_resumed(tacframe_manager):
-    """The glue bottle in the air, with the paper's fixed d_lim, is caught 10° from its target
-    and comes to rest short of the window: the method waits (no command) until it rests, then
-    goes on and brings it in."""
+    """The glue bottle in the air, with the paper's fixed d_lim and its three-angle n_coor, is
+    caught 10° from its target and comes to rest short of the window: the method waits (no
+    command) until it rests, then goes on and brings it in."""
     import tacframe
     commanded = []
 
@@ -208,7 +208,8 @@ def test_an_early_stop_short_of_the_window_is_resumed(tacframe_manager):
             commanded.append((record.t_s, record.command is not None, record.hold))
 
     host = _host(tacframe_manager, "examples/sim-air.yaml", "world.object=glue_bottle",
-                 "task.slip_threshold_ratio=null", observers=[Commands()])
+                 "task.slip_threshold_ratio=null", "task.n_coor_about_pivot_axis=false",
+                 observers=[Commands()])
     res = host.run()
     stops = [e["t_s"] for e in host.events if e["kind"] == "early_stop"]
     resumes = [e["t_s"] for e in host.events if e["kind"] == "resume"]

@@ -296,9 +296,10 @@ def test_an_object_the_grip_cannot_hold_aborts_as_grasp_failed(tmp_path, slipper
 
 @pytest.mark.slow
 def test_a_dropped_object_is_reported_as_dropped(tmp_path, slippery):
-    """Held at 15 N, the air task-oriented action lowers the grip until it slides out."""
+    """Held at 15 N, the air task-oriented action lowers the grip until it slides out, well
+    before it could turn to a 90° target."""
     code, res, err = _run(tmp_path, "air", f"world.object={slippery}", SLIPPERY_GRASP,
-                          "task.grip_force_n=15",
+                          "task.grip_force_n=15", "task.target_deg=90",
                           "world.grasp_force_n=15")
     assert code == 1 and res["outcome"] == "slipped", res
     assert res["reason"].startswith("dropped:"), res["reason"]
