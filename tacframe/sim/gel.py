@@ -77,8 +77,8 @@ def polygon_distance(points: np.ndarray, poly: np.ndarray) -> np.ndarray:
     if k == 1:
         return np.abs(z - complex(poly[0, 0], poly[0, 1]))
     if k > 2:  # order the vertices around their mean
-        c = poly.mean(axis=0)
-        poly = poly[np.argsort(np.arctan2(poly[:, 1] - c[1], poly[:, 0] - c[0]))]
+        off = poly - np.add.reduce(poly, axis=0) / k      # from the vertices' mean
+        poly = poly[np.argsort(np.arctan2(off[:, 1], off[:, 0]))]
         a = _as_complex(poly)
         b = np.concatenate((a[1:], a[:1]))               # each vertex's successor
     else:
@@ -113,7 +113,7 @@ def pressure(grid_mm: np.ndarray, contact_xy_mm: np.ndarray, normal_force_n: flo
     np.maximum(x, 0.0, out=x)
     np.minimum(x, 1.0, out=x)
     w = x * (2.0 - x)                                     # parabolic over a rim 2a wide
-    total = w.sum()
+    total = np.add.reduce(w)
     if total <= 0.0:  # the patch fell between markers: give it to the nearest one
         w[np.argmax(e)] = 1.0
         total = 1.0
@@ -159,7 +159,7 @@ def tangential_field(grid_mm: np.ndarray, p_n: np.ndarray, force_t_n: np.ndarray
     kt = g.shear_stiffness_n_per_mm
     if state.slip_mm is None or state.slip_mm.shape != (n_all, 2):
         state.slip_mm = np.zeros((n_all, 2))
-    idx = np.flatnonzero(p_n > 0.0)
+    idx = np.nonzero(p_n > 0.0)[0]
     b = _as_complex(state.slip_mm)               # a view: writes update the state
     if not len(idx):
         b[:] = 0.0                               # a bristle that leaves the contact relaxes
@@ -167,39 +167,43 @@ def tangential_field(grid_mm: np.ndarray, p_n: np.ndarray, force_t_n: np.ndarray
     p = p_n[idx]
     cap = p * (g.friction / kt)                  # μ p_i / k_t, the most a marker can deflect (mm)
     bi = b[idx] + _as_complex(motion_mm)[idx]
-    mag_b = np.abs(bi)
-    over_b = mag_b > cap
-    if over_b.any():
-        bi[over_b] *= cap[over_b] / mag_b[over_b]
+    limit = np.abs(bi)                           # cap / max(|b|, cap): exactly 1 below the cap
+    np.maximum(limit, cap, out=limit)
+    np.divide(cap, limit, out=limit)
+    bi *= limit
     b[:] = 0.0
     b[idx] = bi
     z = _as_complex(grid_mm)[idx]
-    c = np.dot(p, z) / p.sum()
+    add = np.add.reduce                          # ndarray.sum without its Python wrapper
+    c = np.dot(p, z) / add(p)
     r = z - c
     r2 = r.real * r.real + r.imag * r.imag
     ir = 1j * r                                  # the direction a rotation moves each marker
     n = len(idx)
-    polar = max(float(r2.sum()), 1e-12)
+    polar = max(float(add(r2)), 1e-12)
     # The rigid stick field on top of the bristle state. Force: PyBullet reports the whole
     # tangential force, sliding included, so the field must carry exactly F_t. Moment: PyBullet
     # omits the torsion of a point contact, which the bristle twist supplies, so the reported
     # moment comes on top of the bristles' own.
     force = complex(force_t_n[0], force_t_n[1])
     moment = moment_n_nmm + kt * float(np.vdot(r, bi).imag)
-    u = (force - kt * bi.sum()) / (kt * n)
+    u = (force - kt * add(bi)) / (kt * n)
     theta = moment_n_nmm / (kt * polar)
     stuck_fraction = 1.0
-    add = np.add.reduce                          # ndarray.sum without its Python wrapper
     d, twist = np.empty_like(bi), np.empty_like(bi)
+    mag, scale = np.empty(n), np.empty(n)
     for _ in range(passes):
         np.add(bi, u, out=d)
         np.multiply(ir, theta, out=twist)
         d += twist
-        mag = np.abs(d)
+        np.abs(d, out=mag)
         over = mag > cap
         n_over = int(np.count_nonzero(over))
         if n_over:
-            d[over] *= cap[over] / mag[over]              # the saturated ones to μ p_i / k_t
+            # The saturated ones to μ p_i / k_t: cap / max(|d|, cap) is exactly 1 for the others.
+            np.maximum(mag, cap, out=scale)
+            np.divide(cap, scale, out=scale)
+            d *= scale
         stuck_fraction = 1.0 - n_over / n
         if not n_over or n_over == n:
             break
