@@ -78,6 +78,14 @@ HOST_PARAMS = (
           min=0.0),
     Param("settle_s", float, 0.5, "time to settle after the initial grasp, before control", "s",
           min=0.0),
+    # An object whose weight turns it in the grip as it is let go would start the method
+    # already swinging, often away from the target (docs/results.md, "How the air stalls end").
+    Param("settle_max_rate_deg_s", (float, type(None)), 5.0, "while settling, an object turning "
+          "in the grip at this rate or faster (the pose source) raises the grip by "
+          "settle_force_gain each cycle, up to the safety maximum, and the method starts from the "
+          "force reached (null: the grip stays at the phase's force)", "deg/s", min=0.0),
+    Param("settle_force_gain", float, 1.25, "the grip's factor per cycle while the object turns "
+          "during settling", min=1.0, max=4.0),
     # The grasp and drop checks (tacframe/method/grasp_monitor.py) read each pad's normal load
     # and the gripper's measured force against the command.
     Param("grasp_min_force_fraction", float, 0.7, "after settling, the gripper must measure this "

@@ -23,6 +23,7 @@ order and the observers are flushed.
 """
 from __future__ import annotations
 
+import math
 import signal
 import sys
 import time
@@ -36,7 +37,8 @@ from tacframe.errors import (DeviceFault, DriverError, ObjectRefused, TacframeEr
                              exit_code_for)
 from tacframe.interfaces import SteppedWorld
 from tacframe.method.controller import Command, Controller, Observation
-from tacframe.method.grasp_monitor import DropDetector, grasp_failed, grasp_problem
+from tacframe.method.grasp_monitor import (DropDetector, SettleWatch, grasp_failed,
+                                           grasp_problem)
 from tacframe.method.outcome import EarlyStop, HoldCheck, OutcomeTracker
 from tacframe.records import CycleRecord, Timing
 from tacframe.rig import Rig
@@ -185,15 +187,13 @@ class Host:
         gripper.set_force(force0)
         thresholds = (phase["contact_threshold_mm"], phase["max_displacement_mm"])
         if index == 0:
-            if self.cfg.host["settle_s"] > 0:
-                self._wait(self.cfg.host["settle_s"])
-            self._check_grasp(sensors, gripper, force0, thresholds)
+            force0 = self._settle(sensors, gripper, pose_src, force0, thresholds, result)
         drops = DropDetector(self.cfg.host["drop_force_fraction"], self.cfg.host["drop_cycles"],
                              thresholds)
         force_cmd = force0
         ctrl = Controller(phase, self.period_s, R_HC, (self.safety.force_min_n,
                           self.safety.force_max_n), self.cfg.safety["max_rotation_deg_per_cycle"],
-                          self.safety.max_speed_m_s)
+                          self.safety.max_speed_m_s, grip_force_n=force0)
         sample = self._pose(pose_src)
         tracker = OutcomeTracker(phase, sample.rotation, self._now(), sample.slip_mm or 0.0,
                                  sample.position_m)
@@ -305,7 +305,29 @@ class Host:
                  f"{tracker.error_deg:.2f}°, slip {tracker.max_slip_mm:.1f} mm, t={self._now():.2f} s")
         return tracker
 
-    def _check_grasp(self, sensors, gripper, force_n: float, thresholds) -> None:
+    def _settle(self, sensors, gripper, pose_src, force_n: float, thresholds,
+                result: dict) -> float:
+        """Let the grasp settle for ``host.settle_s``, raising the grip while the object turns
+        in it (grasp_monitor.py, "Settling"), then check the grasp at the force reached. Returns
+        the force the method starts from; ``result["settle"]`` says what happened."""
+        h = self.cfg.host
+        let_go_at_n = force_n
+        limit = h["settle_max_rate_deg_s"]
+        watch = SettleWatch(math.inf if limit is None else limit)
+        watch.update(pose_src.read())
+        for _ in range(int(round(h["settle_s"] / self.period_s))):
+            self._wait(self.period_s)
+            if watch.update(pose_src.read()) and force_n < self.safety.force_max_n:
+                force_n = min(force_n * h["settle_force_gain"], self.safety.force_max_n)
+                gripper.set_force(force_n)
+        result["settle"] = {"force_n": round(force_n, 4),
+                            "turned_deg": round(watch.turned_deg, 3),
+                            "max_rate_deg_s": round(watch.max_rate_deg_s, 2)}
+        self._check_grasp(sensors, gripper, force_n, thresholds, let_go_at_n)
+        return force_n
+
+    def _check_grasp(self, sensors, gripper, force_n: float, thresholds,
+                     let_go_at_n: float) -> None:
         """Abort before the method starts unless both pads hold the object at ``force_n``; a
         grip still closing is given ``host.grasp_timeout_s`` to get there."""
         h = self.cfg.host
@@ -320,7 +342,7 @@ class Host:
             if self.interrupted:
                 raise KeyboardInterrupt
             if self._now() - t0 >= h["grasp_timeout_s"]:
-                raise grasp_failed(why, h, self.world, force_n)
+                raise grasp_failed(why, h, self.world, force_n, let_go_at_n=let_go_at_n)
             self._wait(self.period_s)
 
     def _hold_check(self, phase: dict, tracker: OutcomeTracker, gripper, arm, pose_src,

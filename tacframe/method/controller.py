@@ -59,7 +59,9 @@ class Controller:
 
     def __init__(self, phase: dict, period_s: float, R_HC: list[np.ndarray],
                  force_range_n: tuple[float, float], max_rotation_deg_per_cycle: float,
-                 max_speed_m_s: float):
+                 max_speed_m_s: float, grip_force_n: float | None = None):
+        """``grip_force_n``: the grip the phase starts from, when not the phase's own (the host's
+        settled grasp)."""
         self.p = phase
         self.scenario = phase["scenario"]
         self.period_s = float(period_s)
@@ -111,7 +113,8 @@ class Controller:
                 q0, eps, lr, phase["probe_interval_cycles"], phase["probe_cycles"],
                 lambda q: actions.clip_angles(q, self.coor_limit_rad),
                 max_step=math.inf if step is None else math.radians(step))
-        self.force_n = actions.clamp_force(phase["grip_force_n"], self.force_range_n)
+        self.force_n = actions.clamp_force(phase["grip_force_n"] if grip_force_n is None
+                                           else grip_force_n, self.force_range_n)
         # Probe bookkeeping, in command space: the deviation from the un-probed trajectory.
         self._offset_m = np.zeros(3)
         self._C = np.eye(3)           # rotation commanded since the probe started

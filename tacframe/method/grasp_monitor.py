@@ -14,6 +14,12 @@ the object is still firmly held.
   never runs on an empty grip. A pad's own load may read below the grip on a slanted face, where
   the gel measures the part of the contact force along its normal and friction carries the rest.
   A world that knows its grasp's physics (``ExplainsGrasp``, a simulation) adds why.
+- **Settling** (while the grasp settles, before the grasp check): the pose source's in-hand turn
+  rate. An object that turns in the grip faster than ``host.settle_max_rate_deg_s`` as it is let
+  go (its weight's torque beyond the grip's torsional friction) raises the grip by
+  ``host.settle_force_gain`` each cycle, up to the safety maximum, and the method starts from the
+  force reached: the one that stopped it, or the maximum for one that still creeps. On a real rig
+  this is what an operator does who feels the part twist in the fingers: squeeze until it stops.
 - **Drop check** (each cycle): a pad's load, or the gripper's measured force, below
   ``drop_force_fraction`` of the force commanded for ``drop_cycles`` cycles in a row means the
   object has left the pads: the phase ends at once as slipped, dropped.
@@ -25,7 +31,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from tacframe.errors import GraspFailed
-from tacframe.interfaces import ExplainsGrasp, GripperState, TactileFrame
+from tacframe.geometry import angle_deg
+from tacframe.interfaces import ExplainsGrasp, GripperState, PoseSample, TactileFrame
 from tacframe.method.features import contact_mask
 
 
@@ -71,14 +78,50 @@ def grasp_problem(frames: list[TactileFrame], grip: GripperState, force_n: float
     return _short(frames, grip, force_n, touch_fraction, thresholds, grip_fraction)
 
 
-def grasp_failed(why: str, host: dict, world, force_n: float) -> GraspFailed:
+def grasp_failed(why: str, host: dict, world, force_n: float,
+                 let_go_at_n: float | None = None) -> GraspFailed:
     """The abort for a grasp still short after ``host.grasp_timeout_s``: what fell short, the
-    thresholds, and the physics where the world knows it."""
-    physics = world.explain_grasp(force_n) if isinstance(world, ExplainsGrasp) else None
+    thresholds, and the physics where the world knows it: at the force the object was let go at
+    (``let_go_at_n``, before settling raised the grip), else at ``force_n``."""
+    physics = None
+    if isinstance(world, ExplainsGrasp):
+        for f in dict.fromkeys(x for x in (let_go_at_n, force_n) if x is not None):
+            physics = physics or world.explain_grasp(f)
     return GraspFailed(f"grasp failed: {why} after {host['grasp_timeout_s']} s (each pad must "
                        f"carry {host['drop_force_fraction']:.0%} of it, the gripper measure "
                        f"{host['grasp_min_force_fraction']:.0%})"
                        + (f"; {physics}" if physics else ""))
+
+
+class SettleWatch:
+    """The object's in-hand turn rate while the grasp settles (module docstring, "Settling"):
+    feed it every pose sample; ``turning`` says whether the latest rate is at or above the limit.
+    No sample yet (None), unreliable samples and repeats of the last one are passed over."""
+
+    def __init__(self, max_rate_deg_s: float):
+        self.max_rate = float(max_rate_deg_s)
+        self.rate_deg_s = 0.0
+        self.max_rate_deg_s = 0.0
+        self.turned_deg = 0.0            # from the first sample to the latest
+        self._first: np.ndarray | None = None
+        self._last: tuple[float, np.ndarray] | None = None
+
+    def update(self, sample: PoseSample | None) -> bool:
+        """Whether the object turns at or above the limit, as of this sample."""
+        if sample is not None and sample.reliable and (self._last is None or sample.timestamp_s > self._last[0]):
+            if self._last is None:
+                self._first = sample.rotation
+            else:
+                self.rate_deg_s = (angle_deg(self._last[1], sample.rotation)
+                                   / (sample.timestamp_s - self._last[0]))
+                self.max_rate_deg_s = max(self.max_rate_deg_s, self.rate_deg_s)
+                self.turned_deg = angle_deg(self._first, sample.rotation)
+            self._last = (sample.timestamp_s, sample.rotation)
+        return self.turning
+
+    @property
+    def turning(self) -> bool:
+        return self.rate_deg_s >= self.max_rate
 
 
 class DropDetector:

@@ -174,3 +174,12 @@ def test_the_rotation_brake_holds_and_raises_the_grip_while_s2_is_high():
     assert braked.parts["task_dn"] == 0 and braked.parts["constraint_dn"] == pytest.approx(0.1)
     free, _ = step(2.0 * s2_over_lambda)
     assert free.parts["task_dn"] < 0 and free.parts["constraint_dn"] == 0
+
+
+@pytest.mark.parametrize("given, expected", [(None, 10.0), (15.0, 15.0), (30.0, 20.0)])
+def test_a_phase_starts_from_the_grip_it_is_given_within_the_safe_range(given, expected):
+    """The host gives the first phase the grip its grasp settled at (host.settle_*); without
+    one, the phase's own ``grip_force_n``; either way within the safe range."""
+    ph = validate_params(TASK_PARAMS, {"scenario": "air", "target_deg": 20}, "task")
+    ctrl = Controller(ph, 1 / 30, [R_LEFT, R_RIGHT], (0.5, 20.0), 3.0, 0.05, grip_force_n=given)
+    assert ctrl.force_n == expected

@@ -3,8 +3,9 @@ gripper's measured force against the command."""
 import numpy as np
 
 
-from tacframe.interfaces import GripperState, TactileFrame
-from tacframe.method.grasp_monitor import DropDetector, grasp_problem, pad_load
+from tacframe.geometry import matrix_from_rotvec
+from tacframe.interfaces import GripperState, PoseSample, TactileFrame
+from tacframe.method.grasp_monitor import DropDetector, SettleWatch, grasp_problem, pad_load
 from tests.method.synth import frame
 
 TH = (0.02, 5.0)
@@ -43,3 +44,18 @@ def test_a_drop_is_declared_after_its_cycles_in_a_row_only():
     held, lost = [loaded(2.0), loaded(2.0)], [loaded(2.0), loaded(0.1)]
     assert [d.update(f, grip(2.0), 2.0) for f in (lost, lost, held, lost, lost)] == [None] * 5
     assert "carries 0.10 N" in d.update(lost, grip(1.0), 2.0)
+
+
+def test_settling_measures_the_turn_rate_between_new_reliable_samples():
+    def at(t_s, deg, reliable=True):
+        return PoseSample(matrix_from_rotvec(np.radians([0.0, deg, 0.0])), t_s,
+                          reliable=reliable)
+    w = SettleWatch(5.0)
+    assert w.update(None) is False                      # no sample yet
+    assert w.update(at(0.0, 0.0)) is False              # one sample: no rate yet
+    assert w.update(at(0.1, 0.4)) is False and abs(w.rate_deg_s - 4.0) < 1e-9
+    assert w.update(at(0.1, 0.4)) is False              # a repeat of the last sample
+    assert w.update(at(0.2, 9.0, reliable=False)) is False   # a sample the source distrusts
+    assert w.update(at(0.2, 1.0)) is True and abs(w.rate_deg_s - 6.0) < 1e-9
+    assert abs(w.turned_deg - 1.0) < 1e-9 and abs(w.max_rate_deg_s - 6.0) < 1e-9
+    assert w.update(at(0.3, 1.1)) is False and abs(w.max_rate_deg_s - 6.0) < 1e-9

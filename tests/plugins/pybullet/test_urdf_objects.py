@@ -294,6 +294,32 @@ def test_an_object_the_grip_cannot_hold_aborts_as_grasp_failed(tmp_path, slipper
     assert res["final_error_deg"] is None      # nor measured an error
 
 
+@pytest.fixture
+def lever(tmp_path):
+    """A 150 g stick, 140 mm long, pinched 49 mm from its centre of mass (``LEVER_GRASP``):
+    gravity's torque about the grasp, 72 N·mm, breaks it away below about 11 N."""
+    return _urdf(tmp_path / "lever.urdf", _link("s", "<box size='0.14 0.025 0.025'/>",
+                                                mass=0.15, inertia="0.0002"))
+
+
+LEVER_GRASP = "world.grasp_offset_fraction=0.35"
+
+
+@pytest.mark.slow
+def test_an_object_turning_as_it_is_let_go_is_gripped_until_it_stops(tmp_path, lever):
+    """At the phase's 3 N the stick swings in the pads as the grasp settles; the host raises the
+    grip until it stops and the method starts from that force. Without it, it swings down."""
+    code, res, _ = _run(tmp_path, "air", f"world.object={lever}", LEVER_GRASP,
+                        "task.grip_force_n=3")
+    free_code, free, _ = _run(tmp_path, "air", f"world.object={lever}", LEVER_GRASP,
+                              "task.grip_force_n=3", "host.settle_max_rate_deg_s=null")
+    assert free["settle"]["force_n"] == 3.0 and free["settle"]["max_rate_deg_s"] > 100.0
+    assert 3.0 < res["settle"]["force_n"] <= 20.0, res["settle"]
+    assert res["settle"]["turned_deg"] < 0.5 * free["settle"]["turned_deg"], (res, free)
+    assert code == 0 and res["outcome"] == "success", res
+    assert free_code == 1 and free["outcome"] != "success", free
+
+
 @pytest.mark.slow
 def test_a_dropped_object_is_reported_as_dropped(tmp_path, slippery):
     """Held at 15 N, the air task-oriented action lowers the grip until it slides out, well
