@@ -108,15 +108,18 @@ class SettleWatch:
 
     def update(self, sample: PoseSample | None) -> bool:
         """Whether the object turns at or above the limit, as of this sample."""
-        if sample is not None and sample.reliable and (self._last is None or sample.timestamp_s > self._last[0]):
-            if self._last is None:
-                self._first = sample.rotation
-            else:
-                self.rate_deg_s = (angle_deg(self._last[1], sample.rotation)
-                                   / (sample.timestamp_s - self._last[0]))
-                self.max_rate_deg_s = max(self.max_rate_deg_s, self.rate_deg_s)
-                self.turned_deg = angle_deg(self._first, sample.rotation)
-            self._last = (sample.timestamp_s, sample.rotation)
+        if sample is None or not sample.reliable:
+            return self.turning
+        if self._last is None:
+            self._first = sample.rotation
+        elif sample.timestamp_s > self._last[0]:
+            self.rate_deg_s = (angle_deg(self._last[1], sample.rotation)
+                               / (sample.timestamp_s - self._last[0]))
+            self.max_rate_deg_s = max(self.max_rate_deg_s, self.rate_deg_s)
+            self.turned_deg = angle_deg(self._first, sample.rotation)
+        else:
+            return self.turning
+        self._last = (sample.timestamp_s, sample.rotation)
         return self.turning
 
     @property
