@@ -140,6 +140,14 @@ def relative_surface_motion(grid_mm: np.ndarray, R_delta: np.ndarray, t_delta_mm
     return grid_mm @ (R_delta[:2, :2].T - _EYE2) + t_delta_mm[:2]
 
 
+def _saturate(v: np.ndarray, mag: np.ndarray, cap: np.ndarray) -> None:
+    """Scale each v_i whose magnitude ``mag`` (|v|, overwritten) exceeds ``cap`` down to it, in
+    place. The factor cap / max(|v|, cap) is exactly 1 below the cap: the others keep every bit."""
+    np.maximum(mag, cap, out=mag)
+    np.divide(cap, mag, out=mag)
+    v *= mag
+
+
 def tangential_field(grid_mm: np.ndarray, p_n: np.ndarray, force_t_n: np.ndarray,
                      moment_n_nmm: float, state: TangentialState, motion_mm: np.ndarray,
                      g: GelParams, passes: int = 8) -> tuple[np.ndarray, dict]:
@@ -167,10 +175,7 @@ def tangential_field(grid_mm: np.ndarray, p_n: np.ndarray, force_t_n: np.ndarray
     p = p_n[idx]
     cap = p * (g.friction / kt)                  # μ p_i / k_t, the most a marker can deflect (mm)
     bi = b[idx] + _as_complex(motion_mm)[idx]
-    limit = np.abs(bi)                           # cap / max(|b|, cap): exactly 1 below the cap
-    np.maximum(limit, cap, out=limit)
-    np.divide(cap, limit, out=limit)
-    bi *= limit
+    _saturate(bi, np.abs(bi), cap)
     b[:] = 0.0
     b[idx] = bi
     z = _as_complex(grid_mm)[idx]
@@ -191,7 +196,7 @@ def tangential_field(grid_mm: np.ndarray, p_n: np.ndarray, force_t_n: np.ndarray
     theta = moment_n_nmm / (kt * polar)
     stuck_fraction = 1.0
     d, twist = np.empty_like(bi), np.empty_like(bi)
-    mag, scale = np.empty(n), np.empty(n)
+    mag = np.empty(n)
     for _ in range(passes):
         np.add(bi, u, out=d)
         np.multiply(ir, theta, out=twist)
@@ -200,10 +205,7 @@ def tangential_field(grid_mm: np.ndarray, p_n: np.ndarray, force_t_n: np.ndarray
         over = mag > cap
         n_over = int(np.count_nonzero(over))
         if n_over:
-            # The saturated ones to μ p_i / k_t: cap / max(|d|, cap) is exactly 1 for the others.
-            np.maximum(mag, cap, out=scale)
-            np.divide(cap, scale, out=scale)
-            d *= scale
+            _saturate(d, mag, cap)                        # the saturated ones to μ p_i / k_t
         stuck_fraction = 1.0 - n_over / n
         if not n_over or n_over == n:
             break
