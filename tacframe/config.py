@@ -79,7 +79,7 @@ HOST_PARAMS = (
     Param("settle_s", float, 0.5, "time to settle after the initial grasp, before control", "s",
           min=0.0),
     # An object whose weight turns it in the grip as it is let go would start the method
-    # already swinging, often away from the target (docs/results.md, "How the air stalls end").
+    # already swinging, often away from the target (docs/results.md, "Settling").
     Param("settle_max_rate_deg_s", (float, type(None)), 5.0, "while settling, an object turning "
           "in the grip at this rate or faster (the pose source) raises the grip by "
           "settle_force_gain each cycle, up to the safety maximum, and the method starts from the "

@@ -296,8 +296,9 @@ def test_an_object_the_grip_cannot_hold_aborts_as_grasp_failed(tmp_path, slipper
 
 @pytest.fixture
 def lever(tmp_path):
-    """A 150 g stick, 140 mm long, pinched 49 mm from its centre of mass (``LEVER_GRASP``):
-    gravity's torque about the grasp, 72 N·mm, breaks it away below about 11 N."""
+    """A 150 g stick, 140 mm long, pinched 50 mm from its centre of mass (``LEVER_GRASP``):
+    gravity's torque about the grasp, 74 N·mm, exceeds the pads' torsion (12 N·mm per N of
+    grip, by the feasibility check) below about 6 N."""
     return _urdf(tmp_path / "lever.urdf", _link("s", "<box size='0.14 0.025 0.025'/>",
                                                 mass=0.15, inertia="0.0002"))
 
