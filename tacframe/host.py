@@ -323,6 +323,11 @@ class Host:
         result["settle"] = {"force_n": round(force_n, 4),
                             "turned_deg": round(watch.turned_deg, 3),
                             "max_rate_deg_s": round(watch.max_rate_deg_s, 2)}
+        if force_n > let_go_at_n:
+            self.event(self._now(), "settle", result["settle"])
+            self.say(f"settling: the object turned {watch.turned_deg:.1f}° in the grip as it was "
+                     f"let go, at up to {watch.max_rate_deg_s:.0f}°/s; the grip rose from "
+                     f"{let_go_at_n:.2f} to {force_n:.2f} N")
         self._check_grasp(sensors, gripper, force_n, thresholds, let_go_at_n)
         return force_n
 

@@ -310,15 +310,16 @@ LEVER_GRASP = "world.grasp_offset_fraction=0.35"
 def test_an_object_turning_as_it_is_let_go_is_gripped_until_it_stops(tmp_path, lever):
     """At the phase's 3 N the stick swings in the pads as the grasp settles; the host raises the
     grip until it stops and the method starts from that force. Without it, it swings down."""
-    code, res, _ = _run(tmp_path, "air", f"world.object={lever}", LEVER_GRASP,
-                        "task.grip_force_n=3")
-    free_code, free, _ = _run(tmp_path, "air", f"world.object={lever}", LEVER_GRASP,
+    code, res, err = _run(tmp_path, "air", f"world.object={lever}", LEVER_GRASP,
+                          "task.grip_force_n=3")
+    free_code, free, free_err = _run(tmp_path, "air", f"world.object={lever}", LEVER_GRASP,
                               "task.grip_force_n=3", "host.settle_max_rate_deg_s=null")
     assert free["settle"]["force_n"] == 3.0 and free["settle"]["max_rate_deg_s"] > 100.0
     assert 3.0 < res["settle"]["force_n"] <= 20.0, res["settle"]
     assert res["settle"]["turned_deg"] < 0.5 * free["settle"]["turned_deg"], (res, free)
     assert code == 0 and res["outcome"] == "success", res
     assert free_code == 1 and free["outcome"] != "success", free
+    assert "the grip rose from 3.00 to" in err and "settling:" not in free_err
 
 
 @pytest.mark.slow
