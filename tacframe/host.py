@@ -23,7 +23,6 @@ order and the observers are flushed.
 """
 from __future__ import annotations
 
-import math
 import signal
 import sys
 import time
@@ -37,7 +36,7 @@ from tacframe.errors import (DeviceFault, DriverError, ObjectRefused, TacframeEr
                              exit_code_for)
 from tacframe.interfaces import SteppedWorld
 from tacframe.method.controller import Command, Controller, Observation
-from tacframe.method.grasp_monitor import (DropDetector, SettleWatch, grasp_failed,
+from tacframe.method.grasp_monitor import (DropDetector, SettleGrip, grasp_failed,
                                            grasp_problem)
 from tacframe.method.outcome import EarlyStop, HoldCheck, OutcomeTracker
 from tacframe.records import CycleRecord, Timing
@@ -311,25 +310,19 @@ class Host:
         in it (grasp_monitor.py, "Settling"), then check the grasp at the force reached. Returns
         the force the method starts from; ``result["settle"]`` says what happened."""
         h = self.cfg.host
-        let_go_at_n = force_n
-        limit = h["settle_max_rate_deg_s"]
-        watch = SettleWatch(math.inf if limit is None else limit)
-        watch.update(pose_src.read())
+        grip = SettleGrip(force_n, h["settle_max_rate_deg_s"], h["settle_force_gain"],
+                          self.safety.force_max_n)
+        grip.update(pose_src.read())
         for _ in range(int(round(h["settle_s"] / self.period_s))):
             self._wait(self.period_s)
-            if watch.update(pose_src.read()) and force_n < self.safety.force_max_n:
-                force_n = min(force_n * h["settle_force_gain"], self.safety.force_max_n)
-                gripper.set_force(force_n)
-        result["settle"] = {"force_n": round(force_n, 4),
-                            "turned_deg": round(watch.turned_deg, 3),
-                            "max_rate_deg_s": round(watch.max_rate_deg_s, 2)}
-        if force_n > let_go_at_n:
+            if grip.update(pose_src.read()):
+                gripper.set_force(grip.force_n)
+        result["settle"] = grip.record()
+        if grip.raised:
             self.event(self._now(), "settle", result["settle"])
-            self.say(f"settling: the object turned {watch.turned_deg:.1f}° in the grip as it was "
-                     f"let go, at up to {watch.max_rate_deg_s:.0f}°/s; the grip rose from "
-                     f"{let_go_at_n:.2f} to {force_n:.2f} N")
-        self._check_grasp(sensors, gripper, force_n, thresholds, let_go_at_n)
-        return force_n
+            self.say(grip.message())
+        self._check_grasp(sensors, gripper, grip.force_n, thresholds, grip.let_go_at_n)
+        return grip.force_n
 
     def _check_grasp(self, sensors, gripper, force_n: float, thresholds,
                      let_go_at_n: float) -> None:

@@ -26,6 +26,7 @@ the object is still firmly held.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -93,13 +94,17 @@ def grasp_failed(why: str, host: dict, world, force_n: float,
                        + (f"; {physics}" if physics else ""))
 
 
-class SettleWatch:
-    """The object's in-hand turn rate while the grasp settles (module docstring, "Settling"):
-    feed it every pose sample; ``turning`` says whether the latest rate is at or above the limit.
-    No sample yet (None), unreliable samples and repeats of the last one are passed over."""
+class SettleGrip:
+    """The grip while the grasp settles (module docstring, "Settling"): feed it every pose
+    sample; ``update`` says when ``force_n`` has risen, for the host to command. No sample yet
+    (None), unreliable samples and repeats of the last one are passed over. ``max_rate_deg_s``
+    None: the grip never rises, and the turn is still measured."""
 
-    def __init__(self, max_rate_deg_s: float):
-        self.max_rate = float(max_rate_deg_s)
+    def __init__(self, force_n: float, max_rate_deg_s: float | None, gain: float,
+                 force_max_n: float):
+        self.let_go_at_n = self.force_n = float(force_n)
+        self.limit = math.inf if max_rate_deg_s is None else float(max_rate_deg_s)
+        self.gain, self.force_max_n = float(gain), float(force_max_n)
         self.rate_deg_s = 0.0
         self.max_rate_deg_s = 0.0
         self.turned_deg = 0.0            # from the first sample to the latest
@@ -107,9 +112,9 @@ class SettleWatch:
         self._last: tuple[float, np.ndarray] | None = None
 
     def update(self, sample: PoseSample | None) -> bool:
-        """Whether the object turns at or above the limit, as of this sample."""
+        """Whether the grip rose with this sample: the object turns at or above the limit."""
         if sample is None or not sample.reliable:
-            return self.turning
+            return False
         if self._last is None:
             self._first = sample.rotation
         elif sample.timestamp_s > self._last[0]:
@@ -118,13 +123,26 @@ class SettleWatch:
             self.max_rate_deg_s = max(self.max_rate_deg_s, self.rate_deg_s)
             self.turned_deg = angle_deg(self._first, sample.rotation)
         else:
-            return self.turning
+            return False
         self._last = (sample.timestamp_s, sample.rotation)
-        return self.turning
+        if self.rate_deg_s < self.limit or self.force_n >= self.force_max_n:
+            return False
+        self.force_n = min(self.force_n * self.gain, self.force_max_n)
+        return True
 
     @property
-    def turning(self) -> bool:
-        return self.rate_deg_s >= self.max_rate
+    def raised(self) -> bool:
+        return self.force_n > self.let_go_at_n
+
+    def record(self) -> dict:
+        """What ``run --json`` reports as ``settle``."""
+        return {"force_n": round(self.force_n, 4), "turned_deg": round(self.turned_deg, 3),
+                "max_rate_deg_s": round(self.max_rate_deg_s, 2)}
+
+    def message(self) -> str:
+        return (f"settling: the object turned {self.turned_deg:.1f}° in the grip as it was let "
+                f"go, at up to {self.max_rate_deg_s:.0f}°/s; the grip rose from "
+                f"{self.let_go_at_n:.2f} to {self.force_n:.2f} N")
 
 
 class DropDetector:

@@ -5,7 +5,7 @@ import numpy as np
 
 from tacframe.geometry import matrix_from_rotvec
 from tacframe.interfaces import GripperState, PoseSample, TactileFrame
-from tacframe.method.grasp_monitor import DropDetector, SettleWatch, grasp_problem, pad_load
+from tacframe.method.grasp_monitor import DropDetector, SettleGrip, grasp_problem, pad_load
 from tests.method.synth import frame
 
 TH = (0.02, 5.0)
@@ -46,16 +46,24 @@ def test_a_drop_is_declared_after_its_cycles_in_a_row_only():
     assert "carries 0.10 N" in d.update(lost, grip(1.0), 2.0)
 
 
-def test_settling_measures_the_turn_rate_between_new_reliable_samples():
+def test_settling_raises_the_grip_on_each_new_sample_that_turns_too_fast():
     def at(t_s, deg, reliable=True):
         return PoseSample(matrix_from_rotvec(np.radians([0.0, deg, 0.0])), t_s,
                           reliable=reliable)
-    w = SettleWatch(5.0)
-    assert w.update(None) is False                      # no sample yet
-    assert w.update(at(0.0, 0.0)) is False              # one sample: no rate yet
-    assert w.update(at(0.1, 0.4)) is False and abs(w.rate_deg_s - 4.0) < 1e-9
-    assert w.update(at(0.1, 0.4)) is False              # a repeat of the last sample
-    assert w.update(at(0.2, 9.0, reliable=False)) is False   # a sample the source distrusts
-    assert w.update(at(0.2, 1.0)) is True and abs(w.rate_deg_s - 6.0) < 1e-9
-    assert abs(w.turned_deg - 1.0) < 1e-9 and abs(w.max_rate_deg_s - 6.0) < 1e-9
-    assert w.update(at(0.3, 1.1)) is False and abs(w.max_rate_deg_s - 6.0) < 1e-9
+    g = SettleGrip(10.0, 5.0, 1.25, 20.0)
+    assert g.update(None) is False                      # no sample yet
+    assert g.update(at(0.0, 0.0)) is False              # one sample: no rate yet
+    assert g.update(at(0.1, 0.4)) is False and abs(g.rate_deg_s - 4.0) < 1e-9
+    assert g.update(at(0.1, 0.4)) is False              # a repeat of the last sample
+    assert g.update(at(0.2, 9.0, reliable=False)) is False   # a sample the source distrusts
+    assert g.update(at(0.2, 1.0)) is True and g.force_n == 12.5 and g.raised
+    assert g.update(at(0.2, 1.0)) is False and g.force_n == 12.5   # nothing new: no rise
+    assert abs(g.turned_deg - 1.0) < 1e-9 and abs(g.max_rate_deg_s - 6.0) < 1e-9
+    for k in range(3, 8):                               # on at 10°/s: up to the maximum
+        g.update(at(0.1 * k, 1.0 * (k - 1)))
+    assert g.force_n == 20.0
+    assert g.record() == {"force_n": 20.0, "turned_deg": 6.0, "max_rate_deg_s": 10.0}
+    assert "the grip rose from 10.00 to 20.00 N" in g.message()
+    still = SettleGrip(10.0, None, 1.25, 20.0)          # null: measured, never raised
+    assert not any(still.update(at(0.1 * k, 5.0 * k)) for k in range(4))
+    assert still.force_n == 10.0 and not still.raised and still.max_rate_deg_s > 49.0
