@@ -86,8 +86,10 @@ def grasp_failed(why: str, host: dict, world, force_n: float,
     (``let_go_at_n``, before settling raised the grip), else at ``force_n``."""
     physics = None
     if isinstance(world, ExplainsGrasp):
-        for f in dict.fromkeys(x for x in (let_go_at_n, force_n) if x is not None):
-            physics = physics or world.explain_grasp(f)
+        first = force_n if let_go_at_n is None else let_go_at_n
+        physics = world.explain_grasp(first)
+        if physics is None and first != force_n:
+            physics = world.explain_grasp(force_n)
     return GraspFailed(f"grasp failed: {why} after {host['grasp_timeout_s']} s (each pad must "
                        f"carry {host['drop_force_fraction']:.0%} of it, the gripper measure "
                        f"{host['grasp_min_force_fraction']:.0%})"
