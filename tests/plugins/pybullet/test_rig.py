@@ -171,14 +171,16 @@ def test_a_slim_light_object_does_not_rock_against_the_table(tacframe_manager):
     assert np.median(rates) < 3.0
 
 
-@pytest.mark.parametrize("lead, hold", [(None, "10"), (0.067, "10"), (None, "null")])
-def test_the_early_stop_brings_a_swing_to_rest_at_the_target(tacframe_manager, lead, hold):
-    """The glue stick in the air, with the paper's fixed d_lim and its three-angle n_coor, breaks
+@pytest.mark.parametrize("obj, lead, hold", [("glue_bottle", None, "10"),
+                                             ("glue_bottle", 0.067, "10"),
+                                             ("glue_stick", None, "null")])
+def test_the_early_stop_brings_a_swing_to_rest_at_the_target(tacframe_manager, obj, lead, hold):
+    """With the paper's fixed d_lim and its three-angle n_coor, the glue bottle in the air breaks
     away and swings. Stopped on its first sample inside the window (the paper: ``stop_lead_s:
     null``) and held at its first grip, 10 N, it coasts past the target, a success not held;
-    stopped one lead early it comes to rest inside the window and stays; so it does stopped on
-    the sample but held at the grip's maximum (the default)."""
-    host = _host(tacframe_manager, "examples/sim-air.yaml", "world.object=glue_stick",
+    stopped one lead early it comes to rest inside the window and stays. The glue stick's swing,
+    stopped on the sample and held at the grip's maximum (the default), stays too."""
+    host = _host(tacframe_manager, "examples/sim-air.yaml", f"world.object={obj}",
                  "task.slip_threshold_ratio=null", "task.n_coor_about_pivot_axis=false",
                  f"task.stop_lead_s={'null' if lead is None else lead}",
                  f"task.hold_force_n={hold}")
@@ -186,6 +188,7 @@ def test_the_early_stop_brings_a_swing_to_rest_at_the_target(tacframe_manager, l
     phase = res["phases"][0]
     early = [e for e in host.events if e["kind"] == "early_stop"]
     assert res["outcome"] == "success", res
+    assert phase["final_rate_deg_s"] > 50.0, phase          # it arrives swinging
     if hold == "null":
         assert not early and res["held"] is True, phase
     elif lead is None:
