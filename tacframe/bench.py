@@ -331,10 +331,39 @@ def ablation_text(records: list[dict], seeds: int, header: str = "") -> str:
             + "\n### Success and held success\n\n" + held_summary(records))
 
 
+def provenance() -> str:
+    """What a bench's figures carry: the version, the date, the command, and the machine and
+    libraries. The machine belongs there: numpy's OpenBLAS picks its matrix kernels by CPU, which
+    round the same products differently, and a chaotic episode can then end differently
+    (docs/simulation.md, "Reproducibility")."""
+    import platform
+    from importlib import metadata
+
+    from tacframe import __version__
+    cpu = platform.processor() or platform.machine()
+    try:
+        with open("/proc/cpuinfo") as f:
+            cpu = next((line.split(":", 1)[1].strip() for line in f
+                        if line.startswith("model name")), cpu)
+    except OSError:
+        pass
+    libs = []
+    for name in ("numpy", "pybullet", "mujoco"):
+        try:
+            libs.append(f"{name} {metadata.version(name)}")
+        except metadata.PackageNotFoundError:
+            pass
+    when = time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())
+    command = " ".join(["tacframe", *sys.argv[1:]])
+    return (f"tacframe {__version__}, {when}, `{command}`; {cpu}, {os.cpu_count()} cores, "
+            f"Python {platform.python_version()}, {', '.join(libs)}\n\n")
+
+
 def _report(out: Path, records: list[dict], text: str, interrupted: bool) -> int:
-    """DIR/results.json and DIR/tables.md, the tables printed; exit 130 if interrupted."""
+    """DIR/results.json and DIR/tables.md (after the provenance line), the tables printed; exit
+    130 if interrupted."""
     (out / "results.json").write_text(json.dumps(records, indent=1, default=str))
-    (out / "tables.md").write_text(text)
+    (out / "tables.md").write_text(provenance() + text)
     print(text)
     return 130 if interrupted else 0
 

@@ -113,7 +113,11 @@ def test_the_object_bench_runs_objects_and_leaves_held_out_libraries_alone(tmp_p
         assert key in rec
     assert 120 <= rec["draw"]["length_mm"] <= 140
     assert rec["set"] == ["task.budget_s=30"]       # what reproduces it
-    assert "| dev | air | 1 |" in (out / "tables.md").read_text()
+    tables = (out / "tables.md").read_text()
+    assert "| dev | air | 1 |" in tables
+    first = tables.splitlines()[0]      # the provenance: version, command, machine, libraries
+    assert first.startswith("tacframe ") and "`tacframe bench objects --manifest" in first
+    assert "numpy " in first and "pybullet " in first and " cores, Python 3." in first
 
 
 def test_the_sweep_draws_the_initial_q_only_when_asked():
