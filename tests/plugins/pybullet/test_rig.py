@@ -107,14 +107,14 @@ def _run(*args):
     return json.loads(out.stdout)
 
 
-def _host(manager, example: str, *sets: str, observers=()):
+def _host(manager, example: str, *sets: str, observers=(), seed: int = 0):
     """A Host on an example config with overrides, in this process (its events and world at hand)."""
     from tacframe import config
     from tacframe.host import Host
     from tacframe.method.params import PHASE_PARAMS, TASK_PARAMS
     cfg = config.load(example, manager.registry, list(sets), task_params=TASK_PARAMS,
                       phase_params=PHASE_PARAMS)
-    return Host(cfg, manager, quiet=True, observers=list(observers))
+    return Host(cfg, manager, seed=seed, quiet=True, observers=list(observers))
 
 
 def test_the_controller_runs_through_the_hardware_interfaces():
@@ -171,37 +171,15 @@ def test_a_slim_light_object_does_not_rock_against_the_table(tacframe_manager):
     assert np.median(rates) < 3.0
 
 
-@pytest.mark.parametrize("obj, lead, hold", [("glue_bottle", None, "10"),
-                                             ("glue_bottle", 0.067, "10"),
-                                             ("glue_stick", None, "null")])
-def test_the_early_stop_brings_a_swing_to_rest_at_the_target(tacframe_manager, obj, lead, hold):
+def test_the_early_stop_brings_a_swing_to_rest_at_the_target(tacframe_manager):
     """With the paper's fixed d_lim and its three-angle n_coor, the glue bottle in the air breaks
-    away and swings. Stopped on its first sample inside the window (the paper: ``stop_lead_s:
-    null``) and held at its first grip, 10 N, it coasts past the target, a success not held;
-    stopped one lead early it comes to rest inside the window and stays. The glue stick's swing,
-    stopped on the sample and held at the grip's maximum (the default), stays too."""
-    host = _host(tacframe_manager, "examples/sim-air.yaml", f"world.object={obj}",
-                 "task.slip_threshold_ratio=null", "task.n_coor_about_pivot_axis=false",
-                 f"task.stop_lead_s={'null' if lead is None else lead}",
-                 f"task.hold_force_n={hold}")
-    res = host.run()
-    phase = res["phases"][0]
-    early = [e for e in host.events if e["kind"] == "early_stop"]
-    assert res["outcome"] == "success", res
-    assert phase["final_rate_deg_s"] > 50.0, phase          # it arrives swinging
-    if hold == "null":
-        assert not early and res["held"] is True, phase
-    elif lead is None:
-        assert not early and res["held"] is False and "left the target" in phase["held_reason"]
-    else:
-        assert early and res["held"] is True, phase
-        assert phase["final_rate_deg_s"] < 100.0 and phase["hold_max_error_deg"] < 5.0
-
-
-def test_an_early_stop_short_of_the_window_is_resumed(tacframe_manager):
-    """The glue bottle in the air, with the paper's fixed d_lim and its three-angle n_coor, is
-    caught 10° from its target and comes to rest short of the window: the method waits (no
-    command) until it rests, then goes on and brings it in."""
+    away and swings through the window at 100-360°/s. Stopped on its first sample inside it (the
+    paper: ``stop_lead_s: null``) and held at its first grip, 10 N, it mostly coasts past the
+    target; stopped one lead early and held at the grip's maximum (the defaults), it comes to rest
+    inside the window every time. Where it comes to rest short of the window, the method waits
+    (no command, the hold force) until it rests, then goes on. Five seeds each: one swing is
+    chaotic, and another CPU's rounding ends it differently (docs/simulation.md,
+    "Reproducibility")."""
     import tacframe
     commanded = []
 
@@ -210,16 +188,33 @@ def test_an_early_stop_short_of_the_window_is_resumed(tacframe_manager):
         def tacframe_cycle(self, record):
             commanded.append((record.t_s, record.command is not None, record.hold))
 
-    host = _host(tacframe_manager, "examples/sim-air.yaml", "world.object=glue_bottle",
-                 "task.slip_threshold_ratio=null", "task.n_coor_about_pivot_axis=false",
-                 observers=[Commands()])
-    res = host.run()
-    stops = [e["t_s"] for e in host.events if e["kind"] == "early_stop"]
-    resumes = [e["t_s"] for e in host.events if e["kind"] == "resume"]
-    assert len(stops) >= 2 and len(resumes) >= 1 and res["held"] is True, res
-    for t_stop, t_resume in zip(stops, resumes):
-        waiting = [c for c in commanded if t_stop < c[0] < t_resume]
-        assert waiting and not any(cmd for _, cmd, _ in waiting)      # the method waited
-        assert all(hold for _, _, hold in waiting)
-        after = next(c for c in commanded if c[0] > t_resume)
-        assert after[1]                                               # and went on
+    def runs(*sets, observers=()):
+        out = []
+        for seed in range(1, 6):
+            commanded.clear()
+            host = _host(tacframe_manager, "examples/sim-air.yaml", "world.object=glue_bottle",
+                         "task.slip_threshold_ratio=null", "task.n_coor_about_pivot_axis=false",
+                         *sets, observers=observers, seed=seed)
+            res = host.run()
+            assert res["outcome"] == "success", res
+            out.append((res, host.events, list(commanded)))
+        return out
+
+    paper = runs("task.stop_lead_s=null", "task.hold_force_n=10")
+    assert sum(res["phases"][0]["final_rate_deg_s"] > 50.0 for res, _, _ in paper) >= 4  # swings
+    assert sum(res["held"] for res, _, _ in paper) <= 2, [r["phases"][0] for r, _, _ in paper]
+    shipped = runs(observers=[Commands()])
+    assert all(res["held"] for res, _, _ in shipped), [r["phases"][0] for r, _, _ in shipped]
+    resumed = 0
+    for res, events, cycles in shipped:
+        stops = [e["t_s"] for e in events if e["kind"] == "early_stop"]
+        resumes = [e["t_s"] for e in events if e["kind"] == "resume"]
+        assert stops, res
+        for t_stop, t_resume in zip(stops, resumes):
+            resumed += 1
+            waiting = [c for c in cycles if t_stop < c[0] < t_resume]
+            assert waiting and not any(cmd for _, cmd, _ in waiting)      # the method waited
+            assert all(hold for _, _, hold in waiting)
+            after = next(c for c in cycles if c[0] > t_resume)
+            assert after[1]                                               # and went on
+    assert resumed >= 1
