@@ -16,7 +16,7 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 
 from tacframe.bench_tables import (GROUPS, OBJECTS, SCENARIOS, format_tables, held_summary,
-                                   summarise, sweep_summary)
+                                   provenance, summarise, sweep_summary)
 
 # Default ranges of the robustness sweep: uniform draws per episode. Override with
 # `--ranges FILE` or `--range KEY=LO,HI` (KEY one of these names). Objects are drawn uniformly from OBJECTS.
@@ -329,34 +329,6 @@ def run_ablation(args) -> int:
 def ablation_text(records: list[dict], seeds: int, header: str = "") -> str:
     return (header + format_tables(summarise(records, seeds))
             + "\n### Success and held success\n\n" + held_summary(records))
-
-
-def provenance() -> str:
-    """What a bench's figures carry: the version, the date, the command, and the machine and
-    libraries. The machine belongs there: numpy's OpenBLAS picks its matrix kernels by CPU, which
-    round the same products differently, and a chaotic episode can then end differently
-    (docs/simulation.md, "Reproducibility")."""
-    import platform
-    from importlib import metadata
-
-    from tacframe import __version__
-    cpu = platform.processor() or platform.machine()
-    try:
-        with open("/proc/cpuinfo") as f:
-            cpu = next((line.split(":", 1)[1].strip() for line in f
-                        if line.startswith("model name")), cpu)
-    except OSError:
-        pass
-    libs = []
-    for name in ("numpy", "pybullet", "mujoco"):
-        try:
-            libs.append(f"{name} {metadata.version(name)}")
-        except metadata.PackageNotFoundError:
-            pass
-    when = time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())
-    command = " ".join(["tacframe", *sys.argv[1:]])
-    return (f"tacframe {__version__}, {when}, `{command}`; {cpu}, {os.cpu_count()} cores, "
-            f"Python {platform.python_version()}, {', '.join(libs)}\n\n")
 
 
 def _report(out: Path, records: list[dict], text: str, interrupted: bool) -> int:

@@ -1,8 +1,11 @@
 """The bench's scoring and tables: each episode's cell label, Tables I and II beside the paper's
-with their agreement, Wilson intervals, held success beside the paper's score, and the sweep's
-and the object bench's summaries (``tacframe bench``)."""
+with their agreement, Wilson intervals, held success beside the paper's score, the sweep's and
+the object bench's summaries (``tacframe bench``), and the provenance line they open with."""
 from __future__ import annotations
 
+import os
+import sys
+import time
 from collections import Counter
 
 OBJECTS = ("board_eraser", "glue_bottle", "glue_stick", "mouse", "stapler")
@@ -196,3 +199,31 @@ def objects_summary(records: list[dict]) -> str:
         lines.append(f"| {obj} | {s} | {ok}/{len(rs)} | {held}/{len(rs)} | {outcomes} | "
                      f"{why.replace('|', '/')} |")
     return "\n".join(lines) + "\n"
+
+
+def provenance() -> str:
+    """What a bench's figures carry: the version, the date, the command, and the machine and
+    libraries. The machine belongs there: numpy's OpenBLAS picks its matrix kernels by CPU, which
+    round the same products differently, and a chaotic episode can then end differently
+    (docs/simulation.md, "Reproducibility")."""
+    import platform
+    from importlib import metadata
+
+    from tacframe import __version__
+    cpu = platform.processor() or platform.machine()
+    try:
+        with open("/proc/cpuinfo") as f:
+            cpu = next((line.split(":", 1)[1].strip() for line in f
+                        if line.startswith("model name")), cpu)
+    except OSError:
+        pass
+    libs = []
+    for name in ("numpy", "pybullet", "mujoco"):
+        try:
+            libs.append(f"{name} {metadata.version(name)}")
+        except metadata.PackageNotFoundError:
+            pass
+    when = time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())
+    command = " ".join(["tacframe", *sys.argv[1:]])
+    return (f"tacframe {__version__}, {when}, `{command}`; {cpu}, {os.cpu_count()} cores, "
+            f"Python {platform.python_version()}, {', '.join(libs)}\n\n")
