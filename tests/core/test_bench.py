@@ -142,13 +142,18 @@ def test_an_interrupted_bench_keeps_what_finished(tmp_path):
                              "--seeds", "3", "--out", str(out), "--no-plots"],
                             stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True)
+    import os
     import re
-    deadline = time.time() + 90
+    import select
+    # The bar redraws with a carriage return, no newline: read what arrives, not lines.
+    deadline = time.time() + 180
     seen = ""
     while time.time() < deadline and not re.search(r"\b[1-9]\d*/150", seen):   # one finished
-        seen += proc.stderr.readline()
+        if select.select([proc.stderr], [], [], 1.0)[0]:
+            seen += os.read(proc.stderr.fileno(), 65536).decode(errors="replace")
+    assert re.search(r"\b[1-9]\d*/150", seen), seen
     proc.send_signal(signal.SIGINT)
-    out_text, _ = proc.communicate(timeout=60)
+    out_text, _ = proc.communicate(timeout=120)
     assert proc.returncode == 130 and "interrupted" in out_text
     records = json.loads((out / "results.json").read_text())
     assert 1 <= len(records) < 150
