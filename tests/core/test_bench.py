@@ -138,10 +138,12 @@ def test_an_interrupted_bench_keeps_what_finished(tmp_path):
     import signal
     import time
     out = tmp_path / "b"
+    # A job started in the background by a shell without job control inherits SIGINT ignored,
+    # and Python then keeps it ignored: the bench gets Ctrl-C's default, as at a terminal.
     proc = subprocess.Popen([sys.executable, "-m", "tacframe", "bench", "ablation", "--workers", "1",
                              "--seeds", "3", "--out", str(out), "--no-plots"],
-                            stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     import os
     import re
     import select
