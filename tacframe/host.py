@@ -34,7 +34,7 @@ from tacframe import __version__
 from tacframe.config import Config
 from tacframe.errors import (DeviceFault, DriverError, ObjectRefused, TacframeError,
                              exit_code_for)
-from tacframe.interfaces import SteppedWorld
+from tacframe.interfaces import PlansGrasp, SteppedWorld
 from tacframe.method.controller import Command, Controller, Observation
 from tacframe.method.grasp_monitor import (DropDetector, SettleGrip, grasp_failed,
                                            grasp_problem)
@@ -190,9 +190,12 @@ class Host:
         drops = DropDetector(self.cfg.host["drop_force_fraction"], self.cfg.host["drop_cycles"],
                              thresholds)
         force_cmd = force0
+        # The planned grasp's table contact describes the first phase's start only.
+        table = (self.world.table_offset_m()
+                 if index == 0 and isinstance(self.world, PlansGrasp) else None)
         ctrl = Controller(phase, self.period_s, R_HC, (self.safety.force_min_n,
                           self.safety.force_max_n), self.cfg.safety["max_rotation_deg_per_cycle"],
-                          self.safety.max_speed_m_s, grip_force_n=force0)
+                          self.safety.max_speed_m_s, grip_force_n=force0, table_offset_m=table)
         sample = self._pose(pose_src)
         tracker = OutcomeTracker(phase, sample.rotation, self._now(), sample.slip_mm or 0.0,
                                  sample.position_m)

@@ -163,6 +163,16 @@ class ExplainsGrasp(Protocol):
         """The physical reason the pads cannot hold the object at ``force_n`` (N), or None."""
 
 
+@runtime_checkable
+class PlansGrasp(Protocol):
+    """A world that planned its grasp from the object's geometry (a simulation with a URDF or
+    mesh object): where that grasp meets the environment the object rests on."""
+
+    def table_offset_m(self) -> np.ndarray | None:
+        """The planned offset from the grasp centre to the object's lowest point, world frame,
+        m: where a table beneath pushes back. None where no grasp was planned."""
+
+
 KINDS = ("world", "tactile", "gripper", "arm", "pose")
 
 PROTOCOL_BY_KIND = {

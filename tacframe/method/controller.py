@@ -26,7 +26,7 @@ from tacframe.geometry import matrix_from_rotvec, norm, rotvec_from_matrix, rpy_
 from tacframe.interfaces import ArmPose, GripperState, TactileFrame
 from tacframe.method import actions
 from tacframe.method.features import Features, hand_features, sensor_features
-from tacframe.method.loss import loss, off_axis, renormalise
+from tacframe.method.loss import loss, off_axis, push_across_lever, renormalise, toward
 from tacframe.method.optimiser import NOMINAL, PROBE, RETURN, FiniteDifferenceOptimiser, Plan
 
 _ZERO3 = np.zeros(3)
@@ -59,9 +59,12 @@ class Controller:
 
     def __init__(self, phase: dict, period_s: float, R_HC: list[np.ndarray],
                  force_range_n: tuple[float, float], max_rotation_deg_per_cycle: float,
-                 max_speed_m_s: float, grip_force_n: float | None = None):
+                 max_speed_m_s: float, grip_force_n: float | None = None,
+                 table_offset_m: np.ndarray | None = None):
         """``grip_force_n``: the grip the phase starts from, when not the phase's own (the host's
-        settled grasp)."""
+        settled grasp). ``table_offset_m``: contact, where the planned grasp meets the table
+        (``PlansGrasp``), world frame: with ``n_task_from_grasp_plan`` the push starts across
+        that lever (``push_across_lever``) and keeps from pulling away from it."""
         self.p = phase
         self.scenario = phase["scenario"]
         self.period_s = float(period_s)
@@ -92,10 +95,17 @@ class Controller:
             self.optimising = g != "NOA" and self.task_on
             q0 = np.asarray(phase["n_task_initial"], dtype=float)
             self.in_pivot_plane = bool(phase["n_task_in_pivot_plane"])
+            # Across the planned lever from the first cycle, once the arm says where the pivot
+            # axis is; _toward stays zero (no constraint) otherwise.
+            self._table_offset = (np.asarray(table_offset_m, dtype=float)
+                                  if table_offset_m is not None and phase["n_task_from_grasp_plan"]
+                                  else None)
+            self._toward = np.zeros(3)
             self.opt = FiniteDifferenceOptimiser(
                 q0, phase["fd_eps_task"], phase["learning_rate_task"],
                 phase["probe_interval_cycles"], phase["probe_cycles"],
-                lambda q, q0=renormalise(q0, q0): renormalise(off_axis(q, self._pivot_world()), q0),
+                lambda q, q0=renormalise(q0, q0): renormalise(
+                    toward(off_axis(q, self._pivot_world()), self._toward), q0),
                 max_step=phase["fd_max_step_task"])
         else:
             self.optimising = g != "NOA" and self.coordinating_on
@@ -157,6 +167,9 @@ class Controller:
             w = rotvec_from_matrix(actions.coordinating_rotation(
                 np.radians(self.p["n_coor_initial_deg"])))
             self.opt.q = self.opt.project(np.array([float(w @ (self._R_GH @ self.pivot))]))
+        if first and self.scenario == "contact" and self._table_offset is not None:
+            self.opt.q, self._toward = push_across_lever(self._table_offset,
+                                                         self._R_GH @ self.pivot)
         feats = self.features(obs.frames)
         self.d_lim_mm = self.slip_threshold_mm(feats)
         L = loss(feats.slip_mm, feats.s2_mm, self.p["lambda0_mm"])

@@ -52,6 +52,31 @@ def off_axis(q: np.ndarray, axis: np.ndarray | None) -> np.ndarray:
     return q if axis is None else q - float(q @ axis) * axis
 
 
+def push_across_lever(offset: np.ndarray, axis: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The push that turns a grasped object resting on a table about the pivot axis without
+    wedging it (tacframe's deviation from the paper, ``n_task_from_grasp_plan``): with l the
+    offset from the grasp centre to the point the object rests on, in the plane about the unit
+    axis a, the push a × l is perpendicular to l, pointing down. Along l a push presses the
+    object into the table, whose friction wedges it (docs/results.md, "the table's friction
+    wedges a push straight down"); against l it lifts the object off. Returns (the push, the unit
+    l), both world frame; l along a, or no offset, gives straight down and no constraint."""
+    l = offset - float(offset @ axis) * axis
+    size = norm(l)
+    if not np.isfinite(size) or size < 1e-9:
+        return np.array([0.0, 0.0, -1.0]), np.zeros(3)
+    l = l / size
+    push = np.cross(axis, l)
+    return (push if push[2] <= 0.0 else -push), l
+
+
+def toward(q: np.ndarray, l: np.ndarray) -> np.ndarray:
+    """q without any component against the unit l (``push_across_lever``): a task direction that
+    would pull the grasp away from the point the object rests on, where the loss is lowest
+    because the table no longer pushes back, keeps only its part across l."""
+    k = float(q @ l)
+    return q - k * l if k < 0.0 else q
+
+
 def renormalise(q: np.ndarray, fallback: np.ndarray) -> np.ndarray:
     """n_task is a unit direction: renormalise after the step (METHOD.md)."""
     size = norm(q)

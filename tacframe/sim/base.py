@@ -77,6 +77,13 @@ class SimWorld:
         return explain(self.grasp_plan, lever_m=self.grasp_levers_m["gravity"], force_n=force_n,
                        scenario=self.scenario, loads_n=loads, **self.grasp_physics)
 
+    def table_offset_m(self) -> np.ndarray | None:
+        """Where a planned grasp (a URDF object's) meets the table, from the grasp centre, world
+        frame, m (tacframe.sim.grasp.check; tacframe.interfaces.PlansGrasp), or None."""
+        if self.grasp_levers_m is None:
+            return None
+        return np.array(self.grasp_levers_m["table_offset"], dtype=float)
+
     def pad_normal_force(self, side: int) -> float:  # pragma: no cover - abstract
         """The normal load between one pad and the object in the engine (N)."""
         raise NotImplementedError

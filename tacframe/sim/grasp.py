@@ -283,14 +283,16 @@ def check(world, chosen: GraspPlan, points_K: np.ndarray, R_GK: np.ndarray, R_GH
     grasp: gravity's lever about the pivot axis (R_GH y) through the grasp centre, and the
     table's, the horizontal distance from the grasp centre to the object's lowest point. The
     levers are kept as ``world.grasp_levers_m`` (gravity; table_x and table_depth, the lowest
-    point's offset along the hand's x and depth below the grasp centre), for diagnostics."""
+    point's offset along the hand's x and depth below the grasp centre; table_offset, that
+    offset in the world), for diagnostics and the contact's first push (PlansGrasp)."""
     r = R_GK @ chosen.centre_K
     lever = abs(float(np.cross(-r, [0.0, 0.0, -1.0]) @ R_GH[:, 1]))
     low = points_K[np.argmin((points_K - chosen.centre_K) @ (R_GK.T @ [0.0, 0.0, 1.0]))]
     to_low = R_GK @ (low - chosen.centre_K)
     table_x = float(to_low @ R_GH[:, 0])
     table_lever = abs(table_x)
-    world.grasp_levers_m = {"gravity": lever, "table_x": table_x, "table_depth": float(-to_low[2])}
+    world.grasp_levers_m = {"gravity": lever, "table_x": table_x, "table_depth": float(-to_low[2]),
+                            "table_offset": to_low.tolist()}
     friction = PAD_FRICTION * object_friction
     world.grasp_physics = {"mass_kg": mass_kg, "friction": friction,
                            "spin_m": PAD_SPIN_M * friction / PAD_FRICTION}

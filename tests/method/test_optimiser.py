@@ -83,8 +83,9 @@ def test_one_gradient_is_six_probes_in_order():
     assert sum(k[0] == RETURN for k in kinds) == 6
 
 
-def _run_controller(ph, cycles, seed, R_GH=np.eye(3)):
-    ctrl = Controller(ph, 1 / 30, [R_LEFT, R_RIGHT], (0.5, 20.0), 3.0, 0.05)
+def _run_controller(ph, cycles, seed, R_GH=np.eye(3), table_offset_m=None):
+    ctrl = Controller(ph, 1 / 30, [R_LEFT, R_RIGHT], (0.5, 20.0), 3.0, 0.05,
+                      table_offset_m=table_offset_m)
     rng = np.random.default_rng(seed)
     grip, arm = obs_parts()
     from tacframe import ArmPose
@@ -182,6 +183,46 @@ def test_n_task_stays_in_the_pivot_plane_when_asked(in_plane):
         assert max(along) < 1e-12 and np.isclose(np.linalg.norm(ctrl.opt.q), 1.0)
     else:
         assert max(along) > 0.05
+
+
+def test_the_push_across_the_lever_is_perpendicular_to_it_and_down():
+    from tacframe.method.loss import push_across_lever, toward
+    a = np.array([0.0, 1.0, 0.0])
+    for x in (0.04, -0.04):
+        push, l = push_across_lever(np.array([x, 0.02, -0.03]), a)
+        assert abs(push @ l) < 1e-12 and abs(push @ a) < 1e-12 and push[2] < 0
+        assert np.allclose(l, np.array([x, 0.0, -0.03]) / math.hypot(x, 0.03))
+        assert push[0] * x < 0                        # horizontally away from the table point
+    down, none = push_across_lever(np.array([0.0, 0.05, 0.0]), a)    # along the axis: no lever
+    assert np.allclose(down, [0, 0, -1]) and not none.any()
+    l = np.array([0.6, 0.0, -0.8])
+    assert np.allclose(toward(np.array([-0.6, 0.0, 0.8]), l), 0.0)   # straight away: nothing left
+    assert np.allclose(toward(np.array([0.8, 0.0, 0.6]), l), [0.8, 0.0, 0.6])  # across: kept
+    q = toward(np.array([-1.0, 0.0, 0.5]), l)                        # partly away: its part across
+    assert abs(q @ l) < 1e-12 and np.allclose(q, [-0.4, 0.0, -0.3])
+
+
+@pytest.mark.parametrize("from_plan", [True, False])
+def test_the_push_starts_across_the_planned_lever_and_never_pulls_away(from_plan):
+    """With a planned table contact (PlansGrasp) the first push is across the lever, and no
+    update turns n_task against it, under a random shear that moves n_task about; with the
+    option off (the paper), n_task starts at n_task_initial and the updates can turn it away."""
+    from tacframe.geometry import matrix_from_rotvec
+    R_GH = matrix_from_rotvec(np.array([0.0, 0.0, 0.4]))            # the hand turned about z
+    offset = R_GH @ np.array([0.05, 0.01, 0.0]) + np.array([0.0, 0.0, -0.02])
+    ctrl, cmds = _run_controller(phase(n_task_from_grasp_plan=from_plan), 800, 5, R_GH=R_GH,
+                                 table_offset_m=offset)
+    a_G = R_GH @ np.array([0.0, 1.0, 0.0])
+    l = offset - (offset @ a_G) * a_G
+    l /= np.linalg.norm(l)
+    first = cmds[0].parts["q"]
+    against = [float(c.parts["q"] @ l) for c in cmds if c.plan == NOMINAL]
+    assert ctrl.opt.updates >= 3
+    if from_plan:
+        assert abs(first @ l) < 1e-12 and abs(first @ a_G) < 1e-12 and first[2] < 0
+        assert min(against) > -1e-12
+    else:
+        assert np.allclose(first, [0.0, 0.0, -1.0]) and min(against) < -0.05
 
 
 @pytest.mark.parametrize("about_pivot", [True, False])

@@ -401,3 +401,15 @@ def test_the_planned_grasp_keeps_the_table_levers(rig):
     assert lv["table_x"] < 0 and lv["table_depth"] > 0
     assert 0.6 < -lv["table_x"] / lv["table_depth"] < 0.7
     assert lv["gravity"] > 0
+
+
+def test_the_world_says_where_the_planned_grasp_meets_the_table(rig):
+    """PlansGrasp: the offset from the grasp centre to the lowest point, in the world, is the
+    levers' (the hand starts with its axes along the world's); a built-in object, laid out from
+    its model at a fixed grasp, has no planned one."""
+    from tacframe.interfaces import PlansGrasp
+    w = rig("contact", f"world.object={DATA}/jenga/jenga.urdf").world
+    assert isinstance(w, PlansGrasp)
+    off, lv = w.table_offset_m(), w.grasp_levers_m
+    assert off[0] == pytest.approx(lv["table_x"]) and -off[2] == pytest.approx(lv["table_depth"])
+    assert rig("contact", "world.object=glue_bottle").world.table_offset_m() is None
