@@ -120,12 +120,17 @@ def pinch_angle_deg(points_plus: np.ndarray, normals_plus: np.ndarray,
 
 
 def choose(xs, zs, y_plus, y_minus, hit, x_request_m: float, R_HK: np.ndarray,
-           pad_half_m: float, max_opening_m: float, friction: float) -> GraspPlan:
+           pad_half_m: float, max_opening_m: float, friction: float,
+           table_K: np.ndarray | None = None) -> GraspPlan:
     """The grasp centre nearest to ``x_request_m`` along the long axis that the pads can hold,
     from the face map (``y_plus``, ``y_minus``: the faces seen from +y and -y, NaN where
     ``hit`` is False, on the grid ``xs`` x ``zs`` of K's x-z plane). ``R_HK``: K's orientation
     in the hand, so that the pad's square (the hand's x-z) is tested as the pad lies on it;
-    ``friction``: μ between pad and object, whose cone the pinch must lie in."""
+    ``friction``: μ between pad and object, whose cone the pinch must lie in. ``table_K`` (in
+    contact): the point the object rests on (:func:`table_point_K`); the section must also put
+    it where the table's push turns the object toward the target, farther than r + s / μ
+    (:func:`table_lever_m`), or the nearest antipodal section is returned for the check to
+    refuse."""
     X, Z = np.meshgrid(xs, zs, indexing="ij")
     normals_plus, normals_minus = face_normals_K(y_plus, 1.0), face_normals_K(y_minus, -1.0)
     cone_deg = math.degrees(math.atan(friction))
@@ -135,6 +140,7 @@ def choose(xs, zs, y_plus, y_minus, hit, x_request_m: float, R_HK: np.ndarray,
         return GraspPlan(np.array([x_request_m, 0.0, 0.0]), math.inf, 0.0, 0.0, 0.0, False)
     order = sorted(columns, key=lambda i: (abs(xs[i] - x_request_m), xs[i]))
     fallback = None
+    short = None                                  # antipodal, but the table's lever too short
     squeezed = None
     thin = None                                   # the thickest section too thin to squeeze
     for i in order:
@@ -167,12 +173,19 @@ def choose(xs, zs, y_plus, y_minus, hit, x_request_m: float, R_HK: np.ndarray,
                 np.stack([X[on_minus], y_minus[on_minus], Z[on_minus]], axis=1),
                 normals_minus[on_minus])
             if candidate.pinch_deg <= cone_deg:
-                return candidate
+                if table_K is None or (table_lever_m(R_HK, table_K, candidate.centre_K)
+                                       > radius + PAD_SPIN_M / PAD_FRICTION):
+                    return candidate
+                if short is None:
+                    short = candidate
+                continue
             candidate.antipodal = False
             if squeezed is None or candidate.pinch_deg < squeezed.pinch_deg:
                 squeezed = candidate
         if fallback is None:
             fallback = candidate
+    if short is not None:
+        return short                             # antipodal, the check refuses its lever
     if squeezed is not None:
         return squeezed                          # fits, but no section is antipodal
     if thin is not None:
@@ -180,6 +193,19 @@ def choose(xs, zs, y_plus, y_minus, hit, x_request_m: float, R_HK: np.ndarray,
         return thin
     fallback.fits, fallback.width_m = False, best_width
     return fallback
+
+
+def table_point_K(points_K: np.ndarray, R_GK: np.ndarray) -> np.ndarray:
+    """The object's lowest collision point in K, posed by R_GK: where a table beneath it pushes."""
+    return points_K[np.argmin(points_K @ (R_GK.T @ [0.0, 0.0, 1.0]))]
+
+
+def table_lever_m(R_HK: np.ndarray, table_K: np.ndarray, centre_K: np.ndarray) -> float:
+    """How far along the hand's -x the table point lies from the grasp centre (m). The layout
+    rests an object's far end there (the built-in objects' long end), where the push against
+    the table turns it toward a positive target; negative, the table pushes on the side that
+    turns it away."""
+    return -float((R_HK @ (table_K - centre_K))[0])
 
 
 def torsion_nm(force_n: float, friction: float, radius_m: float, spin_m: float) -> float:
@@ -239,6 +265,11 @@ def refusal(plan_: GraspPlan, *, mass_kg: float, friction: float, force_range_n,
                     f"{torsion * 1000:.1f} N·mm, so gravity cannot break it away")
     if scenario == "contact":
         needed = plan_.patch_radius_m + spin_m / friction
+        if table_lever_m <= 0.0:
+            return (f"the table pushes on the wrong side: {-table_lever_m * 1000:.1f} mm from "
+                    f"the grasp on the hand's +x side, where the push against the table turns "
+                    f"the object away from the target, and no section the pads can hold puts it "
+                    f"beyond r + s / μ on the other")
         if table_lever_m <= needed:
             return (f"a lever too short: the table pushes {table_lever_m * 1000:.1f} mm from the "
                     f"grasp, within r + s / μ = {needed * 1000:.1f} mm, where the push slides the "
@@ -287,10 +318,10 @@ def check(world, chosen: GraspPlan, points_K: np.ndarray, R_GK: np.ndarray, R_GH
     offset in the world), for diagnostics and the contact's first push (PlansGrasp)."""
     r = R_GK @ chosen.centre_K
     lever = abs(float(np.cross(-r, [0.0, 0.0, -1.0]) @ R_GH[:, 1]))
-    low = points_K[np.argmin((points_K - chosen.centre_K) @ (R_GK.T @ [0.0, 0.0, 1.0]))]
+    low = table_point_K(points_K, R_GK)
     to_low = R_GK @ (low - chosen.centre_K)
     table_x = float(to_low @ R_GH[:, 0])
-    table_lever = abs(table_x)
+    table_lever = -table_x
     world.grasp_levers_m = {"gravity": lever, "table_x": table_x, "table_depth": float(-to_low[2]),
                             "table_offset": to_low.tolist()}
     friction = PAD_FRICTION * object_friction

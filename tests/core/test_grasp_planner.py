@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from tacframe.sim.grasp import (MAP_PITCH_M, GraspPlan, choose, explain, face_normals_K,
-                                 pinch_angle_deg, refusal)
+                                 pinch_angle_deg, refusal, table_lever_m)
+from tacframe.sim.hand import PAD_FRICTION, PAD_SPIN_M
 
 PAD_HALF_M = 0.012
 OPENING_M = 0.11
@@ -21,8 +22,8 @@ def _map(y_plus_fn, y_minus_fn, length_m=0.12, height_m=0.04):
     return xs, zs, y_plus, y_minus, np.ones(X.shape, bool)
 
 
-def _choose(m, friction, x_request_m=0.0):
-    return choose(*m, x_request_m, np.eye(3), PAD_HALF_M, OPENING_M, friction)
+def _choose(m, friction, x_request_m=0.0, table_K=None):
+    return choose(*m, x_request_m, np.eye(3), PAD_HALF_M, OPENING_M, friction, table_K)
 
 
 def test_face_normals_follow_the_slope():
@@ -136,3 +137,31 @@ def test_a_lost_grasp_is_explained_by_the_physics_at_the_force_it_was_held_with(
     assert "40° off the faces' normals" in explain(plan, mass_kg=0.05, lever_m=0.02, **kw)
     held = explain(plan, mass_kg=0.3, lever_m=0.05, **{**kw, "loads_n": (7.7, 9.2)})
     assert held.startswith("the pads hold it (7.7 and 9.2 N")        # the sensor's view, then
+
+
+def test_in_contact_the_section_puts_the_table_where_its_push_turns_the_object_the_right_way():
+    """A 120 mm box resting on its -x end (K = H here): asked for a section 5 mm from that end
+    point, inside r + s / μ, the planner moves along +x until the point lies beyond it on the
+    hand's -x side; resting on its +x end, where a push turns it away from the target, no
+    section of the box puts the point on the -x side, and the nearest antipodal one is returned
+    for the check to refuse (``table_lever_m`` negative)."""
+    box = _map(lambda X, Z: 0.015 + 0 * X, lambda X, Z: -0.015 + 0 * X)
+    end = np.array([-0.06, 0.0, -0.02])
+    plan = _choose(box, friction=1.0, x_request_m=-0.055, table_K=end)
+    lever = table_lever_m(np.eye(3), end, plan.centre_K)
+    assert plan.antipodal and lever > plan.patch_radius_m + PAD_SPIN_M / PAD_FRICTION
+    assert plan.centre_K[0] - (-0.055) <= lever + MAP_PITCH_M
+    assert _choose(box, friction=1.0, x_request_m=-0.055).centre_K[0] == pytest.approx(-0.055,
+                                                                                     abs=MAP_PITCH_M)
+    far = np.array([0.06, 0.0, -0.02])
+    plan = _choose(box, friction=1.0, x_request_m=0.0, table_K=far)
+    assert plan.antipodal and plan.centre_K[0] == pytest.approx(0.0, abs=MAP_PITCH_M)
+    lever = table_lever_m(np.eye(3), far, plan.centre_K)
+    why = refusal(plan, mass_kg=0.1, friction=1.0, force_range_n=(0.5, 20.0), lever_m=0.03,
+                  table_lever_m=lever, spin_m=PAD_SPIN_M, scenario="contact",
+                  max_opening_m=OPENING_M)
+    assert lever < 0 and why.startswith("the table pushes on the wrong side") and "away" in why
+    why = refusal(plan, mass_kg=0.1, friction=1.0, force_range_n=(0.5, 20.0), lever_m=0.03,
+                  table_lever_m=0.001, spin_m=PAD_SPIN_M, scenario="contact",
+                  max_opening_m=OPENING_M)
+    assert why.startswith("a lever too short")

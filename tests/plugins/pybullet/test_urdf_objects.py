@@ -12,6 +12,7 @@ import pybullet_data
 import pytest
 
 from tacframe.errors import ConfigError, ObjectRefused
+from tacframe.sim.grasp import MAP_PITCH_M
 
 DATA = pybullet_data.getDataPath()
 
@@ -380,16 +381,17 @@ def test_a_degenerate_mesh_is_a_clear_error(rig, tmp_path):
         rig("air", f"world.object={path}")
 
 
-def test_in_contact_a_push_too_close_to_the_grasp_is_refused(rig, tmp_path):
-    """A squat 60 x 50 x 58 mm block tilted 45°, grasped 14 mm off its centre: its lowest
-    corner is 10.6 mm from the grasp, inside r + s / μ = 8.6 + 3 mm, so the table's push would
-    slide it through the pads; a slender 150 mm jenga block is pushed far from the grasp."""
+def test_in_contact_the_grasp_moves_until_the_table_pushes_far_enough_from_it(rig, tmp_path):
+    """A squat 60 x 50 x 58 mm block tilted 45°, asked to be grasped 14 mm off its centre: its
+    lowest corner would lie 10.6 mm from the grasp, inside r + s / μ = 8.6 + 3 mm, where the
+    table's push slides it through the pads; the planner takes the nearest section beyond it.
+    A slender 150 mm jenga block is pushed far from the grasp where asked."""
     path = _urdf(tmp_path / "squat.urdf", _link("b", "<box size='0.06 0.05 0.058'/>"))
-    with pytest.raises(ObjectRefused, match="a lever too short: the table pushes") as err:
-        rig("contact", f"world.object={path}")
-    assert err.value.key == "world.object"
+    w = rig("contact", f"world.object={path}").world
+    lever = -w.grasp_levers_m["table_x"]
+    assert w.grasp_plan.moved_m > 0.0 and lever > w.grasp_plan.patch_radius_m + 0.003
     w = rig("contact", f"world.object={DATA}/jenga/jenga.urdf").world
-    assert w.grasp_plan.fits
+    assert w.grasp_plan.fits and w.grasp_plan.moved_m < MAP_PITCH_M
 
 
 def test_the_planned_grasp_keeps_the_table_levers(rig):
