@@ -63,8 +63,9 @@ class Controller:
                  table_offset_m: np.ndarray | None = None):
         """``grip_force_n``: the grip the phase starts from, when not the phase's own (the host's
         settled grasp). ``table_offset_m``: contact, where the planned grasp meets the table
-        (``PlansGrasp``), world frame: with ``n_task_from_grasp_plan`` the push starts across
-        that lever (``push_across_lever``) and keeps from pulling away from it."""
+        (``PlansGrasp``), world frame: with ``table_lever_from_plan`` the push starts across
+        that lever (``push_across_lever``), and neither its updates nor the coordinating action
+        move the grasp away from that point."""
         self.p = phase
         self.scenario = phase["scenario"]
         self.period_s = float(period_s)
@@ -98,7 +99,7 @@ class Controller:
             # Across the planned lever from the first cycle, once the arm says where the pivot
             # axis is; _toward stays zero (no constraint) otherwise.
             self._table_offset = (np.asarray(table_offset_m, dtype=float)
-                                  if table_offset_m is not None and phase["n_task_from_grasp_plan"]
+                                  if table_offset_m is not None and phase["table_lever_from_plan"]
                                   else None)
             self._toward = np.zeros(3)
             self.opt = FiniteDifferenceOptimiser(
@@ -224,6 +225,8 @@ class Controller:
                                                  p["coordinating_deadband_mm"])
             v2 = actions.coordinating_translation(e_tan, obs.arm.rotation, self.v0_m_s,
                                                   self.period_s)
+            if self.scenario == "contact":
+                v2 = toward(v2, self._toward)     # never away from the table point
         self.force_n = actions.clamp_force(force, self.force_range_n)
         parts = {"task_m": v1, "coordinating_m": v2, "task_dn": 0.0,
                  "constraint_dn": force - before, "rotation_rpy_rad": _ZERO3}

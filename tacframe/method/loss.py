@@ -54,7 +54,7 @@ def off_axis(q: np.ndarray, axis: np.ndarray | None) -> np.ndarray:
 
 def push_across_lever(offset: np.ndarray, axis: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The push that turns a grasped object resting on a table about the pivot axis without
-    wedging it (tacframe's deviation from the paper, ``n_task_from_grasp_plan``): with l the
+    wedging it (tacframe's deviation from the paper, ``table_lever_from_plan``): with l the
     offset from the grasp centre to the point the object rests on, in the plane about the unit
     axis a, the push a × l is perpendicular to l, pointing down. Along l a push presses the
     object into the table, whose friction wedges it (docs/results.md, "the table's friction

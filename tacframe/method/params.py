@@ -94,15 +94,16 @@ TASK_PARAMS: tuple[Param, ...] = (
     Param("n_task_in_pivot_plane", bool, True, "contact: after each update remove n_task's "
           "component along the pivot axis (in the world, R_GH a_H) before renormalising; false "
           "optimises all three components, as the paper does"),
-    # tacframe's deviation from the paper (docs/results.md, "The push across the table's lever"):
-    # straight down, the table's friction wedges an object resting on a point below its grasp,
-    # and the loss is lowest where the push lifts the object off the table.
-    Param("n_task_from_grasp_plan", bool, True, "contact, first phase: where the world planned "
+    # tacframe's deviation from the paper (docs/results.md, "The push across the table's lever,
+    # and the grasp that gives it"): straight down, the table's friction wedges an object
+    # resting on a point below its grasp, the loss is lowest where the push lifts the object off
+    # the table, and v2 can lift it off along a shear that persists when nothing turns.
+    Param("table_lever_from_plan", bool, True, "contact, first phase: where the world planned "
           "the grasp from the object's geometry (a URDF or mesh object in simulation), n_task "
           "starts perpendicular to the line from the grasp centre to the point the object rests "
-          "on, pointing down, and no update may turn it to pull away from that point; false, or "
-          "no planned grasp (the built-in objects, a real rig): n_task_initial and the paper's "
-          "update"),
+          "on, pointing down, and neither n_task's updates nor the coordinating action's v2 may "
+          "move the grasp away from that point; false, or no planned grasp (the built-in "
+          "objects, a real rig): n_task_initial, the paper's update and the paper's v2"),
     # The air's α: L is small on an object held in the air (|L| about 1e-3 mm² in PyBullet, S2 a
     # few hundredths of a mm), so α = 0.05 moves n_coor by hundredths of a degree a cycle per
     # update. A larger α (0.5, or 5 within a 0.1°/cycle trust region) recovers more of a wrong

@@ -210,7 +210,7 @@ def test_the_push_starts_across_the_planned_lever_and_never_pulls_away(from_plan
     from tacframe.geometry import matrix_from_rotvec
     R_GH = matrix_from_rotvec(np.array([0.0, 0.0, 0.4]))            # the hand turned about z
     offset = R_GH @ np.array([0.05, 0.01, 0.0]) + np.array([0.0, 0.0, -0.02])
-    ctrl, cmds = _run_controller(phase(n_task_from_grasp_plan=from_plan), 800, 5, R_GH=R_GH,
+    ctrl, cmds = _run_controller(phase(table_lever_from_plan=from_plan), 800, 5, R_GH=R_GH,
                                  table_offset_m=offset)
     a_G = R_GH @ np.array([0.0, 1.0, 0.0])
     l = offset - (offset @ a_G) * a_G
