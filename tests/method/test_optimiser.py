@@ -204,9 +204,10 @@ def test_the_push_across_the_lever_is_perpendicular_to_it_and_down():
 
 @pytest.mark.parametrize("from_plan", [True, False])
 def test_the_push_starts_across_the_planned_lever_and_never_pulls_away(from_plan):
-    """With a planned table contact (PlansGrasp) the first push is across the lever, and no
-    update turns n_task against it, under a random shear that moves n_task about; with the
-    option off (the paper), n_task starts at n_task_initial and the updates can turn it away."""
+    """With a planned table contact (PlansGrasp) the first push is across the lever, and neither
+    an update of n_task nor the coordinating action moves the grasp away from the table point,
+    under a random shear that moves both about; with the option off (the paper), n_task starts
+    at n_task_initial and both can."""
     from tacframe.geometry import matrix_from_rotvec
     R_GH = matrix_from_rotvec(np.array([0.0, 0.0, 0.4]))            # the hand turned about z
     offset = R_GH @ np.array([0.05, 0.01, 0.0]) + np.array([0.0, 0.0, -0.02])
@@ -217,12 +218,14 @@ def test_the_push_starts_across_the_planned_lever_and_never_pulls_away(from_plan
     l /= np.linalg.norm(l)
     first = cmds[0].parts["q"]
     against = [float(c.parts["q"] @ l) for c in cmds if c.plan == NOMINAL]
-    assert ctrl.opt.updates >= 3
+    v2_against = [float(c.parts["coordinating_m"] @ l) / (ctrl.v0_m_s / 30) for c in cmds]
+    assert ctrl.opt.updates >= 3 and sum(c.parts["coordinating_m"].any() for c in cmds) > 50
     if from_plan:
         assert abs(first @ l) < 1e-12 and abs(first @ a_G) < 1e-12 and first[2] < 0
-        assert min(against) > -1e-12
+        assert min(against) > -1e-12 and min(v2_against) > -1e-12
     else:
         assert np.allclose(first, [0.0, 0.0, -1.0]) and min(against) < -0.05
+        assert min(v2_against) < -0.3
 
 
 @pytest.mark.parametrize("about_pivot", [True, False])
