@@ -220,6 +220,18 @@ def test_a_urdf_object_measures_as_in_pybullet(rig, pybullet_rig, name):
     assert (abs(margin) < 2e-4) if name.startswith("jenga") else (1.5e-3 < margin < 2.5e-3)
 
 
+def test_the_planned_table_point_is_the_same_in_both_engines(rig, pybullet_rig):
+    """PlansGrasp: in contact both worlds say where the planned grasp meets the table, from the
+    same planner on their own face maps (the jenga block, whose faces are flat in both)."""
+    from tacframe.interfaces import PlansGrasp
+    sets = (f"world.object={_data_file('jenga/jenga.urdf')}",)
+    mj, pb_ = rig("contact", *sets).world, pybullet_rig("contact", *sets).world
+    assert isinstance(mj, PlansGrasp)
+    assert mj.table_offset_m() == pytest.approx(pb_.table_offset_m(), abs=2.5e-3)
+    assert mj.table_offset_m()[0] < 0 and mj.table_offset_m()[2] < 0
+    assert rig("contact", "world.object=glue_bottle").world.table_offset_m() is None
+
+
 @pytest.mark.parametrize("geometry", ['<cylinder radius="0.015" length="0.12"/>',
                                       '<sphere radius="0.02"/>',
                                       '<capsule radius="0.014" length="0.09"/>',
