@@ -70,9 +70,10 @@ def push_across_lever(offset: np.ndarray, axis: np.ndarray) -> tuple[np.ndarray,
 
 
 def toward(q: np.ndarray, l: np.ndarray) -> np.ndarray:
-    """q without any component against the unit l (``push_across_lever``): a task direction that
-    would pull the grasp away from the point the object rests on, where the loss is lowest
-    because the table no longer pushes back, keeps only its part across l."""
+    """q without any component against the unit l (``push_across_lever``): a task direction or a
+    coordinating translation that would move the grasp away from the point the object rests on
+    (where the loss is lowest, the table no longer pushing back) keeps only its part across l.
+    A zero l leaves q as it is."""
     k = float(q @ l)
     return q - k * l if k < 0.0 else q
 

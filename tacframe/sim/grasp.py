@@ -223,7 +223,8 @@ def refusal(plan_: GraspPlan, *, mass_kg: float, friction: float, force_range_n,
     ``friction``: μ between pad and object (Bullet multiplies the two bodies' coefficients);
     ``lever_m``: the horizontal distance from the pivot axis to the centre of mass at the start;
     ``table_lever_m``: the horizontal distance from the pivot axis to the object's lowest point
-    (where the table pushes, in contact);
+    (where the table pushes, in contact) along the hand's -x (:func:`table_lever_m`), negative
+    on the side where the push turns the object away from the target;
     ``spin_m``: the torsional friction length each contact point adds (the pads' spinning
     friction as Bullet combines it)."""
     f_min, f_max = float(force_range_n[0]), float(force_range_n[1])
