@@ -9,8 +9,9 @@ below d / h = μ_t the friction wedges the object and the push slides it through
 For the contact episodes of an object bench's results.json, this opens each object's rig as the
 episode did (the planner's levers, ``world.grasp_levers_m``) and prints success by d / h. With
 ``--oracle`` it then runs each episode again with the push fixed perpendicular to the line from
-the grasp centre to the lowest point (task.n_task_initial from the levers, NOA): what a task
-direction that never wedges gives, an upper reference for the online optimisation, not a setting.
+the grasp centre to the lowest point (task.n_task_initial from the levers, NOA, the paper's v2,
+``task.table_lever_from_plan=false``): the shipped start without its updates or its constraint
+on v2, the reference docs/results.md compares the online optimisation with.
 
 Usage: python benchmarks/contact_lever.py RESULTS.json [--oracle] [--workers W] [--first N]
 """
@@ -20,6 +21,8 @@ import math
 from collections import Counter
 from multiprocessing import Pool
 from pathlib import Path
+
+import numpy as np
 
 BINS = (0.0, 0.3, 0.5, 0.6, 0.7, 0.85, 1.0, math.inf)
 
@@ -55,12 +58,13 @@ def levers(record: dict) -> dict | None:
 
 def oracle(job) -> str:
     from tacframe.host import Host
+    from tacframe.method.loss import push_across_lever
     record, lv = job
-    x, h = lv["table_x"], lv["table_depth"]
-    # Away from the lowest point and down, perpendicular to the grasp-to-table line (the arm
-    # starts with the hand's axes along the world's).
-    n = [-math.copysign(h, x) / math.hypot(x, h), 0.0, -abs(x) / math.hypot(x, h)]
-    m, cfg = _config(record, [f"task.n_task_initial={n}", "task.ablation=NOA"])
+    # Across the grasp-to-table line, down (the arm starts with the hand's axes along the
+    # world's, so the pivot axis is the world's y), held fixed, with the paper's v2.
+    n, _ = push_across_lever(np.array(lv["table_offset"]), np.array([0.0, 1.0, 0.0]))
+    m, cfg = _config(record, [f"task.n_task_initial={n.tolist()}", "task.ablation=NOA",
+                              "task.table_lever_from_plan=false"])
     return Host(cfg, m, seed=record["seed"], quiet=True, handle_signals=False).run()["outcome"]
 
 

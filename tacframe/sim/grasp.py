@@ -321,8 +321,8 @@ def check(world, chosen: GraspPlan, points_K: np.ndarray, R_GK: np.ndarray, R_GH
     lever = abs(float(np.cross(-r, [0.0, 0.0, -1.0]) @ R_GH[:, 1]))
     low = table_point_K(points_K, R_GK)
     to_low = R_GK @ (low - chosen.centre_K)
-    table_x = float(to_low @ R_GH[:, 0])
-    table_lever = -table_x
+    table_lever = table_lever_m(R_GH.T @ R_GK, low, chosen.centre_K)
+    table_x = -table_lever
     world.grasp_levers_m = {"gravity": lever, "table_x": table_x, "table_depth": float(-to_low[2]),
                             "table_offset": to_low.tolist()}
     friction = PAD_FRICTION * object_friction

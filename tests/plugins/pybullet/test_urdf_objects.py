@@ -13,6 +13,7 @@ import pytest
 
 from tacframe.errors import ConfigError, ObjectRefused
 from tacframe.sim.grasp import MAP_PITCH_M
+from tacframe.sim.hand import PAD_FRICTION, PAD_SPIN_M
 
 DATA = pybullet_data.getDataPath()
 
@@ -389,7 +390,8 @@ def test_in_contact_the_grasp_moves_until_the_table_pushes_far_enough_from_it(ri
     path = _urdf(tmp_path / "squat.urdf", _link("b", "<box size='0.06 0.05 0.058'/>"))
     w = rig("contact", f"world.object={path}").world
     lever = -w.grasp_levers_m["table_x"]
-    assert w.grasp_plan.moved_m > 0.0 and lever > w.grasp_plan.patch_radius_m + 0.003
+    assert w.grasp_plan.moved_m > 0.0
+    assert lever > w.grasp_plan.patch_radius_m + PAD_SPIN_M / PAD_FRICTION
     w = rig("contact", f"world.object={DATA}/jenga/jenga.urdf").world
     assert w.grasp_plan.fits and w.grasp_plan.moved_m < MAP_PITCH_M
 
