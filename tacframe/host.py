@@ -296,6 +296,7 @@ class Host:
             {"name": name, "outcome": tracker.outcome, "reason": tracker.reason,
              "final_error_deg": tracker.error_deg, "end_s": round(self._now(), 6),
              "rotation_deg": round(tracker.rotation_deg(sample.rotation), 4),
+             "final_off_axis_deg": round(tracker.off_axis_deg, 4),
              "final_rate_deg_s": round(tracker.rate_deg_s, 2),
              "held": bool(hold and hold.held),
              **({"held_reason": hold.reason, "hold_max_error_deg": round(hold.max_error_deg, 3),

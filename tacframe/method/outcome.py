@@ -148,11 +148,20 @@ class OutcomeTracker:
             if self.inserting:
                 return self._end("stopped", f"less than 1 mm of insertion in "
                                  f"{p['stall_window_s']} s (at {self.inserted_mm:.1f} mm)", ["ST"])
-            return self._end("stopped", f"less than {p['stall_min_progress_deg']}° of "
-                             f"progress in {p['stall_window_s']} s", ["ST"])
+            return self._end("stopped", f"less than {p['stall_min_progress_deg']}° of progress "
+                             f"in {p['stall_window_s']} s{self._off_axis_note()}", ["ST"])
         if t_s - self.t_start > p["budget_s"]:
             return self._end("stopped", f"budget of {p['budget_s']} s exhausted", ["ST"])
         return None
+
+    def _off_axis_note(self) -> str:
+        """Where the turn about the pivot axis is within the tolerance and the rest of the error
+        is about the other axes, which a pivot cannot turn: says so."""
+        if abs(self.remaining_deg) >= self.p["success_tolerance_deg"]:
+            return ""
+        return (f": turned to the target about the pivot axis ({self.remaining_deg:.1f}° to go) "
+                f"but {self.off_axis_deg:.1f}° off it about the other axes, which a pivot does "
+                f"not turn")
 
     def dropped(self, why: str) -> str:
         """End the phase as slipped: the object has left the pads (``why``: what showed it)."""

@@ -164,3 +164,18 @@ def test_the_early_stop_counts_the_lead_from_the_measurement():
     tr = _approach([6.0, 16.0])            # 14° to go at 300°/s, measured at 1/30 s
     assert not _due(tr)                    # 6° in the lead: 8° out
     assert _due(tr, t_s=1 / 30 + 0.05)     # 21° in lead and latency: past the target
+
+
+def test_a_stall_says_when_its_error_lies_off_the_pivot_axis():
+    """Turned to the target about the pivot axis but tilted 10° about x: the stall's reason says
+    that the error is off the axis; a stall short of the target about the axis does not."""
+    tilt = matrix_from_rotvec(np.radians([10.0, 0.0, 0.0]))
+    tr = OutcomeTracker(PHASE, np.eye(3), 0.0)
+    for k in range(12):
+        outcome = tr.update(float(k), PoseSample(tilt @ turned(30.0), float(k)))
+    assert outcome == "stopped" and tr.reason.startswith("less than 1.0° of progress in 10.0 s")
+    assert "about the pivot axis (0.0° to go) but 10.0° off it" in tr.reason
+    short = OutcomeTracker(PHASE, np.eye(3), 0.0)
+    for k in range(12):
+        outcome = short.update(float(k), PoseSample(turned(15.0), float(k)))
+    assert outcome == "stopped" and "pivot" not in short.reason
