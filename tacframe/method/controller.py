@@ -26,7 +26,8 @@ from tacframe.geometry import matrix_from_rotvec, norm, rotvec_from_matrix, rpy_
 from tacframe.interfaces import ArmPose, GripperState, TactileFrame
 from tacframe.method import actions
 from tacframe.method.features import Features, hand_features, sensor_features
-from tacframe.method.loss import loss, off_axis, push_across_lever, renormalise, toward
+from tacframe.method.loss import (loss, never_with, off_axis, push_across_lever, renormalise,
+                                  toward)
 from tacframe.method.optimiser import NOMINAL, PROBE, RETURN, FiniteDifferenceOptimiser, Plan
 
 _ZERO3 = np.zeros(3)
@@ -120,9 +121,14 @@ class Controller:
             # at the first cycle, once the arm has said where the pivot axis is in the world.
             self.about_pivot = bool(phase["n_coor_about_pivot_axis"])
             q0 = np.zeros(1) if self.about_pivot else np.radians(phase["n_coor_initial_deg"])
+            # Never with the turn (n_coor_never_with_turn): the one rate about the pivot axis
+            # keeps the sign against the target's, or zero.
+            self._with_turn_sense = (self.direction if self.about_pivot
+                                     and phase["n_coor_never_with_turn"] else 0.0)
             self.opt = FiniteDifferenceOptimiser(
                 q0, eps, lr, phase["probe_interval_cycles"], phase["probe_cycles"],
-                lambda q: actions.clip_angles(q, self.coor_limit_rad),
+                lambda q: actions.clip_angles(never_with(q, self._with_turn_sense),
+                                              self.coor_limit_rad),
                 max_step=math.inf if step is None else math.radians(step))
         self.force_n = actions.clamp_force(phase["grip_force_n"] if grip_force_n is None
                                            else grip_force_n, self.force_range_n)

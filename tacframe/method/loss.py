@@ -78,6 +78,14 @@ def toward(q: np.ndarray, l: np.ndarray) -> np.ndarray:
     return q - k * l if k < 0.0 else q
 
 
+def never_with(q: np.ndarray, sense: float) -> np.ndarray:
+    """The coordinating rotation's rate about the pivot axis (q, one component) without any part
+    in the target's ``sense`` (+1 or -1; 0 leaves q as it is): the in-hand turn is the object's
+    turn less the hand's, so a hand turning in the target's sense takes back what the object
+    turns in it (``n_coor_never_with_turn``)."""
+    return np.where(q * sense > 0.0, 0.0, q)
+
+
 def renormalise(q: np.ndarray, fallback: np.ndarray) -> np.ndarray:
     """n_task is a unit direction: renormalise after the step (METHOD.md)."""
     size = norm(q)

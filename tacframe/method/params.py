@@ -120,6 +120,14 @@ TASK_PARAMS: tuple[Param, ...] = (
           "about the pivot axis only (in the world, R_GH a_H), at one rate the online "
           "optimisation adjusts with two probes per gradient, starting from n_coor_initial_deg's "
           "part about that axis; false turns it about the world's three axes, as the paper does"),
+    # tacframe's deviation from the paper (docs/results.md, "The hand that turned with the
+    # object"): the target is the object's orientation in the hand, and a hand turning in the
+    # target's sense takes back the in-hand turn it makes; the loss falls as it does so, since
+    # the pads then shear less.
+    Param("n_coor_never_with_turn", bool, True, "air, with n_coor_about_pivot_axis: the "
+          "coordinating rotation's rate about the pivot axis never turns the hand in the "
+          "target's sense (the optimisation's updates are clipped at zero there; the probes "
+          "still perturb it both ways); false lets the optimisation take it either way"),
     Param("probe_interval_cycles", int, 15, "nominal cycles between two gradient estimates",
           min=1),
     Param("probe_cycles", int, 2, "cycles each probe lasts", min=1),

@@ -110,12 +110,15 @@ def test_air_NOA_rotates_by_the_initial_n_coor():
 def test_air_NOA_about_the_pivot_axis_keeps_the_initial_n_coor_part_about_it():
     """tacframe's default: the hand turns about the pivot axis (the hand's y, the world's y
     here) only, at the rate of n_coor_initial_deg's part about it; the parts about the world's z
-    and x (θ1, θ3) are dropped, and NOA keeps that rate."""
-    ctrl, c = run("air", "NOA", n_coor_initial_deg=[0.4, 0.3, -0.2])
+    and x (θ1, θ3) are dropped, and NOA keeps that rate (against the target's sense: one in it
+    starts at zero, ``n_coor_never_with_turn``)."""
+    ctrl, c = run("air", "NOA", n_coor_initial_deg=[0.4, -0.3, -0.2])
     assert not probes(c) and ctrl.opt.updates == 0
     rpy = np.degrees(parts(c, "rotation_rpy_rad"))
     assert np.allclose(rpy[:, [0, 2]], 0.0, atol=1e-12)
-    assert np.allclose(rpy[:, 1], 0.3, atol=2e-3)       # the rotation vector's y, to first order
+    assert np.allclose(rpy[:, 1], -0.3, atol=2e-3)      # the rotation vector's y, to first order
+    ctrl, c = run("air", "NOA", n_coor_initial_deg=[0.4, 0.3, -0.2])
+    assert not moved(parts(c, "rotation_rpy_rad"))
     ctrl, c = run("air", "NOA", n_coor_initial_deg=[0.5, 0.0, 0.0])
     assert not moved(parts(c, "rotation_rpy_rad"))
 

@@ -249,3 +249,32 @@ def test_n_coor_turns_the_hand_about_the_pivot_axis_only_when_asked(about_pivot)
         assert off < 1e-12 and probes == {(0, 1), (0, -1)}
     else:
         assert off > 1e-3 and len(probes) == 6
+
+
+@pytest.mark.parametrize("target_deg", [20.0, -20.0])
+@pytest.mark.parametrize("never_with", [True, False])
+def test_the_hand_never_turns_with_the_target_when_asked(never_with, target_deg):
+    """In the air, about the pivot axis: the rate s of the coordinating rotation never turns the
+    hand in the target's sense with ``n_coor_never_with_turn`` (a start in that sense begins at
+    zero, and no update crosses it); with the option off the start and the updates go either
+    way. The probes perturb s both ways regardless."""
+    sense = 1.0 if target_deg > 0 else -1.0
+    ph = phase(scenario="air", target_deg=target_deg, n_coor_initial_deg=[0.0, sense * 1.0, 0.0],
+               n_coor_never_with_turn=never_with)
+    ctrl = Controller(ph, 1 / 30, [R_LEFT, R_RIGHT], (0.5, 20.0), 3.0, 0.05)
+    rng = np.random.default_rng(4)
+    grip, arm = obs_parts()
+    rates, probes = [], set()
+    for k in range(400):
+        sh, tw = rng.normal(0, 0.15, 2), rng.normal(0, 0.01)
+        frames = [frame(shear_mm=sh, twist_rad=tw, patch_radius_mm=7, index=k),
+                  frame(shear_mm=-sh, twist_rad=-tw, patch_radius_mm=7, index=k)]
+        c = ctrl.step(Observation(k / 30, frames, grip, arm))
+        rates.append(sense * float(ctrl.opt.q[0]))
+        if c.plan == PROBE:
+            probes.add(c.parts["probe"])
+    assert ctrl.opt.updates >= 3 and probes == {(0, 1), (0, -1)}
+    if never_with:
+        assert rates[0] == 0.0 and max(rates) <= 0.0 and min(rates) < 0.0
+    else:
+        assert rates[0] == pytest.approx(math.radians(1.0))

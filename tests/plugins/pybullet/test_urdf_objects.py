@@ -338,12 +338,12 @@ def test_a_dropped_object_is_reported_as_dropped(tmp_path, slippery):
 
 @pytest.mark.slow
 def test_success_is_held_at_the_target_or_reported_as_not_held(tmp_path):
-    code, res, _ = _run(tmp_path, "air", "world.object=glue_bottle")
+    code, res, _ = _run(tmp_path, "air", "world.object=stapler")
     assert code == 0 and res["held"] is True and res["phases"][0]["held"] is True
     assert res["phases"][0]["hold_max_error_deg"] < 5.0
     assert res["phases"][0]["hold_max_rate_deg_s"] < 5.0
-    # Held at the grip's minimum after the stop, the bottle keeps turning past the window.
-    code, res, _ = _run(tmp_path, "air", "world.object=glue_bottle", "task.hold_force_n=0.5")
+    # Held at the grip's minimum after the stop, the stapler keeps turning out of the window.
+    code, res, _ = _run(tmp_path, "air", "world.object=stapler", "task.hold_force_n=0.5")
     assert code == 0 and res["outcome"] == "success" and res["held"] is False
     assert "left the target" in res["phases"][0]["held_reason"] or \
         "still turning" in res["phases"][0]["held_reason"]
