@@ -7,7 +7,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
-from tacframe.sim.grasp import MAP_PITCH_M, check, choose, table_point_K
+from tacframe.sim.grasp import MAP_PITCH_M, check, choose, feasible, table_point_K
 from tacframe.sim.hand import PAD_FRICTION, PAD_HALF_M
 from tacframe_mujoco import scene
 
@@ -52,7 +52,8 @@ def plan_in_world(world, hand_pos: np.ndarray, R_GH: np.ndarray,
     chosen = choose(xs, zs, y_plus, y_minus, hit, world.grasp_x_m(g.size_m[0]), R_GH.T @ R_GK,
                     PAD_HALF_M[0], world.p["max_opening_mm"] / 1000.0,
                     PAD_FRICTION * world.object_friction,
-                    table_point_K(points_K, R_GK) if world.scenario == "contact" else None)
+                    table_point_K(points_K, R_GK) if world.scenario == "contact" else None,
+                    feasible(world, points_K, R_GK, R_GH, g.mass_kg, world.object_friction))
     world.grasp_plan = chosen
     check(world, chosen, points_K, R_GK, R_GH, g.mass_kg, world.object_friction)
     return chosen.centre_K, chosen.width_m

@@ -52,6 +52,15 @@ CLEARANCE_M = 0.002        # the opening must exceed the section by this
 # 10 N), so a thinner section leaves the drives at their travel ends, pressing on nothing.
 THINNEST_SECTION_M = 2.0 * (PAD_TRAVEL_END_M + 0.0005)
 RAYS_AGREE = 0.95          # the share of collision points the ray map must cover
+# The pivot axis. The object turns about the line between the pads' contacts, not about the
+# closing axis; a line tilted by α off it turns the object about the other axes by about θ sin α
+# as it turns θ, an error no pivot can take back. Loaded by a push or by gravity, the object
+# rocks onto the face points near each pad's outermost one, so the line is taken between the
+# centroids of the face points within BEARING_DEPTH_M of each pad's outermost, and in contact a
+# section is preferred whose line lies within MAX_AXIS_TILT_DEG of the closing axis
+# (docs/simulation.md).
+BEARING_DEPTH_M = 0.002
+MAX_AXIS_TILT_DEG = 2.0
 
 
 @dataclass
@@ -65,6 +74,7 @@ class GraspPlan:
     pinch_deg: float = 0.0      # the pinch's angle to the faces' normals (pinch_angle_deg)
     antipodal: bool = True      # pinch_deg within the friction cone
     too_thin: bool = False      # sections fit the opening, but none is THINNEST_SECTION_M thick
+    axis_tilt_deg: float = 0.0  # the pivot axis off the closing axis (axis_tilt_deg())
 
 
 def rays_agree(xs, zs, hit: np.ndarray, points_K: np.ndarray) -> float:
@@ -119,9 +129,19 @@ def pinch_angle_deg(points_plus: np.ndarray, normals_plus: np.ndarray,
     return float(np.degrees(np.arccos(np.clip(worst.max(), -1.0, 1.0))))
 
 
+def axis_tilt_deg(X, Z, y_plus, y_minus, touching, top: float, bottom: float) -> float:
+    """The angle between the closing axis and the line the object pivots about: from the centroid
+    of the face points within BEARING_DEPTH_M of the -y pad's outermost one (``bottom``) to the
+    centroid of those within it of the +y pad's (``top``), in degrees."""
+    bear_p = touching & (y_plus >= top - BEARING_DEPTH_M)
+    bear_m = touching & (y_minus <= bottom + BEARING_DEPTH_M)
+    across = math.hypot(X[bear_p].mean() - X[bear_m].mean(), Z[bear_p].mean() - Z[bear_m].mean())
+    return math.degrees(math.atan2(across, top - bottom))
+
+
 def choose(xs, zs, y_plus, y_minus, hit, x_request_m: float, R_HK: np.ndarray,
            pad_half_m: float, max_opening_m: float, friction: float,
-           table_K: np.ndarray | None = None) -> GraspPlan:
+           table_K: np.ndarray | None = None, accept=None) -> GraspPlan:
     """The grasp centre nearest to ``x_request_m`` along the long axis that the pads can hold,
     from the face map (``y_plus``, ``y_minus``: the faces seen from +y and -y, NaN where
     ``hit`` is False, on the grid ``xs`` x ``zs`` of K's x-z plane). ``R_HK``: K's orientation
@@ -130,7 +150,12 @@ def choose(xs, zs, y_plus, y_minus, hit, x_request_m: float, R_HK: np.ndarray,
     contact): the point the object rests on (:func:`table_point_K`); the section must also put
     it where the table's push turns the object toward the target, farther than r + s / μ
     (:func:`table_lever_m`), or the nearest antipodal section is returned for the check to
-    refuse."""
+    refuse. In contact, of those sections that ``accept`` passes (the feasibility check,
+    :func:`feasible`; None passes all), the nearest whose pivot axis lies within
+    MAX_AXIS_TILT_DEG of the closing axis is taken; if none does, the least tilted; if it
+    passes none, the nearest, for the check to refuse. In the air the section also sets
+    gravity's lever, the turn's drive, and the nearest holdable section is taken
+    (docs/results.md, "The section chosen for its pivot axis")."""
     X, Z = np.meshgrid(xs, zs, indexing="ij")
     normals_plus, normals_minus = face_normals_K(y_plus, 1.0), face_normals_K(y_minus, -1.0)
     cone_deg = math.degrees(math.atan(friction))
@@ -141,6 +166,8 @@ def choose(xs, zs, y_plus, y_minus, hit, x_request_m: float, R_HK: np.ndarray,
     order = sorted(columns, key=lambda i: (abs(xs[i] - x_request_m), xs[i]))
     fallback = None
     short = None                                  # antipodal, but the table's lever too short
+    tilted = None                                 # holdable, the least tilted pivot axis
+    holdable = None                               # the nearest holdable, for the check
     squeezed = None
     thin = None                                   # the thickest section too thin to squeeze
     for i in order:
@@ -173,9 +200,21 @@ def choose(xs, zs, y_plus, y_minus, hit, x_request_m: float, R_HK: np.ndarray,
                 np.stack([X[on_minus], y_minus[on_minus], Z[on_minus]], axis=1),
                 normals_minus[on_minus])
             if candidate.pinch_deg <= cone_deg:
-                if table_K is None or (table_lever_m(R_HK, table_K, candidate.centre_K)
-                                       > radius + PAD_SPIN_M / PAD_FRICTION):
+                candidate.axis_tilt_deg = axis_tilt_deg(X, Z, y_plus, y_minus, touching, top,
+                                                        bottom)
+                if table_K is None:
                     return candidate
+                if (table_lever_m(R_HK, table_K, candidate.centre_K)
+                        > radius + PAD_SPIN_M / PAD_FRICTION):
+                    if holdable is None:
+                        holdable = candidate
+                    if accept is not None and not accept(candidate):
+                        continue
+                    if candidate.axis_tilt_deg <= MAX_AXIS_TILT_DEG:
+                        return candidate
+                    if tilted is None or candidate.axis_tilt_deg < tilted.axis_tilt_deg:
+                        tilted = candidate
+                    continue
                 if short is None:
                     short = candidate
                 continue
@@ -184,6 +223,10 @@ def choose(xs, zs, y_plus, y_minus, hit, x_request_m: float, R_HK: np.ndarray,
                 squeezed = candidate
         if fallback is None:
             fallback = candidate
+    if tilted is not None:
+        return tilted                            # holdable, but its pivot axis tilts
+    if holdable is not None:
+        return holdable                          # holdable, the check refuses it
     if short is not None:
         return short                             # antipodal, the check refuses its lever
     if squeezed is not None:
@@ -309,6 +352,35 @@ def explain(plan_: GraspPlan, *, mass_kg: float, friction: float, spin_m: float,
     return None
 
 
+def _assess(world, plan_: GraspPlan, points_K: np.ndarray, R_GK: np.ndarray,
+            R_GH: np.ndarray, mass_kg: float, object_friction: float):
+    """The check's findings for one section: why a pivot cannot turn the object from it (or
+    None), its levers and the physics an explanation needs (:func:`check`)."""
+    r = R_GK @ plan_.centre_K
+    lever = abs(float(np.cross(-r, [0.0, 0.0, -1.0]) @ R_GH[:, 1]))
+    low = table_point_K(points_K, R_GK)
+    to_low = R_GK @ (low - plan_.centre_K)
+    table_lever = table_lever_m(R_GH.T @ R_GK, low, plan_.centre_K)
+    levers = {"gravity": lever, "table_x": -table_lever, "table_depth": float(-to_low[2]),
+              "table_offset": to_low.tolist()}
+    friction = PAD_FRICTION * object_friction
+    physics = {"mass_kg": mass_kg, "friction": friction,
+               "spin_m": PAD_SPIN_M * friction / PAD_FRICTION}
+    why = refusal(plan_, mass_kg=mass_kg, friction=friction,
+                  force_range_n=world.force_range_n, lever_m=lever, table_lever_m=table_lever,
+                  spin_m=physics["spin_m"], scenario=world.scenario,
+                  max_opening_m=world.p["max_opening_mm"] / 1000.0)
+    return why, levers, physics
+
+
+def feasible(world, points_K: np.ndarray, R_GK: np.ndarray, R_GH: np.ndarray, mass_kg: float,
+             object_friction: float):
+    """Whether the check would pass a section: :func:`choose`'s ``accept``, so that a section
+    taken for its pivot axis is never one the check refuses."""
+    return lambda plan_: _assess(world, plan_, points_K, R_GK, R_GH, mass_kg,
+                                 object_friction)[0] is None
+
+
 def check(world, chosen: GraspPlan, points_K: np.ndarray, R_GK: np.ndarray, R_GH: np.ndarray,
           mass_kg: float, object_friction: float) -> None:
     """Refuse (ObjectRefused, naming world.object) an object a pivot cannot turn from this
@@ -317,20 +389,7 @@ def check(world, chosen: GraspPlan, points_K: np.ndarray, R_GK: np.ndarray, R_GH
     levers are kept as ``world.grasp_levers_m`` (gravity; table_x and table_depth, the lowest
     point's offset along the hand's x and depth below the grasp centre; table_offset, that
     offset in the world), for diagnostics and the contact's first push (PlansGrasp)."""
-    r = R_GK @ chosen.centre_K
-    lever = abs(float(np.cross(-r, [0.0, 0.0, -1.0]) @ R_GH[:, 1]))
-    low = table_point_K(points_K, R_GK)
-    to_low = R_GK @ (low - chosen.centre_K)
-    table_lever = table_lever_m(R_GH.T @ R_GK, low, chosen.centre_K)
-    table_x = -table_lever
-    world.grasp_levers_m = {"gravity": lever, "table_x": table_x, "table_depth": float(-to_low[2]),
-                            "table_offset": to_low.tolist()}
-    friction = PAD_FRICTION * object_friction
-    world.grasp_physics = {"mass_kg": mass_kg, "friction": friction,
-                           "spin_m": PAD_SPIN_M * friction / PAD_FRICTION}
-    why = refusal(chosen, mass_kg=mass_kg, friction=friction,
-                  force_range_n=world.force_range_n, lever_m=lever, table_lever_m=table_lever,
-                  spin_m=PAD_SPIN_M * friction / PAD_FRICTION, scenario=world.scenario,
-                  max_opening_m=world.p["max_opening_mm"] / 1000.0)
+    why, world.grasp_levers_m, world.grasp_physics = _assess(world, chosen, points_K, R_GK, R_GH,
+                                                             mass_kg, object_friction)
     if why:
         raise ObjectRefused(f"{world.p['object']}: refused, {why}", key="world.object")

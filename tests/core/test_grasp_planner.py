@@ -5,8 +5,9 @@ import math
 import numpy as np
 import pytest
 
-from tacframe.sim.grasp import (MAP_PITCH_M, GraspPlan, choose, explain, face_normals_K,
-                                 pinch_angle_deg, refusal, table_lever_m)
+from tacframe.sim.grasp import (BEARING_DEPTH_M, MAP_PITCH_M, MAX_AXIS_TILT_DEG, GraspPlan,
+                                 choose, explain, face_normals_K, pinch_angle_deg, refusal,
+                                 table_lever_m)
 from tacframe.sim.hand import PAD_FRICTION, PAD_SPIN_M
 
 PAD_HALF_M = 0.012
@@ -69,9 +70,59 @@ def test_a_pad_rim_on_a_steep_face_moves_the_grasp_to_where_the_faces_are_parall
     plan = _choose(m, friction=0.5)
     assert plan.antipodal and plan.pinch_deg <= math.degrees(math.atan(0.5))
     assert plan.centre_K[0] <= -PAD_HALF_M + MAP_PITCH_M + 1e-9
-    # With μ = 1 the cone's half-angle is 45°: the requested section holds.
+    # With μ = 1 the cone's half-angle is 45°: the requested section holds. There the +y pad
+    # bears on the slope's top, at its rim, about 10 mm along x from where the -y pad bears on
+    # the flat, and the pivot axis tilts 20°: in the air the section stands (it sets gravity's
+    # lever), in contact the grasp moves toward the flat, until the slope under the pad rises
+    # less than BEARING_DEPTH_M above it and the flat bears too (within a cell of the map).
     plan = _choose(m, friction=1.0)
     assert plan.antipodal and plan.centre_K[0] == pytest.approx(0.0, abs=1e-9)
+    assert plan.axis_tilt_deg > 10.0
+    plan = _choose(m, friction=1.0, table_K=TABLE_K)
+    assert plan.antipodal and plan.axis_tilt_deg <= MAX_AXIS_TILT_DEG
+    rise_m = (plan.centre_K[0] + PAD_HALF_M - MAP_PITCH_M) * math.tan(math.radians(30))
+    assert plan.centre_K[0] < 0.0 and rise_m <= BEARING_DEPTH_M
+
+
+# In contact, a point the object rests on far along -x: every section's table lever is long.
+TABLE_K = np.array([-0.2, 0.0, -0.05])
+
+
+def _ridges(z_minus_fn):
+    """Two rounded ridges, 20 mm apart: the +y face's along z = 0, the -y face's along
+    z = ``z_minus_fn``(x); each falls 2 mm (BEARING_DEPTH_M) 10 mm either side of its crest."""
+    return _map(lambda X, Z: 0.01 - 20.0 * Z ** 2,
+                lambda X, Z: -0.01 + 20.0 * (Z - z_minus_fn(X)) ** 2)
+
+
+def test_the_grasp_moves_to_where_the_pivot_axis_lies_along_the_closing_axis():
+    """The -y ridge runs diagonally (z = 0.3 x): asked for x = 30 mm, the pads would bear 9 mm
+    apart in z across a 20 mm section, and the object would turn about a line tilted 15° or more
+    off the closing axis. In contact the planner moves along the long axis to where the ridges
+    cross; in the air it keeps the section asked for, which sets gravity's lever."""
+    m = _ridges(lambda X: 0.3 * X)
+    plan = _choose(m, friction=1.0, x_request_m=0.03, table_K=TABLE_K)
+    assert plan.fits and plan.antipodal and plan.axis_tilt_deg <= MAX_AXIS_TILT_DEG
+    assert abs(plan.centre_K[0]) < 0.005 and plan.moved_m > 0.025
+    air = _choose(m, friction=1.0, x_request_m=0.03)
+    assert air.centre_K[0] == pytest.approx(0.03, abs=1e-9) and air.axis_tilt_deg > 10.0
+    # Where the ridges lie opposite along the whole object, the grasp stays where asked.
+    straight = _choose(_ridges(lambda X: 0.0 * X), friction=1.0, x_request_m=0.03,
+                       table_K=TABLE_K)
+    assert straight.centre_K[0] == pytest.approx(0.03, abs=1e-9)
+    assert straight.axis_tilt_deg == pytest.approx(0.0, abs=1e-6)
+
+
+def test_with_no_section_on_the_axis_the_least_tilted_is_attempted():
+    """The ridges 8 mm apart in z all along: every section tilts the axis, by about the same;
+    the planner returns a holdable section, and the check passes it (nothing is refused for
+    a tilt)."""
+    plan = _choose(_ridges(lambda X: 0.008 + 0.0 * X), friction=1.0, x_request_m=0.03,
+                   table_K=TABLE_K)
+    assert plan.fits and plan.antipodal and plan.axis_tilt_deg > MAX_AXIS_TILT_DEG
+    assert refusal(plan, mass_kg=0.1, friction=1.0, force_range_n=(0.5, 20.0), lever_m=0.03,
+                   table_lever_m=0.2, spin_m=0.0015, scenario="contact",
+                   max_opening_m=OPENING_M) is None
 
 
 def test_faces_steeper_than_the_friction_cone_everywhere_are_refused_with_the_physics():
@@ -165,3 +216,39 @@ def test_in_contact_the_section_puts_the_table_where_its_push_turns_the_object_t
                   table_lever_m=0.001, spin_m=PAD_SPIN_M, scenario="contact",
                   max_opening_m=OPENING_M)
     assert why.startswith("a lever too short")
+
+
+def test_a_section_taken_for_its_axis_is_one_the_check_passes():
+    """In contact, ``accept`` (the feasibility check, ``feasible``) vets each holdable section:
+    the nearest it passes is taken, and where it passes none, the nearest holdable one is
+    returned for the check to refuse, as without it."""
+    m = _ridges(lambda X: 0.0 * X)
+    plan = _choose(m, friction=1.0, x_request_m=0.03, table_K=TABLE_K)
+    assert plan.centre_K[0] == pytest.approx(0.03, abs=1e-9)
+    passed = choose(*m, 0.03, np.eye(3), PAD_HALF_M, OPENING_M, 1.0, TABLE_K,
+                    lambda c: c.centre_K[0] <= 0.01 + 1e-9)
+    assert passed.centre_K[0] == pytest.approx(0.01, abs=1e-9)
+    assert passed.axis_tilt_deg <= MAX_AXIS_TILT_DEG
+    none = choose(*m, 0.03, np.eye(3), PAD_HALF_M, OPENING_M, 1.0, TABLE_K, lambda c: False)
+    assert none.centre_K[0] == pytest.approx(0.03, abs=1e-9)
+
+
+def test_feasible_is_the_checks_verdict():
+    """``feasible`` passes a section exactly when ``check`` would not refuse it."""
+    from types import SimpleNamespace
+
+    from tacframe.errors import ObjectRefused
+    from tacframe.sim.grasp import check, feasible
+    plan = _choose(_ridges(lambda X: 0.0 * X), friction=1.0, x_request_m=-0.03)
+    points_K = np.array([[0.06, 0.0, 0.0], [-0.06, 0.0, 0.0], [0.0, 0.0, -0.02]])
+    for mass_kg, passes in ((0.05, True), (5.0, False)):           # 5 kg: too heavy
+        world = SimpleNamespace(force_range_n=(0.5, 20.0), scenario="air",
+                                p={"max_opening_mm": 110.0, "object": "blob.urdf"})
+        ok = feasible(world, points_K, np.eye(3), np.eye(3), mass_kg, 1.0)(plan)
+        assert ok is passes
+        if passes:
+            check(world, plan, points_K, np.eye(3), np.eye(3), mass_kg, 1.0)
+        else:
+            with pytest.raises(ObjectRefused, match="too heavy"):
+                check(world, plan, points_K, np.eye(3), np.eye(3), mass_kg, 1.0)
+        assert world.grasp_levers_m["gravity"] == pytest.approx(0.03, abs=MAP_PITCH_M)

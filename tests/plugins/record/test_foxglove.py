@@ -67,7 +67,9 @@ def test_the_transforms_place_the_hand_the_pads_and_the_object(recording):
 
 def test_the_marker_cloud_has_every_marker_and_the_log_the_outcome(recording):
     _, by_topic, _ = recording
-    schema, _, message = by_topic["/markers/tactile.left"][-1]
+    # The first cycle's frame, where the grasp has barely sheared the gel: the markers lie on
+    # their grid.
+    schema, _, message = by_topic["/markers/tactile.left"][0]
     cloud = _decoder(schema.data, schema.name).FromString(message.data)
     assert cloud.frame_id == "tactile.left" and len(cloud.data) == 400 * cloud.point_stride
     xyz = np.frombuffer(cloud.data, dtype=[("x", "<f4"), ("y", "<f4"), ("z", "<f4"),
