@@ -13,7 +13,9 @@ within the friction cone (half-angle atan μ) about both faces' normals there
 than that, at its rim, pushes the object sideways harder than friction holds it, and the grip
 squeezes it out. The requested centre lies on the long axis at the requested offset from the
 composite centre of mass, at the middle of the material there; if it is not good, the nearest
-good one along the long axis is taken (and how far it moved is reported).
+good one along the long axis is taken (and how far it moved is reported). In contact, of the
+good ones the feasibility check passes, the nearest whose pivot axis (:func:`axis_tilt_deg`)
+lies within MAX_AXIS_TILT_DEG of the closing axis is taken.
 
 Feasibility:
 
