@@ -13,9 +13,11 @@ within the friction cone (half-angle atan μ) about both faces' normals there
 than that, at its rim, pushes the object sideways harder than friction holds it, and the grip
 squeezes it out. The requested centre lies on the long axis at the requested offset from the
 composite centre of mass, at the middle of the material there; if it is not good, the nearest
-good one along the long axis is taken (and how far it moved is reported). In contact, of the
-good ones the feasibility check passes, the nearest whose pivot axis (:func:`axis_tilt_deg`)
-lies within MAX_AXIS_TILT_DEG of the closing axis is taken.
+good one along the long axis is taken (and how far it moved is reported). Of the good ones the
+feasibility check passes, the nearest whose pivot axis (:func:`axis_tilt_deg`) lies within
+MAX_AXIS_TILT_DEG of the closing axis is taken, the centre moving across the long axis by up to
+SECTION_SHIFT_M and, in contact, along it; in the air, where the place along the long axis sets
+gravity's lever, only across it, from the nearest holdable section, which it keeps otherwise.
 
 Feasibility:
 
@@ -58,11 +60,13 @@ RAYS_AGREE = 0.95          # the share of collision points the ray map must cove
 # closing axis; a line tilted by α off it turns the object about the other axes by about θ sin α
 # as it turns θ, an error no pivot can take back. Loaded by a push or by gravity, the object
 # rocks onto the face points near each pad's outermost one, so the line is taken between the
-# centroids of the face points within BEARING_DEPTH_M of each pad's outermost, and in contact a
-# section is preferred whose line lies within MAX_AXIS_TILT_DEG of the closing axis
-# (docs/simulation.md).
+# centroids of the face points within BEARING_DEPTH_M of each pad's outermost, and a section is
+# preferred whose line lies within MAX_AXIS_TILT_DEG of the closing axis (docs/simulation.md).
+# To find one, the centre may move across the long axis (along K's z) by up to a pad's
+# half-width from the middle of the material.
 BEARING_DEPTH_M = 0.002
-MAX_AXIS_TILT_DEG = 2.0
+MAX_AXIS_TILT_DEG = 1.0
+SECTION_SHIFT_M = 0.012
 
 
 @dataclass
@@ -141,10 +145,24 @@ def axis_tilt_deg(X, Z, y_plus, y_minus, touching, top: float, bottom: float) ->
     return math.degrees(math.atan2(across, top - bottom))
 
 
+def _centres(xs, zs, hit, x_request_m: float, shift_m: float):
+    """The candidate grasp centres, nearest first: by the distance along the long axis from
+    ``x_request_m``, then by the distance across it, up to ``shift_m``, from the middle of the
+    material in that column. Each as (column of ``xs``, that middle's z, the shift across; m),
+    the middle itself first."""
+    steps = int(round(shift_m / MAP_PITCH_M))
+    across = sorted(range(-steps, steps + 1), key=lambda k: (abs(k), k))
+    for i in sorted(np.flatnonzero(hit.any(axis=1)), key=lambda i: (abs(xs[i] - x_request_m),
+                                                                     xs[i])):
+        middle = float(np.mean(zs[hit[i]][[0, -1]]))
+        for k in across:
+            yield i, middle, k * MAP_PITCH_M
+
+
 def choose(xs, zs, y_plus, y_minus, hit, x_request_m: float, R_HK: np.ndarray,
            pad_half_m: float, max_opening_m: float, friction: float,
            table_K: np.ndarray | None = None, accept=None) -> GraspPlan:
-    """The grasp centre nearest to ``x_request_m`` along the long axis that the pads can hold,
+    """The grasp centre near ``x_request_m`` along the long axis that the pads can hold,
     from the face map (``y_plus``, ``y_minus``: the faces seen from +y and -y, NaN where
     ``hit`` is False, on the grid ``xs`` x ``zs`` of K's x-z plane). ``R_HK``: K's orientation
     in the hand, so that the pad's square (the hand's x-z) is tested as the pad lies on it;
@@ -152,34 +170,42 @@ def choose(xs, zs, y_plus, y_minus, hit, x_request_m: float, R_HK: np.ndarray,
     contact): the point the object rests on (:func:`table_point_K`); the section must also put
     it where the table's push turns the object toward the target, farther than r + s / μ
     (:func:`table_lever_m`), or the nearest antipodal section is returned for the check to
-    refuse. In contact, of those sections that ``accept`` passes (the feasibility check,
+    refuse. Of the holdable sections that ``accept`` passes (the feasibility check,
     :func:`feasible`; None passes all), the nearest whose pivot axis lies within
-    MAX_AXIS_TILT_DEG of the closing axis is taken; if none does, the least tilted; if it
-    passes none, the nearest, for the check to refuse. In the air the section also sets
-    gravity's lever, the turn's drive, and the nearest holdable section is taken
-    (docs/results.md, "The section chosen for its pivot axis")."""
+    MAX_AXIS_TILT_DEG of the closing axis is taken, the centre moving across the long axis (K's
+    z) by up to SECTION_SHIFT_M from the middle of the material (:func:`_centres`) and, in
+    contact, along it; in the air, where the place along the long axis sets gravity's lever (the
+    turn's drive), only across it, from the middle of the nearest holdable place. If none lies
+    within it, contact takes the least tilted and the air that middle; if ``accept`` passes
+    none, the nearest holdable is returned, for the check to refuse (docs/results.md, "The
+    section chosen for its pivot axis")."""
     X, Z = np.meshgrid(xs, zs, indexing="ij")
     normals_plus, normals_minus = face_normals_K(y_plus, 1.0), face_normals_K(y_minus, -1.0)
     cone_deg = math.degrees(math.atan(friction))
     best_width = math.inf
-    columns = np.flatnonzero(hit.any(axis=1))
-    if not len(columns):
+    if not hit.any():
         return GraspPlan(np.array([x_request_m, 0.0, 0.0]), math.inf, 0.0, 0.0, 0.0, False)
-    order = sorted(columns, key=lambda i: (abs(xs[i] - x_request_m), xs[i]))
     fallback = None
     short = None                                  # antipodal, but the table's lever too short
     tilted = None                                 # holdable, the least tilted pivot axis
     holdable = None                               # the nearest holdable, for the check
     squeezed = None
     thin = None                                   # the thickest section too thin to squeeze
-    for i in order:
-        zc = float(np.mean(zs[hit[i]][[0, -1]]))          # the middle of the material there
+    column = None                                 # the holdable section's, along the long axis
+    for i, middle, shift in _centres(xs, zs, hit, x_request_m, SECTION_SHIFT_M):
+        if table_K is None and shift and holdable is None:
+            continue                      # the air moves across only where the middle holds
+        zc = middle + shift
         dx, dz = X - xs[i], Z - zc
         u = R_HK[0, 0] * dx + R_HK[0, 2] * dz              # in the pad's axes (hand x, z)
         v = R_HK[2, 0] * dx + R_HK[2, 2] * dz
         under = (np.abs(u) <= pad_half_m) & (np.abs(v) <= pad_half_m)
         touching = under & hit
-        coverage = touching.sum() / max(under.sum(), 1)
+        if not shift:
+            mapped = under.sum()          # the map's cells under the pad on the material's middle
+        # The share of the mapped area under the pad; a pad moved across is measured against
+        # at least the middle's, so that moving off the map's edge does not raise its share.
+        coverage = touching.sum() / max(under.sum(), mapped, 1)
         if not touching.any():
             continue
         top, bottom = float(np.nanmax(y_plus[touching])), float(np.nanmin(y_minus[touching]))
@@ -204,17 +230,18 @@ def choose(xs, zs, y_plus, y_minus, hit, x_request_m: float, R_HK: np.ndarray,
             if candidate.pinch_deg <= cone_deg:
                 candidate.axis_tilt_deg = axis_tilt_deg(X, Z, y_plus, y_minus, touching, top,
                                                         bottom)
-                if table_K is None:
-                    return candidate
-                if (table_lever_m(R_HK, table_K, candidate.centre_K)
-                        > radius + PAD_SPIN_M / PAD_FRICTION):
+                if table_K is None and holdable is not None and i != column:
+                    break                         # the air keeps the nearest column's lever
+                if table_K is None or (table_lever_m(R_HK, table_K, candidate.centre_K)
+                                       > radius + PAD_SPIN_M / PAD_FRICTION):
                     if holdable is None:
-                        holdable = candidate
+                        holdable, column = candidate, i
                     if accept is not None and not accept(candidate):
                         continue
                     if candidate.axis_tilt_deg <= MAX_AXIS_TILT_DEG:
                         return candidate
-                    if tilted is None or candidate.axis_tilt_deg < tilted.axis_tilt_deg:
+                    if table_K is not None and (tilted is None or
+                                                candidate.axis_tilt_deg < tilted.axis_tilt_deg):
                         tilted = candidate
                     continue
                 if short is None:

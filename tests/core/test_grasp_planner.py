@@ -5,9 +5,9 @@ import math
 import numpy as np
 import pytest
 
-from tacframe.sim.grasp import (BEARING_DEPTH_M, MAP_PITCH_M, MAX_AXIS_TILT_DEG, GraspPlan,
-                                 choose, explain, face_normals_K, pinch_angle_deg, refusal,
-                                 table_lever_m)
+from tacframe.sim.grasp import (BEARING_DEPTH_M, MAP_PITCH_M, MAX_AXIS_TILT_DEG,
+                                 SECTION_SHIFT_M, GraspPlan, choose, explain, face_normals_K,
+                                 pinch_angle_deg, refusal, table_lever_m)
 from tacframe.sim.hand import PAD_FRICTION, PAD_SPIN_M
 
 PAD_HALF_M = 0.012
@@ -111,6 +111,26 @@ def test_the_grasp_moves_to_where_the_pivot_axis_lies_along_the_closing_axis():
                        table_K=TABLE_K)
     assert straight.centre_K[0] == pytest.approx(0.03, abs=1e-9)
     assert straight.axis_tilt_deg == pytest.approx(0.0, abs=1e-6)
+
+
+def test_the_grasp_moves_across_the_long_axis_off_a_boss():
+    """Both faces carry a ridge along z = 0, but the -y face also a boss 3 mm prouder at
+    z = 15 mm, all along the object. Centred on the material, the -y pad bears on the boss near
+    its rim and the object would turn about a line tilted some 20° off the closing axis; moving
+    along the long axis cannot help. In contact and in the air alike the planner moves the
+    centre across the long axis (within SECTION_SHIFT_M) until the pad clears the boss, and keeps
+    the place asked for along it."""
+    def minus(X, Z):
+        return np.minimum(-0.01 + 20.0 * Z ** 2, -0.013 + 20.0 * (Z - 0.015) ** 2)
+    m = _map(lambda X, Z: 0.01 - 20.0 * Z ** 2, minus)
+    for table_K in (TABLE_K, None):
+        plan = _choose(m, friction=1.0, x_request_m=0.03, table_K=table_K)
+        assert plan.fits and plan.antipodal and plan.axis_tilt_deg <= MAX_AXIS_TILT_DEG
+        assert plan.centre_K[0] == pytest.approx(0.03, abs=1e-9)
+        assert -SECTION_SHIFT_M - 1e-9 <= plan.centre_K[2] < -0.001
+    middle = choose(*m, 0.03, np.eye(3), PAD_HALF_M, OPENING_M, 1.0, None,
+                    lambda c: abs(c.centre_K[2]) < 1e-9)        # only the middle passes
+    assert middle.centre_K[2] == pytest.approx(0.0, abs=1e-9) and middle.axis_tilt_deg > 10.0
 
 
 def test_with_no_section_on_the_axis_the_least_tilted_is_attempted():

@@ -260,16 +260,32 @@ def _run(tmp_path, scenario, *sets):
     (("world.object={DATA}/jenga/jenga.urdf", "world.object_scale=5"), "too wide"),
     (("world.object={DATA}/jenga/jenga.urdf", "world.object_mass_kg=3.0"), "too heavy"),
     (("world.object={DATA}/lego/lego.urdf",), "a lever too short: gravity's torque"),
-    # Pinched at the pads' rims, 53 mm from its centre of mass: 164 N·mm of gravity against
-    # 2 F_max s = 120 N·mm of torsion, so it turns as soon as it is let go.
+    # Pinched at the pads' rims, 53 mm from its centre of mass: 207 N·mm of gravity against
+    # 2 F_max s = 120 N·mm of torsion, so it turns as soon as it is let go; no section across
+    # the long axis holds it either (at 318 g one does: test_the_air_moves_across_...).
     (("world.object={DATA}/duck_vhacd.urdf", "world.object_length_mm=210.56",
-      "world.object_mass_kg=0.318"), "too heavy for its lever"),
+      "world.object_mass_kg=0.4"), "too heavy for its lever"),
 ])
 def test_an_object_outside_a_pivot_is_refused_with_the_physics(tmp_path, sets, why):
     code, res, err = _run(tmp_path, "air", *(s.format(DATA=DATA) for s in sets))
     assert code == 2 and res["outcome"] == "refused", res
     assert why in res["reason"] and "world.object" in res["reason"]
     assert res["held"] is False
+
+
+def test_the_air_moves_across_the_long_axis_to_a_section_the_check_passes(rig):
+    """The duck at 210 mm and 318 g: on the middle of the material the pads meet it at their
+    rims, 53 mm from its centre of mass, where gravity's 164 N·mm exceeds their 120 N·mm of
+    torsion at the grip's maximum. Across the long axis, at the same place along it (gravity's
+    lever), lies a section whose pivot axis is on the closing axis and that the check passes."""
+    from tacframe.sim.grasp import MAX_AXIS_TILT_DEG, SECTION_SHIFT_M
+    w = rig("air", f"world.object={DATA}/duck_vhacd.urdf", "world.object_length_mm=210.56",
+            "world.object_mass_kg=0.318").world
+    plan = w.grasp_plan
+    assert plan.antipodal and plan.axis_tilt_deg <= MAX_AXIS_TILT_DEG
+    assert plan.patch_radius_m * 1000 == pytest.approx(1.5, abs=0.1)   # off the rims' points
+    assert plan.moved_m < 1e-4 and 0.01 < -plan.centre_K[2] <= SECTION_SHIFT_M + 0.005
+    assert w.grasp_levers_m["gravity"] * 1000 == pytest.approx(52.7, abs=0.1)
 
 
 SLIPPERY_GRASP = "world.grasp_offset_fraction=0.08"
