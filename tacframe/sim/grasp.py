@@ -193,8 +193,10 @@ def choose(xs, zs, y_plus, y_minus, hit, x_request_m: float, R_HK: np.ndarray,
     thin = None                                   # the thickest section too thin to squeeze
     column = None                                 # the holdable section's, along the long axis
     for i, middle, shift in _centres(xs, zs, hit, x_request_m, SECTION_SHIFT_M):
+        if table_K is None and holdable is not None and i != column:
+            break                         # the air keeps the nearest holdable place's lever,
         if table_K is None and shift and holdable is None:
-            continue                      # the air moves across only where the middle holds
+            continue                      # and moves across only there
         zc = middle + shift
         dx, dz = X - xs[i], Z - zc
         u = R_HK[0, 0] * dx + R_HK[0, 2] * dz              # in the pad's axes (hand x, z)
@@ -230,8 +232,6 @@ def choose(xs, zs, y_plus, y_minus, hit, x_request_m: float, R_HK: np.ndarray,
             if candidate.pinch_deg <= cone_deg:
                 candidate.axis_tilt_deg = axis_tilt_deg(X, Z, y_plus, y_minus, touching, top,
                                                         bottom)
-                if table_K is None and holdable is not None and i != column:
-                    break                         # the air keeps the nearest column's lever
                 if table_K is None or (table_lever_m(R_HK, table_K, candidate.centre_K)
                                        > radius + PAD_SPIN_M / PAD_FRICTION):
                     if holdable is None:
