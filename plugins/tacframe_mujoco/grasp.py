@@ -1,13 +1,14 @@
 """The grasp planner's MuJoCo half: the face map from ray tests along the closing axis against
 the object's geoms alone (its geom group), from which tacframe.sim.grasp chooses the centre and
-checks feasibility. The object's pieces are convex (urdf_object.py), so a ray meets each piece
+tacframe.sim.feasibility checks it. The object's pieces are convex (urdf_object.py), so a ray meets each piece
 where a pad closing along y meets it."""
 from __future__ import annotations
 
 import mujoco
 import numpy as np
 
-from tacframe.sim.grasp import MAP_PITCH_M, check, choose, feasible, table_point_K
+from tacframe.sim.feasibility import check, feasible
+from tacframe.sim.grasp import MAP_PITCH_M, choose, table_point_K
 from tacframe.sim.hand import PAD_FRICTION, PAD_HALF_M
 from tacframe_mujoco import scene
 

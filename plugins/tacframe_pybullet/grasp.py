@@ -1,5 +1,5 @@
 """The grasp planner's PyBullet half: the face map from ray tests along the closing axis
-(tacframe.sim.grasp chooses the centre and checks feasibility from it).
+(tacframe.sim.grasp chooses the centre, tacframe.sim.feasibility checks it).
 
 PyBullet's ray test misses most of a link whose mesh is a compound of convex pieces (a V-HACD
 decomposition: the teddy's rays hit 51 of 1600 cells its vertices cover); the map is checked
@@ -11,8 +11,8 @@ from __future__ import annotations
 import numpy as np
 import pybullet as pb
 
-from tacframe.sim.grasp import (MAP_PITCH_M, RAYS_AGREE, GraspPlan, check, choose, feasible,
-                                rays_agree, table_point_K)
+from tacframe.sim.feasibility import check, feasible
+from tacframe.sim.grasp import MAP_PITCH_M, RAYS_AGREE, GraspPlan, choose, rays_agree, table_point_K
 
 def _ray_map(client: int, body: int, com_G: np.ndarray, R_GK: np.ndarray, lo_K: np.ndarray,
              hi_K: np.ndarray):
@@ -91,7 +91,7 @@ def plan(client: int, body: int, com_G: np.ndarray, R_GK: np.ndarray, q_GK, poin
     (tacframe.sim.grasp.choose). ``q_GK``: R_GK as PyBullet's quaternion; ``points_K``: the
     collision points in K, which bound the map; ``friction``: μ between pad and object;
     ``table_K``: in contact, the point the object rests on; ``accept``: the feasibility check
-    a section must pass (tacframe.sim.grasp.feasible)."""
+    a section must pass (tacframe.sim.feasibility.feasible)."""
     xs, zs, y_plus, y_minus, hit = _ray_map(client, body, com_G, R_GK, points_K.min(axis=0),
                                             points_K.max(axis=0))
     if rays_agree(xs, zs, hit, points_K) < RAYS_AGREE:

@@ -69,17 +69,17 @@ class SimWorld:
 
     def explain_grasp(self, force_n: float) -> str | None:
         """Why a planned grasp (a URDF object's) cannot hold at ``force_n``, or None
-        (tacframe.sim.grasp.explain; tacframe.interfaces.ExplainsGrasp)."""
+        (tacframe.sim.feasibility.explain; tacframe.interfaces.ExplainsGrasp)."""
         if self.grasp_plan is None or self.grasp_physics is None:
             return None
-        from tacframe.sim.grasp import explain
+        from tacframe.sim.feasibility import explain
         loads = (self.pad_normal_force(0), self.pad_normal_force(1))
         return explain(self.grasp_plan, lever_m=self.grasp_levers_m["gravity"], force_n=force_n,
                        scenario=self.scenario, loads_n=loads, **self.grasp_physics)
 
     def table_offset_m(self) -> np.ndarray | None:
         """Where a planned grasp (a URDF object's) meets the table, from the grasp centre, world
-        frame, m (tacframe.sim.grasp.check; tacframe.interfaces.PlansGrasp), or None."""
+        frame, m (tacframe.sim.feasibility.check; tacframe.interfaces.PlansGrasp), or None."""
         if self.grasp_levers_m is None:
             return None
         return np.array(self.grasp_levers_m["table_offset"], dtype=float)

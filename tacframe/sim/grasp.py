@@ -1,8 +1,8 @@
-"""Where to pinch an object, from a map of its faces, and whether a two-finger pivot can turn it
-at all: the engine-free half of the grasp planner. An engine supplies the map (ray tests along
-the closing axis, the hand's y and the canonical frame K's y, over the object's long-middle
-plane: where material is and where its two faces are); :func:`choose` picks the centre and
-:func:`refusal` states, with the physics, why a pivot cannot work.
+"""Where to pinch an object, from a map of its faces: the engine-free half of the grasp planner.
+An engine supplies the map (ray tests along the closing axis, the hand's y and the canonical
+frame K's y, over the object's long-middle plane: where material is and where its two faces
+are), and :func:`choose` picks the centre; whether a two-finger pivot can turn the object from
+it at all is :mod:`tacframe.sim.feasibility`'s.
 
 A candidate centre is good when, within the pads' area around it, the map has material on both
 sides over at least ``MIN_COVERAGE`` of the pad, the section (the outermost face point under
@@ -19,21 +19,6 @@ MAX_AXIS_TILT_DEG of the closing axis is taken, the centre moving across the lon
 SECTION_SHIFT_M and, in contact, along it; in the air, where the place along the long axis sets
 gravity's lever, only across it, from the nearest holdable section, which it keeps otherwise.
 
-Feasibility:
-
-- too wide: no section fits the opening;
-- too thin: every section that fits the opening is thinner than the pads can squeeze;
-- no antipodal pinch: every section that fits is pinched on faces outside the friction cone;
-- too heavy: the weight exceeds what two pads hold by friction at the grip's maximum, 2 μ F_max;
-- air only, a lever too short: at the grip's minimum the pads' torsional friction exceeds the
-  torque gravity can put on the grasp, so nothing turns the object;
-- air only, too heavy for its lever: at the grip's maximum the pads' torsional friction is below
-  gravity's torque, so the object turns as soon as it is let go and nothing can stop it at a
-  target. The torsional friction is :func:`torsion_nm`.
-- contact only, a lever too short: the table pushes up at a horizontal distance d from the grasp.
-  The object pivots if that push's torque f d reaches the pads' torsional limit, 2 F (μ r + s),
-  before the push itself reaches their translational limit, 2 μ F: so only if d > r + s / μ,
-  whatever the grip. Closer in, the push slides the object through the grasp instead.
 """
 from __future__ import annotations
 
@@ -42,7 +27,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from tacframe.errors import ObjectRefused
 from tacframe.sim.hand import PAD_FRICTION, PAD_SPIN_M, PAD_TRAVEL_END_M
 
 MAP_PITCH_M = 0.002        # the ray map's spacing in the long-middle plane
@@ -171,7 +155,7 @@ def choose(xs, zs, y_plus, y_minus, hit, x_request_m: float, R_HK: np.ndarray,
     it where the table's push turns the object toward the target, farther than r + s / μ
     (:func:`table_lever_m`), or the nearest antipodal section is returned for the check to
     refuse. Of the holdable sections that ``accept`` passes (the feasibility check,
-    :func:`feasible`; None passes all), the nearest whose pivot axis lies within
+    :func:`tacframe.sim.feasibility.feasible`; None passes all), the nearest whose pivot axis lies within
     MAX_AXIS_TILT_DEG of the closing axis is taken, the centre moving across the long axis (K's
     z) by up to SECTION_SHIFT_M from the middle of the material (:func:`_centres`) and, in
     contact, along it; in the air, where the place along the long axis sets gravity's lever (the
@@ -278,147 +262,3 @@ def table_lever_m(R_HK: np.ndarray, table_K: np.ndarray, centre_K: np.ndarray) -
     the table turns it toward a positive target; negative, the table pushes on the side that
     turns it away."""
     return -float((R_HK @ (table_K - centre_K))[0])
-
-
-def torsion_nm(force_n: float, friction: float, radius_m: float, spin_m: float) -> float:
-    """The torque two pads resist about the pivot axis by friction, 2 F (μ r + s) (N·m): each
-    pad's contacts at a mean distance r from their centroid, which they turn about, and s the
-    torsion of the gel's patch around each point, as a length."""
-    return 2.0 * force_n * (friction * radius_m + spin_m)
-
-
-def refusal(plan_: GraspPlan, *, mass_kg: float, friction: float, force_range_n, lever_m: float,
-            table_lever_m: float, spin_m: float, scenario: str,
-            max_opening_m: float) -> str | None:
-    """Why a two-finger pivot cannot turn this object, with the numbers, or None.
-
-    ``friction``: μ between pad and object (Bullet multiplies the two bodies' coefficients);
-    ``lever_m``: the horizontal distance from the pivot axis to the centre of mass at the start;
-    ``table_lever_m``: the horizontal distance from the pivot axis to the object's lowest point
-    (where the table pushes, in contact) along the hand's -x (:func:`table_lever_m`), negative
-    on the side where the push turns the object away from the target;
-    ``spin_m``: the torsional friction length each contact point adds (the pads' spinning
-    friction as Bullet combines it)."""
-    f_min, f_max = float(force_range_n[0]), float(force_range_n[1])
-    if plan_.too_thin:
-        return (f"too thin: every section with material on both pads over {MIN_COVERAGE:.0%} "
-                f"of their area is under {THINNEST_SECTION_M * 1000:.0f} mm across (the "
-                f"thickest is {plan_.width_m * 1000:.1f} mm); each pad's drive stops "
-                f"{PAD_TRAVEL_END_M * 1000:.1f} mm short of the centre and sinks up to 0.5 mm "
-                f"into what it squeezes, so the grip would press on nothing")
-    if not plan_.fits:
-        return (f"too wide: no section has material on both pads over {MIN_COVERAGE:.0%} of "
-                f"their area within the {max_opening_m * 1000:.0f} mm opening (the narrowest "
-                f"is {plan_.width_m * 1000:.0f} mm)")
-    if not plan_.antipodal:
-        return (f"no antipodal pinch: at every section that fits, the pads meet faces whose "
-                f"normals lie at least {plan_.pinch_deg:.0f}° from any line between the "
-                f"contacts, outside the friction cone, atan μ = atan {friction:.2f} = "
-                f"{math.degrees(math.atan(friction)):.0f}°, so the grip would squeeze it out")
-    weight = mass_kg * 9.81
-    capacity = 2.0 * friction * f_max
-    if weight > capacity:
-        return (f"too heavy: its weight, {weight:.2f} N, exceeds what two pads hold by friction "
-                f"at the grip's maximum, 2 μ F_max = 2 × {friction:.2f} × {f_max:g} N = "
-                f"{capacity:.2f} N")
-    if scenario == "air":
-        torque = weight * lever_m
-        grip_max = torsion_nm(f_max, friction, plan_.patch_radius_m, spin_m)
-        if torque > grip_max:
-            return (f"too heavy for its lever: gravity's torque about the grasp, m g d = "
-                    f"{weight:.2f} N × {lever_m * 1000:.1f} mm = {torque * 1000:.1f} N·mm, "
-                    f"exceeds the pads' torsional friction at the grip's maximum, 2 F_max "
-                    f"(μ r + s) = {grip_max * 1000:.1f} N·mm, so it turns as soon as it is let "
-                    f"go and no grip can stop it at a target")
-        torsion = torsion_nm(f_min, friction, plan_.patch_radius_m, spin_m)
-        if torque <= torsion:
-            return (f"a lever too short: gravity's torque about the grasp, m g d = {weight:.2f} N "
-                    f"× {lever_m * 1000:.1f} mm = {torque * 1000:.1f} N·mm, does not exceed the "
-                    f"pads' torsional friction at the grip's minimum, 2 F_min (μ r + s) = "
-                    f"{torsion * 1000:.1f} N·mm, so gravity cannot break it away")
-    if scenario == "contact":
-        needed = plan_.patch_radius_m + spin_m / friction
-        if table_lever_m <= 0.0:
-            return (f"the table pushes on the wrong side: {-table_lever_m * 1000:.1f} mm from "
-                    f"the grasp on the hand's +x side, where the push against the table turns "
-                    f"the object away from the target, and no section the pads can hold puts it "
-                    f"beyond r + s / μ on the other")
-        if table_lever_m <= needed:
-            return (f"a lever too short: the table pushes {table_lever_m * 1000:.1f} mm from the "
-                    f"grasp, within r + s / μ = {needed * 1000:.1f} mm, where the push slides the "
-                    f"object through the pads before its torque can turn it")
-    return None
-
-
-def explain(plan_: GraspPlan, *, mass_kg: float, friction: float, spin_m: float,
-            lever_m: float, force_n: float, scenario: str,
-            loads_n: tuple[float, float]) -> str | None:
-    """Why a grasp the host found short at ``force_n`` fell short, with the numbers, or None.
-    ``loads_n``: each pad's normal load in the engine. Both pads still loaded: the object is
-    held, and what fell short is what a sensor sees of it. Otherwise it was lost as soon as it
-    was let go, though the feasibility check (which allows for the grip's maximum) passed it:
-    its weight above what the pads hold by friction at that force; gravity's torque above their
-    torsion (air); or a pinch within a quarter of the friction cone's half-angle of its edge."""
-    if min(loads_n) >= 0.25 * force_n:
-        return (f"the pads hold it ({loads_n[0]:.1f} and {loads_n[1]:.1f} N in the engine): what "
-                f"falls short is what a tactile sensor sees of the contact, as where it lies at "
-                f"a pad's rim, off the markers")
-    weight = mass_kg * 9.81
-    if weight > 2.0 * friction * force_n:
-        return (f"its weight, {weight:.2f} N, exceeds what two pads hold by friction at "
-                f"{force_n:g} N, 2 μ F = {2.0 * friction * force_n:.2f} N")
-    torque, torsion = weight * lever_m, torsion_nm(force_n, friction, plan_.patch_radius_m, spin_m)
-    if scenario == "air" and torque > torsion:
-        return (f"gravity's torque about the grasp, m g d = {weight:.2f} N × {lever_m * 1000:.1f} "
-                f"mm = {torque * 1000:.1f} N·mm, exceeds the pads' torsional friction at "
-                f"{force_n:g} N, 2 F (μ r + s) = {torsion * 1000:.1f} N·mm, so it turned as soon "
-                f"as it was let go")
-    cone_deg = math.degrees(math.atan(friction))
-    if plan_.pinch_deg > 0.75 * cone_deg:
-        return (f"the pads pinch it {plan_.pinch_deg:.0f}° off the faces' normals, near the edge "
-                f"of the friction cone's {cone_deg:.0f}°, where little load beyond the squeeze "
-                f"slides it out")
-    return None
-
-
-def _assess(world, plan_: GraspPlan, points_K: np.ndarray, R_GK: np.ndarray,
-            R_GH: np.ndarray, mass_kg: float, object_friction: float):
-    """The check's findings for one section: why a pivot cannot turn the object from it (or
-    None), its levers and the physics an explanation needs (:func:`check`)."""
-    r = R_GK @ plan_.centre_K
-    lever = abs(float(np.cross(-r, [0.0, 0.0, -1.0]) @ R_GH[:, 1]))
-    low = table_point_K(points_K, R_GK)
-    to_low = R_GK @ (low - plan_.centre_K)
-    table_lever = table_lever_m(R_GH.T @ R_GK, low, plan_.centre_K)
-    levers = {"gravity": lever, "table_x": -table_lever, "table_depth": float(-to_low[2]),
-              "table_offset": to_low.tolist()}
-    friction = PAD_FRICTION * object_friction
-    physics = {"mass_kg": mass_kg, "friction": friction,
-               "spin_m": PAD_SPIN_M * friction / PAD_FRICTION}
-    why = refusal(plan_, mass_kg=mass_kg, friction=friction,
-                  force_range_n=world.force_range_n, lever_m=lever, table_lever_m=table_lever,
-                  spin_m=physics["spin_m"], scenario=world.scenario,
-                  max_opening_m=world.p["max_opening_mm"] / 1000.0)
-    return why, levers, physics
-
-
-def feasible(world, points_K: np.ndarray, R_GK: np.ndarray, R_GH: np.ndarray, mass_kg: float,
-             object_friction: float):
-    """Whether the check would pass a section: :func:`choose`'s ``accept``, so that a section
-    taken for its pivot axis is never one the check refuses."""
-    return lambda plan_: _assess(world, plan_, points_K, R_GK, R_GH, mass_kg,
-                                 object_friction)[0] is None
-
-
-def check(world, chosen: GraspPlan, points_K: np.ndarray, R_GK: np.ndarray, R_GH: np.ndarray,
-          mass_kg: float, object_friction: float) -> None:
-    """Refuse (ObjectRefused, naming world.object) an object a pivot cannot turn from this
-    grasp: gravity's lever about the pivot axis (R_GH y) through the grasp centre, and the
-    table's, the horizontal distance from the grasp centre to the object's lowest point. The
-    levers are kept as ``world.grasp_levers_m`` (gravity; table_x and table_depth, the lowest
-    point's offset along the hand's x and depth below the grasp centre; table_offset, that
-    offset in the world), for diagnostics and the contact's first push (PlansGrasp)."""
-    why, world.grasp_levers_m, world.grasp_physics = _assess(world, chosen, points_K, R_GK, R_GH,
-                                                             mass_kg, object_friction)
-    if why:
-        raise ObjectRefused(f"{world.p['object']}: refused, {why}", key="world.object")

@@ -1,13 +1,14 @@
-"""The engine-free grasp planner (tacframe.sim.grasp) on face maps drawn by hand: where it pinches,
-and when it refuses, with the physics."""
+"""The engine-free grasp planner (tacframe.sim.grasp and tacframe.sim.feasibility) on face maps
+drawn by hand: where it pinches, and when it refuses, with the physics."""
 import math
 
 import numpy as np
 import pytest
 
+from tacframe.sim.feasibility import explain, refusal
 from tacframe.sim.grasp import (BEARING_DEPTH_M, MAP_PITCH_M, MAX_AXIS_TILT_DEG,
-                                 SECTION_SHIFT_M, GraspPlan, choose, explain, face_normals_K,
-                                 pinch_angle_deg, refusal, table_lever_m)
+                                 SECTION_SHIFT_M, GraspPlan, choose, face_normals_K,
+                                 pinch_angle_deg, table_lever_m)
 from tacframe.sim.hand import PAD_FRICTION, PAD_SPIN_M
 
 PAD_HALF_M = 0.012
@@ -258,7 +259,7 @@ def test_feasible_is_the_checks_verdict():
     from types import SimpleNamespace
 
     from tacframe.errors import ObjectRefused
-    from tacframe.sim.grasp import check, feasible
+    from tacframe.sim.feasibility import check, feasible
     plan = _choose(_ridges(lambda X: 0.0 * X), friction=1.0, x_request_m=-0.03)
     points_K = np.array([[0.06, 0.0, 0.0], [-0.06, 0.0, 0.0], [0.0, 0.0, -0.02]])
     for mass_kg, passes in ((0.05, True), (5.0, False)):           # 5 kg: too heavy
