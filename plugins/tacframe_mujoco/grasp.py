@@ -1,7 +1,7 @@
 """The grasp planner's MuJoCo half: the face map from ray tests along the closing axis against
 the object's geoms alone (its geom group), from which tacframe.sim.grasp chooses the centre and
-tacframe.sim.feasibility checks it. The object's pieces are convex (urdf_object.py), so a ray meets each piece
-where a pad closing along y meets it."""
+tacframe.sim.feasibility checks it. The object's pieces are convex (urdf_object.py), so a ray
+meets each piece where a pad closing along y meets it."""
 from __future__ import annotations
 
 import mujoco

@@ -45,8 +45,9 @@ class SimWorld:
         self.force_range_n = safety.get("grip_force_n") or default_of(SAFETY_PARAMS,
                                                                          "grip_force_n")
         self.grasp_plan = None
-        self.grasp_physics = None          # what the grasp's explanation needs (sim.grasp.check)
-        self.grasp_levers_m: dict | None = None   # a planned grasp's levers (sim.grasp.check)
+        # What a planned grasp's explanation needs, and its levers (sim.feasibility.check).
+        self.grasp_physics = None
+        self.grasp_levers_m: dict | None = None
         self._step_hooks: list = []       # called before every physics step
         self._samplers: list = []         # called after every physics step, sample when due
         self.last_picture: str | None = None

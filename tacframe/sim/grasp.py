@@ -155,14 +155,14 @@ def choose(xs, zs, y_plus, y_minus, hit, x_request_m: float, R_HK: np.ndarray,
     it where the table's push turns the object toward the target, farther than r + s / μ
     (:func:`table_lever_m`), or the nearest antipodal section is returned for the check to
     refuse. Of the holdable sections that ``accept`` passes (the feasibility check,
-    :func:`tacframe.sim.feasibility.feasible`; None passes all), the nearest whose pivot axis lies within
-    MAX_AXIS_TILT_DEG of the closing axis is taken, the centre moving across the long axis (K's
-    z) by up to SECTION_SHIFT_M from the middle of the material (:func:`_centres`) and, in
+    :func:`tacframe.sim.feasibility.feasible`; None passes all), the nearest whose pivot axis lies
+    within MAX_AXIS_TILT_DEG of the closing axis is taken, the centre moving across the long axis
+    (K's z) by up to SECTION_SHIFT_M from the middle of the material (:func:`_centres`) and, in
     contact, along it; in the air, where the place along the long axis sets gravity's lever (the
     turn's drive), only across it, from the middle of the nearest holdable place. If none lies
-    within it, contact takes the least tilted and the air that middle; if ``accept`` passes
-    none, the nearest holdable is returned, for the check to refuse (docs/results.md, "The
-    section chosen for its pivot axis")."""
+    within it, contact takes the least tilted and the air that middle; if ``accept`` passes none,
+    the nearest holdable is returned, for the check to refuse (docs/results.md, "The section chosen
+    for its pivot axis")."""
     X, Z = np.meshgrid(xs, zs, indexing="ij")
     normals_plus, normals_minus = face_normals_K(y_plus, 1.0), face_normals_K(y_minus, -1.0)
     cone_deg = math.degrees(math.atan(friction))
