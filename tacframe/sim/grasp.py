@@ -66,6 +66,16 @@ class GraspPlan:
     too_thin: bool = False      # sections fit the opening, but none is THINNEST_SECTION_M thick
     axis_tilt_deg: float = 0.0  # the pivot axis off the closing axis (axis_tilt_deg())
 
+    def summary(self) -> dict:
+        """The plan for a run's record, in mm and degrees; ``centre_mm`` in K, from the
+        composite centre of mass."""
+        return {"centre_mm": [round(float(v) * 1000.0, 2) for v in self.centre_K],
+                "width_mm": round(self.width_m * 1000.0, 2), "coverage": round(self.coverage, 3),
+                "patch_radius_mm": round(self.patch_radius_m * 1000.0, 2),
+                "moved_mm": round(float(self.moved_m) * 1000.0, 2),
+                "pinch_deg": round(self.pinch_deg, 2),
+                "axis_tilt_deg": round(self.axis_tilt_deg, 2)}
+
 
 def rays_agree(xs, zs, hit: np.ndarray, points_K: np.ndarray) -> float:
     """The share of collision points whose map cell, or a neighbour, has material."""

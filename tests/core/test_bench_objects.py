@@ -113,6 +113,9 @@ def test_the_object_bench_runs_objects_and_leaves_held_out_libraries_alone(tmp_p
         assert key in rec
     assert 120 <= rec["draw"]["length_mm"] <= 140
     assert rec["set"] == ["task.budget_s=30"]       # what reproduces it
+    grasp = rec["grasp"]                            # the plan the world took, mm and degrees
+    assert 0.0 <= grasp["axis_tilt_deg"] < 90.0 and 0.0 < grasp["width_mm"] < 110.0
+    assert len(grasp["centre_mm"]) == 3 and grasp["moved_mm"] >= 0.0
     tables = (out / "tables.md").read_text()
     assert "| dev | air | 1 |" in tables
     first = tables.splitlines()[0]      # the provenance: version, command, machine, libraries
