@@ -144,11 +144,8 @@ def run_episode(job: dict) -> dict:
     cfg = config.load(job["config"], m.registry, overrides, require=("tactile", "gripper", "arm",
                       "pose", "task"), task_params=TASK_PARAMS, phase_params=PHASE_PARAMS)
     observers = m.observers_for({"plot": job["plot"]}) if job.get("plot") else []
-    host = Host(cfg, m, seed=job["seed"], quiet=True, handle_signals=False, observers=observers)
-    result = host.run()
-    plan = getattr(getattr(host, "world", None), "grasp_plan", None)   # a planned URDF grasp
-    if plan is not None:
-        result["grasp"] = plan.summary()
+    result = Host(cfg, m, seed=job["seed"], quiet=True, handle_signals=False,
+                  observers=observers).run()
     if job.get("plot") and Path(job["plot"]).exists():
         result["plot"] = job["plot"]
     result.update({k: job[k] for k in ("object", "group", "scenario", "seed")})

@@ -34,7 +34,7 @@ from tacframe import __version__
 from tacframe.config import Config
 from tacframe.errors import (DeviceFault, DriverError, ObjectRefused, TacframeError,
                              exit_code_for)
-from tacframe.interfaces import PlansGrasp, SteppedWorld
+from tacframe.interfaces import PlansGrasp, ReportsGrasp, SteppedWorld
 from tacframe.method.controller import Command, Controller, Observation
 from tacframe.method.grasp_monitor import (DropDetector, SettleGrip, grasp_failed,
                                            grasp_problem)
@@ -145,6 +145,9 @@ class Host:
                        "seed": self.seed, "timing": self.timing.summary()})
         if self.counters:
             result["counters"] = self.counters
+        world = getattr(self, "world", None)            # None when the rig did not build
+        if isinstance(world, ReportsGrasp) and (grasp := world.grasp_report()) is not None:
+            result["grasp"] = grasp
         self._notify("tacframe_episode_end", result=result)
         for obs in self.observers:
             if self.manager.pm.is_registered(obs):

@@ -173,6 +173,15 @@ class PlansGrasp(Protocol):
         m: where a table beneath pushes back. None where no grasp was planned."""
 
 
+@runtime_checkable
+class ReportsGrasp(Protocol):
+    """A world that can say which grasp it planned (a simulation with a URDF or mesh object),
+    for the run's record."""
+
+    def grasp_report(self) -> dict | None:
+        """The planned section, in mm and degrees, or None where no grasp was planned."""
+
+
 KINDS = ("world", "tactile", "gripper", "arm", "pose")
 
 PROTOCOL_BY_KIND = {

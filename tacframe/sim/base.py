@@ -78,6 +78,11 @@ class SimWorld:
         return explain(self.grasp_plan, lever_m=self.grasp_levers_m["gravity"], force_n=force_n,
                        scenario=self.scenario, loads_n=loads, **self.grasp_physics)
 
+    def grasp_report(self) -> dict | None:
+        """The planned grasp of a URDF object for the run's record (tacframe.sim.grasp.GraspPlan
+        .summary; tacframe.interfaces.ReportsGrasp), or None."""
+        return None if self.grasp_plan is None else self.grasp_plan.summary()
+
     def table_offset_m(self) -> np.ndarray | None:
         """Where a planned grasp (a URDF object's) meets the table, from the grasp centre, world
         frame, m (tacframe.sim.feasibility.check; tacframe.interfaces.PlansGrasp), or None."""

@@ -76,6 +76,7 @@ def test_run_cli_json_contract_and_exit_codes(run_cli, rig_config):
         assert key in out
     assert out["seed"] == 7 and out["outcome"] == "success"
     assert {"cycle_us_p50", "cycle_us_p99"} <= set(out["timing"])
+    assert "grasp" not in out              # a world that planned no grasp reports none
     r = run_cli("run", rig_config(), "--json", "--set", "pose.rate_deg_s=0",
                 "--set", "task.stall_window_s=1")
     assert r.returncode == 1 and json.loads(r.stdout)["outcome"] == "stopped"

@@ -271,6 +271,7 @@ def test_an_object_outside_a_pivot_is_refused_with_the_physics(tmp_path, sets, w
     assert code == 2 and res["outcome"] == "refused", res
     assert why in res["reason"] and "world.object" in res["reason"]
     assert res["held"] is False
+    assert res["grasp"]["width_mm"] > 0.0          # the section the refusal was judged on
 
 
 def test_the_air_moves_across_the_long_axis_to_a_section_the_check_passes(rig):
