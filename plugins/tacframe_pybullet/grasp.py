@@ -89,7 +89,7 @@ def _probe_map(client: int, body: int, com_G: np.ndarray, R_GK: np.ndarray, q_GK
 def plan(client: int, body: int, com_G: np.ndarray, R_GK: np.ndarray, q_GK, points_K: np.ndarray,
          x_request_m: float, R_HK: np.ndarray, pad_half_m: float, max_opening_m: float,
          friction: float, table_K: np.ndarray | None = None, accept=None) -> GraspPlan:
-    """The grasp centre nearest to ``x_request_m`` along the long axis that the pads can hold
+    """The grasp centre near ``x_request_m`` along the long axis that the pads can hold
     (tacframe.sim.grasp.choose). ``q_GK``: R_GK as PyBullet's quaternion; ``points_K``: the
     collision points in K, which bound the map; ``friction``: μ between pad and object;
     ``table_K``: in contact, the point the object rests on; ``accept``: the feasibility check

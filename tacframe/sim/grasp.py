@@ -249,7 +249,7 @@ def choose(xs, zs, y_plus, y_minus, hit, x_request_m: float, R_HK: np.ndarray,
     if tilted is not None:
         return tilted                            # holdable, but its pivot axis tilts
     if holdable is not None:
-        return holdable                          # holdable, the check refuses it
+        return holdable                          # the air's middle, or one the check refuses
     if short is not None:
         return short                             # antipodal, the check refuses its lever
     if squeezed is not None:
