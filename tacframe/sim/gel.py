@@ -35,6 +35,7 @@ normal toward the object; lengths in mm, forces in N):
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -61,83 +62,125 @@ def marker_grid(g: GelParams) -> np.ndarray:
     return np.stack([xx.ravel(), yy.ravel()], axis=1)
 
 
-def _as_complex(xy: np.ndarray) -> np.ndarray:
-    """(N, 2) float64 -> (N,) complex128 x + i y, a view when the array is C-contiguous."""
-    return np.ascontiguousarray(xy, dtype=float).view(np.complex128).ravel()
+@dataclass(frozen=True)
+class MarkerGrid:
+    """The markers' rest positions in the forms the model's products take, computed once per pad:
+    in-plane vectors as complex numbers x + i y (a rotation by θ of r is i θ r, the moment of d
+    about the origin is Im(conj(r) d), and one ufunc call handles both components), and
+    homogeneous rows (x, y, 1), so that an affine function of the position at every marker is a
+    single matrix product."""
+
+    xy: np.ndarray          # (N, 2) mm
+    z: np.ndarray           # (N,) complex x + i y
+    rows: np.ndarray        # (3, N): x, y, 1
+    cols: np.ndarray        # (N, 3): the same, one marker a row
+    r2: np.ndarray          # (N,) x^2 + y^2
+
+    @classmethod
+    def of(cls, grid) -> "MarkerGrid":
+        if isinstance(grid, MarkerGrid):
+            return grid
+        xy = np.array(grid, dtype=float).reshape(-1, 2)
+        cols = np.column_stack([xy, np.ones(len(xy))])
+        return cls(xy, xy.view(np.complex128).ravel(), np.ascontiguousarray(cols.T), cols,
+                   np.einsum("ij,ij->i", xy, xy))
 
 
-def polygon_distance(points: np.ndarray, poly: np.ndarray) -> np.ndarray:
-    """Signed distance from each point to a convex polygon's boundary: negative inside.
-    ``poly``: (K, 2), K >= 1 (a point or a segment has no inside). All edges at once, with the
-    plane's vectors as complex numbers (x + i y): for an edge ab and a point offset ap from a,
-    conj(ab) ap = (ab · ap) + i (ab × ap), the projection and the side in one product. The arrays
-    are (edge, point), so that the reductions over the few edges run along whole rows."""
-    z = _as_complex(points)
+def polygon_distance(points, poly: np.ndarray) -> np.ndarray:
+    """Signed distance from each point (an (N, 2) array or a :class:`MarkerGrid`) to a convex
+    polygon's boundary: negative inside. ``poly``: (K, 2), K >= 1 (a point or a segment has no
+    inside). Each edge ab's three affine functions of the point p, the clamped projection's
+    parameter t = (ab · ap) / |ab|^2, the side ab × ap and |ap|^2 - |p|^2, come for every edge
+    and point from one matrix product; the squared distance to the edge is then
+    |ap|^2 - t_c |ab|^2 (2 t - t_c), t_c = t clamped to [0, 1]."""
+    m = MarkerGrid.of(points)
     k = len(poly)
     if k == 1:
-        return np.abs(z - complex(poly[0, 0], poly[0, 1]))
+        return np.abs(m.z - complex(poly[0, 0], poly[0, 1]))
+    v = poly.tolist()
     if k > 2:  # order the vertices around their mean
-        off = poly - np.add.reduce(poly, axis=0) / k      # from the vertices' mean
-        poly = poly[np.argsort(np.arctan2(off[:, 1], off[:, 0]))]
-        a = _as_complex(poly)
-        b = np.concatenate((a[1:], a[:1]))               # each vertex's successor
+        mx, my = sum(p[0] for p in v) / k, sum(p[1] for p in v) / k
+        v.sort(key=lambda p: math.atan2(p[1] - my, p[0] - mx))
+        edges = list(zip(v, v[1:] + v[:1]))
     else:
-        a, b = _as_complex(poly[:1]), _as_complex(poly[1:2])
-    ab = (b - a)[:, None]                                 # (E, 1)
-    L2 = np.maximum(ab.real * ab.real + ab.imag * ab.imag, 1e-18)
-    ap = z - a[:, None]                                   # (E, N)
-    q = ap * ab.conj()
-    t = q.real / L2
-    np.maximum(t, 0.0, out=t)                             # the nearest point of each edge ...
-    np.minimum(t, 1.0, out=t)
-    ex = ap.real - t * ab.real                            # ... and the offset from it
-    ey = ap.imag - t * ab.imag
-    ex *= ex
-    ey *= ey
-    ex += ey
-    dist = np.sqrt(np.minimum.reduce(ex, axis=0))
+        edges = [(v[0], v[1])]
+    n_e = len(edges)
+    coef = [0.0] * (9 * n_e)            # rows: t of each edge, then its side, then |ap|^2 - |p|^2
+    length2 = []
+    for e, ((ax, ay), (bx, by)) in enumerate(edges):
+        ux, uy = bx - ax, by - ay
+        L2 = max(ux * ux + uy * uy, 1e-18)
+        length2.append(L2)
+        coef[3 * e:3 * e + 3] = (ux / L2, uy / L2, -(ax * ux + ay * uy) / L2)
+        j = 3 * (n_e + e)
+        coef[j:j + 3] = (-uy, ux, uy * ax - ux * ay)
+        j = 3 * (2 * n_e + e)
+        coef[j:j + 3] = (-2.0 * ax, -2.0 * ay, ax * ax + ay * ay)
+    q = np.array(coef).reshape(3 * n_e, 3) @ m.rows          # (3E, N)
+    t = q[:n_e]
+    tc = np.minimum(np.maximum(t, 0.0), 1.0)                   # the nearest point of each edge
+    t *= 2.0
+    t -= tc
+    t *= tc
+    t *= np.array(length2)[:, None]
+    d2 = q[2 * n_e:]
+    d2 += m.r2
+    d2 -= t
+    dist = np.minimum.reduce(d2, axis=0)
+    np.maximum(dist, 0.0, out=dist)
+    np.sqrt(dist, out=dist)
     if k > 2:
-        inside = np.logical_and.reduce(q.imag >= -1e-12, axis=0)
-        dist[inside] *= -1.0
+        inside = np.minimum.reduce(q[n_e:2 * n_e], axis=0) >= -1e-12
+        np.negative(dist, out=dist, where=inside)
     return dist
 
 
-def pressure(grid_mm: np.ndarray, contact_xy_mm: np.ndarray, normal_force_n: float,
+def pressure(grid, contact_xy_mm: np.ndarray, normal_force_n: float,
              g: GelParams) -> np.ndarray:
-    """Per-marker normal force p_i (N), Σ p_i = F_N (steps 1-2)."""
+    """Per-marker normal force p_i (N), Σ p_i = F_N (steps 1-2). ``grid``: the markers, (N, 2) mm
+    or a :class:`MarkerGrid`."""
+    m = MarkerGrid.of(grid)
     if normal_force_n <= 0.0 or len(contact_xy_mm) == 0:
-        return np.zeros(len(grid_mm))
+        return np.zeros(len(m.z))
     a = g.contact_radius_mm * normal_force_n ** (1.0 / 3.0)
-    e = a - polygon_distance(grid_mm, contact_xy_mm)      # depth inside the widened patch
-    x = e / (2.0 * a)
+    s = polygon_distance(m, contact_xy_mm)
+    x = s * (-0.5 / a)                  # e / 2a, e = a - s the depth inside the widened patch
+    x += 0.5
     np.maximum(x, 0.0, out=x)
     np.minimum(x, 1.0, out=x)
-    w = x * (2.0 - x)                                     # parabolic over a rim 2a wide
+    w = 2.0 - x
+    w *= x                              # x (2 - x): parabolic over a rim 2a wide
     total = np.add.reduce(w)
     if total <= 0.0:  # the patch fell between markers: give it to the nearest one
-        w[np.argmax(e)] = 1.0
+        w[np.argmin(s)] = 1.0
         total = 1.0
-    return w * (normal_force_n / total)
-
-
-_EYE2 = np.eye(2)
+    w *= normal_force_n / total
+    return w
 
 
 @dataclass
 class TangentialState:
     """The bristle slip state that persists between frames: per marker, the object's accumulated
-    surface motion relative to the pad since the marker came into contact (mm), each capped at
-    the marker's saturation μ p_i / k_t."""
+    surface motion relative to the pad since the marker came into contact (mm, complex x + i y),
+    each capped at the marker's saturation μ p_i / k_t."""
 
     slip_mm: np.ndarray | None = None
 
 
-def relative_surface_motion(grid_mm: np.ndarray, R_delta: np.ndarray, t_delta_mm: np.ndarray
-                            ) -> np.ndarray:
-    """In-plane motion of the object's surface points at the markers, for a rigid relative motion
-    x -> R_delta x + t_delta of the object in the pad frame since the last frame (mm). The markers
-    lie in the plane z = 0, so only R_delta's upper-left block acts on them."""
-    return grid_mm @ (R_delta[:2, :2].T - _EYE2) + t_delta_mm[:2]
+def relative_surface_motion(grid, R_delta: np.ndarray, t_delta_mm: np.ndarray) -> np.ndarray:
+    """(N, 2) in-plane motion of the object's surface points at the markers (``grid``: (N, 2) mm
+    or a :class:`MarkerGrid`), for a rigid relative motion x -> R_delta x + t_delta of the object
+    in the pad frame since the last frame (mm). The markers lie in the plane z = 0, so only
+    R_delta's upper-left block acts on them: (R - I) x + t, one product with the rows (x, y, 1)."""
+    R = R_delta.tolist()
+    A = np.array([[R[0][0] - 1.0, R[1][0]], [R[0][1], R[1][1] - 1.0],
+                  [float(t_delta_mm[0]), float(t_delta_mm[1])]])
+    return MarkerGrid.of(grid).cols @ A
+
+
+# The partial-slip passes stop once a re-solve would move no marker by more than this (mm), far
+# below the sensor's noise (0.003 mm, tacframe.sim.params).
+SETTLED_MM = 1e-6
 
 
 def _saturate(v: np.ndarray, mag: np.ndarray, cap: np.ndarray) -> None:
@@ -148,59 +191,60 @@ def _saturate(v: np.ndarray, mag: np.ndarray, cap: np.ndarray) -> None:
     v *= mag
 
 
-def tangential_field(grid_mm: np.ndarray, p_n: np.ndarray, force_t_n: np.ndarray,
-                     moment_n_nmm: float, state: TangentialState, motion_mm: np.ndarray,
-                     g: GelParams, passes: int = 8) -> tuple[np.ndarray, dict]:
+def tangential_field(grid, p_n: np.ndarray, force_t_n: np.ndarray, moment_n_nmm: float,
+                     state: TangentialState, motion_mm: np.ndarray, g: GelParams,
+                     passes: int = 8) -> tuple[np.ndarray, dict]:
     """Per-marker tangential displacement (N, 2) in mm (steps 3-4), and diagnostics.
 
+    ``grid``: the markers, (N, 2) mm or a :class:`MarkerGrid`.
     ``force_t_n``: the tangential force the object applies to the pad (2,), N.
     ``moment_n_nmm``: the moment of the per-point contact forces about the pressure centroid, N·mm.
     ``motion_mm``: (N, 2) the object's surface motion over each marker since the last frame
     (:func:`relative_surface_motion`): it loads the bristles where PyBullet's rigid contact
     reports no force for it (the torsion of a point contact, the sliding direction).
 
-    In-plane vectors are complex numbers x + i y here: a rotation by θ of r is i θ r, the moment
-    of d about the centroid is Im(conj(r) d), and one ufunc call handles both components.
+    In-plane vectors are complex numbers x + i y here (:class:`MarkerGrid`).
     """
-    n_all = len(grid_mm)
-    out = np.zeros((n_all, 2))
+    m = MarkerGrid.of(grid)
+    n_all = len(m.z)
+    out = np.zeros(n_all, np.complex128)
     kt = g.shear_stiffness_n_per_mm
-    if state.slip_mm is None or state.slip_mm.shape != (n_all, 2):
-        state.slip_mm = np.zeros((n_all, 2))
+    if state.slip_mm is None or state.slip_mm.shape != (n_all,):
+        state.slip_mm = np.zeros(n_all, np.complex128)
+    b = state.slip_mm
     idx = np.nonzero(p_n > 0.0)[0]
-    b = _as_complex(state.slip_mm)               # a view: writes update the state
     if not len(idx):
         b[:] = 0.0                               # a bristle that leaves the contact relaxes
-        return out, {"stuck_fraction": 0.0, "centroid_mm": np.zeros(2)}
+        return out.view(float).reshape(n_all, 2), {"stuck_fraction": 0.0}
     p = p_n[idx]
     cap = p * (g.friction / kt)                  # μ p_i / k_t, the most a marker can deflect (mm)
-    bi = b[idx] + _as_complex(motion_mm)[idx]
+    bi = b[idx]
+    bi += np.ascontiguousarray(motion_mm, dtype=float).view(np.complex128).ravel()[idx]
     _saturate(bi, np.abs(bi), cap)
     b[:] = 0.0
     b[idx] = bi
-    z = _as_complex(grid_mm)[idx]
+    z = m.z[idx]
     add = np.add.reduce                          # ndarray.sum without its Python wrapper
-    c = np.dot(p, z) / add(p)
-    r = z - c
-    r2 = r.real * r.real + r.imag * r.imag
-    ir = 1j * r                                  # the direction a rotation moves each marker
-    n = len(idx)
-    polar = max(float(add(r2)), 1e-12)
-    # The rigid stick field on top of the bristle state. Force: PyBullet reports the whole
-    # tangential force, sliding included, so the field must carry exactly F_t. Moment: PyBullet
-    # omits the torsion of a point contact, which the bristle twist supplies, so the reported
-    # moment comes on top of the bristles' own.
-    force = complex(force_t_n[0], force_t_n[1])
-    moment = moment_n_nmm + kt * float(np.vdot(r, bi).imag)
-    u = (force - kt * add(bi)) / (kt * n)
+    r = z - np.dot(p, z) / add(p)                # from the pressure centroid
+    r2 = np.abs(r)
+    r2 *= r2
+    # The rigid stick field on top of the bristle state, u + θ i r on the stuck markers. Force:
+    # PyBullet reports the whole tangential force, sliding included, so the field must carry
+    # exactly F_t. Moment: PyBullet omits the torsion of a point contact, which the bristle twist
+    # supplies, so the reported moment comes on top of the bristles' own.
+    force = complex(force_t_n[0], force_t_n[1]) / kt
+    moment = moment_n_nmm / kt + float(np.vdot(r, bi).imag)
+    n, polar = len(idx), max(float(add(r2)), 1e-12)
+    reach = math.sqrt(polar)                     # no marker lies farther from the centroid
+    u = (force - complex(add(bi))) / n
     theta = moment_n_nmm / (kt * polar)
     stuck_fraction = 1.0
-    d, twist = np.empty_like(bi), np.empty_like(bi)
+    d = np.empty_like(bi)
     mag = np.empty(n)
     for _ in range(passes):
-        np.add(bi, u, out=d)
-        np.multiply(ir, theta, out=twist)
-        d += twist
+        np.multiply(r, 1j * theta, out=d)        # the twist: a rotation by θ moves r by i θ r
+        d += bi
+        d += u
         np.abs(d, out=mag)
         over = mag > cap
         n_over = int(np.count_nonzero(over))
@@ -210,12 +254,13 @@ def tangential_field(grid_mm: np.ndarray, p_n: np.ndarray, force_t_n: np.ndarray
         if not n_over or n_over == n:
             break
         # Re-solve u and θ on the stuck markers so the total force and moment are carried.
-        carried_f = kt * add(d)
-        carried_m = kt * float(np.vdot(r, d).imag)
-        u = u + (force - carried_f) / (kt * (n - n_over))
-        theta = theta + (moment - carried_m) / (kt * max(polar - float(add(r2[over])), 1e-12))
-    _as_complex(out)[idx] = d
-    return out, {"stuck_fraction": stuck_fraction, "centroid_mm": np.array([c.real, c.imag])}
+        du = (force - complex(add(d))) / (n - n_over)
+        dtheta = (moment - float(np.vdot(r, d).imag)) / max(polar - float(np.dot(r2, over)), 1e-12)
+        if abs(du) < SETTLED_MM and abs(dtheta) * reach < SETTLED_MM:
+            break                                # the field would move by less than that
+        u, theta = u + du, theta + dtheta
+    out[idx] = d
+    return out.view(float).reshape(n_all, 2), {"stuck_fraction": stuck_fraction}
 
 
 def coupling_matrix(n: int, pitch_mm: float, length_mm: float) -> np.ndarray:
@@ -232,10 +277,11 @@ def coupling_matrix(n: int, pitch_mm: float, length_mm: float) -> np.ndarray:
 def couple(field: np.ndarray, K_rows: np.ndarray, K_cols: np.ndarray) -> np.ndarray:
     """The displacement the gel's surface shows for a local field (step 5): (N, C) in grid order
     (row i = cell (i // cols, i % cols)), spread along y by ``K_rows`` and along x by
-    ``K_cols`` (:func:`coupling_matrix`)."""
+    ``K_cols`` (:func:`coupling_matrix`): K_rows F K_cols^T for each component's (rows, cols)
+    image F. Returns a C-contiguous (N, C) array."""
     rows, cols = len(K_rows), len(K_cols)
-    g = (K_rows @ field.reshape(rows, -1)).reshape(rows, cols, -1)
-    return (K_cols @ g).reshape(field.shape)
+    images = field.T.reshape(-1, rows, cols)
+    return np.ascontiguousarray((K_rows @ images @ K_cols.T).reshape(-1, rows * cols).T)
 
 
 @dataclass
@@ -262,7 +308,8 @@ class GelPad:
         self.g, self.rng = g, rng
         self.noise_mm, self.dropout = noise_mm, dropout_fraction
         self.normals = normals
-        self.grid = marker_grid(g)
+        self.markers = MarkerGrid.of(marker_grid(g))
+        self.grid = self.markers.xy
         self.K_rows = coupling_matrix(g.rows, g.pitch_mm, g.coupling_length_mm)
         self.K_cols = coupling_matrix(g.cols, g.pitch_mm, g.coupling_length_mm)
         self.state = TangentialState()
@@ -283,28 +330,30 @@ class GelPad:
 
     def measure(self, contact_xy_mm: np.ndarray, force_C_n: np.ndarray, R_CO: np.ndarray,
                 p_CO_mm: np.ndarray, normal_C: np.ndarray | None = None) -> GelReading:
-        g = self.g
-        fn = float(-force_C_n[:, 2].sum())
-        f_pad_t = force_C_n[:, :2].sum(axis=0)
-        p = pressure(self.grid, contact_xy_mm, fn, g)
+        g, m = self.g, self.markers
+        forces_K = force_C_n.tolist()           # the few contact points, as Python floats
+        fx, fy, fz = (math.fsum(c) for c in zip(*forces_K)) if forces_K else (0.0, 0.0, 0.0)
+        fn, f_pad_t = -fz, (fx, fy)
+        p = pressure(m, contact_xy_mm, fn, g)
         # The object's rigid motion relative to the pad since the last frame, in C (mm).
         if self._R_CO_prev is None or not fn:
             motion = np.zeros((len(self.grid), 2))
         else:
             R_d = R_CO @ self._R_CO_prev.T
-            motion = relative_surface_motion(self.grid, R_d, p_CO_mm - R_d @ self._p_CO_prev)
+            motion = relative_surface_motion(m, R_d, p_CO_mm - R_d @ self._p_CO_prev)
         self._R_CO_prev, self._p_CO_prev = R_CO, p_CO_mm
         moment = 0.0
-        total = p.sum()
-        if len(contact_xy_mm) and fn > 0 and total > 0:
-            r = contact_xy_mm - (p @ self.grid) / total          # from the pressure centroid
-            moment = float((r[:, 0] * force_C_n[:, 1] - r[:, 1] * force_C_n[:, 0]).sum())
-        dt_xy, diag = tangential_field(self.grid, p, f_pad_t, moment, self.state, motion, g)
+        total = float(np.add.reduce(p))
+        if forces_K and fn > 0 and total > 0:
+            c = complex(np.dot(p, m.z)) / total             # the pressure centroid
+            moment = math.fsum((x - c.real) * f[1] - (y - c.imag) * f[0]
+                               for (x, y), f in zip(contact_xy_mm.tolist(), forces_K))
+        dt_xy, diag = tangential_field(m, p, f_pad_t, moment, self.state, motion, g)
         n = len(self.grid)
-        d = np.empty((n, 3))
-        d[:, :2] = dt_xy
-        d[:, 2] = p * (-1.0 / g.normal_stiffness_n_per_mm)
-        d = couple(d, self.K_rows, self.K_cols)
+        local = np.empty((3, n))                # one row a component: the images couple() spreads
+        local[:2] = dt_xy.T
+        np.multiply(p, -1.0 / g.normal_stiffness_n_per_mm, out=local[2])
+        d = couple(local.T, self.K_rows, self.K_cols)
         if self.noise_mm > 0:
             d += self.rng.normal(0.0, self.noise_mm, (n, 3))
         valid = np.ones(n, bool)

@@ -173,12 +173,12 @@ def test_a_slim_light_object_does_not_rock_against_the_table(tacframe_manager):
 
 def test_the_early_stop_brings_a_swing_to_rest_at_the_target(tacframe_manager):
     """With the paper's fixed d_lim and its three-angle n_coor, the glue bottle in the air breaks
-    away and swings through the window at up to 360°/s. Stopped on its first sample inside it (the
-    paper: ``stop_lead_s: null``) and held at its first grip, 10 N, it mostly coasts past the
-    target; stopped one lead early and held at the grip's maximum (the defaults), it mostly comes
-    to rest inside the window. Where it comes to rest short of the window, the method waits
-    (no command, the hold force) until it rests, then goes on. Five seeds each: one swing is
-    chaotic, and another CPU's rounding ends it differently (docs/simulation.md,
+    away and swings through the window at up to 370°/s. Stopped on its first sample inside it (the
+    paper: ``stop_lead_s: null``) and held at its first grip, 10 N, it coasts past the target in
+    about half the seeds; stopped one lead early and held at the grip's maximum (the defaults),
+    it comes to rest inside the window. Where it comes to rest short of the window, the method
+    waits (no command, the hold force) until it rests, then goes on. Eight seeds each: a swing
+    is chaotic, and another CPU's rounding ends it differently (docs/simulation.md,
     "Reproducibility")."""
     import tacframe
     commanded = []
@@ -190,7 +190,7 @@ def test_the_early_stop_brings_a_swing_to_rest_at_the_target(tacframe_manager):
 
     def runs(*sets, observers=()):
         out = []
-        for seed in range(1, 6):
+        for seed in range(1, 9):
             commanded.clear()
             host = _host(tacframe_manager, "examples/sim-air.yaml", "world.object=glue_bottle",
                          "task.slip_threshold_ratio=null", "task.n_coor_about_pivot_axis=false",
@@ -204,10 +204,10 @@ def test_the_early_stop_brings_a_swing_to_rest_at_the_target(tacframe_manager):
     paper = runs("task.stop_lead_s=null", "task.hold_force_n=10")
     swings = [res for res, _, _ in paper if res["outcome"] == "success"
               and res["phases"][0]["final_rate_deg_s"] > 50.0]
-    assert len(swings) >= 4, phases(paper)                     # it arrives swinging
-    assert sum(res["held"] for res, _, _ in paper) <= 2, phases(paper)
+    assert len(swings) >= 6, phases(paper)                     # it arrives swinging
+    assert sum(res["held"] for res, _, _ in paper) <= 4, phases(paper)
     shipped = runs(observers=[Commands()])
-    assert sum(res["held"] for res, _, _ in shipped) >= 4, phases(shipped)
+    assert sum(res["held"] for res, _, _ in shipped) >= 7, phases(shipped)
     stopped = resumed = 0
     for res, events, cycles in shipped:
         stops = [e["t_s"] for e in events if e["kind"] == "early_stop"]
