@@ -24,7 +24,8 @@ normal toward the object; lengths in mm, forces in N):
    PyBullet's per-point forces *plus* the bristles' own (θ = M_n / (k_t Σ r_i^2)), since
    PyBullet's reported forces omit a point contact's torsion.
 4. **Partial slip.** Each marker's traction is limited to μ p_i. Saturated markers carry μ p_i;
-   the stuck ones take up the rest (a few fixed-point passes re-solve u and θ on the stuck set).
+   the stuck ones take up the rest (fixed-point passes re-solve u and θ on the stuck set until
+   a pass would move no marker by more than SETTLED_MM).
    Slip starts where μ p_i is smallest, at the rim, and spreads inward; at gross slip
    (F_t = μ F_N in PyBullet's Coulomb law) every marker is saturated and the field stops growing
    while the object keeps moving.
