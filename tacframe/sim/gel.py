@@ -195,7 +195,8 @@ def _saturate(v: np.ndarray, mag: np.ndarray, cap: np.ndarray) -> None:
 def tangential_field(grid, p_n: np.ndarray, force_t_n: np.ndarray, moment_n_nmm: float,
                      state: TangentialState, motion_mm: np.ndarray, g: GelParams,
                      passes: int = 8) -> tuple[np.ndarray, dict]:
-    """Per-marker tangential displacement (N, 2) in mm (steps 3-4), and diagnostics.
+    """Per-marker tangential displacement (N, 2) in mm (steps 3-4), and diagnostics: the share
+    of stuck markers and the partial-slip passes run (at most ``passes``).
 
     ``grid``: the markers, (N, 2) mm or a :class:`MarkerGrid`.
     ``force_t_n``: the tangential force the object applies to the pad (2,), N.
@@ -216,7 +217,7 @@ def tangential_field(grid, p_n: np.ndarray, force_t_n: np.ndarray, moment_n_nmm:
     idx = np.nonzero(p_n > 0.0)[0]
     if not len(idx):
         b[:] = 0.0                               # a bristle that leaves the contact relaxes
-        return out.view(float).reshape(n_all, 2), {"stuck_fraction": 0.0}
+        return out.view(float).reshape(n_all, 2), {"stuck_fraction": 0.0, "passes": 0}
     p = p_n[idx]
     cap = p * (g.friction / kt)                  # μ p_i / k_t, the most a marker can deflect (mm)
     bi = b[idx]
@@ -242,7 +243,7 @@ def tangential_field(grid, p_n: np.ndarray, force_t_n: np.ndarray, moment_n_nmm:
     stuck_fraction = 1.0
     d = np.empty_like(bi)
     mag = np.empty(n)
-    for _ in range(passes):
+    for done in range(1, passes + 1):
         np.multiply(r, 1j * theta, out=d)        # the twist: a rotation by θ moves r by i θ r
         d += bi
         d += u
@@ -261,7 +262,7 @@ def tangential_field(grid, p_n: np.ndarray, force_t_n: np.ndarray, moment_n_nmm:
             break                                # the field would move by less than that
         u, theta = u + du, theta + dtheta
     out[idx] = d
-    return out.view(float).reshape(n_all, 2), {"stuck_fraction": stuck_fraction}
+    return out.view(float).reshape(n_all, 2), {"stuck_fraction": stuck_fraction, "passes": done}
 
 
 def coupling_matrix(n: int, pitch_mm: float, length_mm: float) -> np.ndarray:

@@ -76,6 +76,39 @@ def test_slip_starts_at_the_rim_and_spreads_inward():
     assert all(rim_first)                              # saturated markers are outside stuck ones
 
 
+def test_the_signed_distance_to_a_polygon_is_the_nearest_edge_s():
+    """The one-product form against each edge's distance taken directly, for random convex
+    polygons of 2-8 vertices in any order, over the grid: the sign from inside or out."""
+    rng = np.random.default_rng(3)
+    for k in range(1, 9):
+        pts = rng.normal(0.0, 5.0, (k, 2))
+        s = tm.polygon_distance(GRID, pts)
+        if k == 1:
+            assert np.allclose(s, np.hypot(*(GRID - pts[0]).T))
+            continue
+        order = np.argsort(np.arctan2(*(pts - pts.mean(axis=0))[:, ::-1].T)) if k > 2 else [0, 1]
+        poly = pts[order]
+        edges = list(zip(poly, np.roll(poly, -1, axis=0)))[: 1 if k == 2 else None]
+        near = np.full(len(GRID), np.inf)
+        for a, b in edges:
+            t = np.clip((GRID - a) @ (b - a) / ((b - a) @ (b - a)), 0.0, 1.0)
+            near = np.minimum(near, np.hypot(*(GRID - (a + t[:, None] * (b - a))).T))
+        assert np.allclose(np.abs(s), near, atol=1e-9)
+        if k > 2:
+            cross = [(b - a)[0] * (GRID - a)[:, 1] - (b - a)[1] * (GRID - a)[:, 0] for a, b in edges]
+            assert np.array_equal(s < 0, np.all(np.array(cross) > 0, axis=0) & (near > 1e-9))
+
+
+def test_partial_slip_settles_before_the_pass_cap_and_carries_the_force():
+    """In partial slip the rim stays saturated; the passes stop once a pass would move no marker
+    by more than SETTLED_MM, with the field carrying F_t."""
+    p, d, diag = field([7.0, 1.0], fn=10.0)
+    assert 0.0 < diag["stuck_fraction"] < 1.0
+    assert diag["passes"] < 8
+    total = G.shear_stiffness_n_per_mm * d.sum(axis=0)
+    assert np.allclose(total, [7.0, 1.0], atol=1e-4)
+
+
 def test_the_field_saturates_at_mu_N():
     p, d_at, diag = field([G.friction * 10.0, 0.0], fn=10.0)
     _, d_over, _ = field([3 * G.friction * 10.0, 0.0], fn=10.0)
