@@ -243,6 +243,7 @@ def tangential_field(grid, p_n: np.ndarray, force_t_n: np.ndarray, moment_n_nmm:
     stuck_fraction = 1.0
     d = np.empty_like(bi)
     mag = np.empty(n)
+    done = 0
     for done in range(1, passes + 1):
         np.multiply(r, 1j * theta, out=d)        # the twist: a rotation by θ moves r by i θ r
         d += bi
