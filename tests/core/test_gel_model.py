@@ -77,8 +77,9 @@ def test_slip_starts_at_the_rim_and_spreads_inward():
 
 
 def test_the_signed_distance_to_a_polygon_is_the_nearest_edge_s():
-    """The one-product form against each edge's distance taken directly, for random convex
-    polygons of 2-8 vertices in any order, over the grid: the sign from inside or out."""
+    """The one-product form against each edge's distance taken directly, for random sets of 1-8
+    points ordered around their mean as the model orders them, over the grid; negative where
+    every edge has the marker on its inner side."""
     rng = np.random.default_rng(3)
     for k in range(1, 9):
         pts = rng.normal(0.0, 5.0, (k, 2))
