@@ -96,7 +96,8 @@ def test_the_signed_distance_to_a_polygon_is_the_nearest_edge_s():
             near = np.minimum(near, np.hypot(*(GRID - (a + t[:, None] * (b - a))).T))
         assert np.allclose(np.abs(s), near, atol=1e-9)
         if k > 2:
-            cross = [(b - a)[0] * (GRID - a)[:, 1] - (b - a)[1] * (GRID - a)[:, 0] for a, b in edges]
+            cross = [(b - a)[0] * (GRID - a)[:, 1] - (b - a)[1] * (GRID - a)[:, 0]
+                     for a, b in edges]
             assert np.array_equal(s < 0, np.all(np.array(cross) > 0, axis=0) & (near > 1e-9))
 
 
