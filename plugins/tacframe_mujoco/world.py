@@ -57,6 +57,7 @@ class MuJoCoWorld(SimWorld):
         self.body_object = m.body(self.object_name).id
         self.body_hand = m.body("hand").id
         self.mocap = m.body_mocapid[m.body("hand_target").id]
+        self._target_R = None                  # the rotation the mocap target holds
         hand_free = m.body_jntadr[self.body_hand]
         self.hand_qpos = m.jnt_qposadr[hand_free]
         self.hand_dof = m.jnt_dofadr[hand_free]
@@ -184,9 +185,13 @@ class MuJoCoWorld(SimWorld):
         d.qvel[self.obj_dof:self.obj_dof + 6] = 0.0
 
     def set_hand_target(self, pos: np.ndarray, R: np.ndarray) -> None:
-        """Where the arm puts the hand: the weld's mocap target."""
+        """Where the arm puts the hand: the weld's mocap target. The arm replaces its commanded
+        rotation when it turns and never edits it in place, so the same array as last time is
+        the same rotation, already set (most steps only translate)."""
         self.data.mocap_pos[self.mocap] = pos
-        self.data.mocap_quat[self.mocap] = scene.wxyz(R)
+        if R is not self._target_R:
+            self.data.mocap_quat[self.mocap] = scene.wxyz(R)
+            self._target_R = R
 
     def _place_hand(self, pos: np.ndarray, R: np.ndarray) -> None:
         """The hand and its target at a pose, at rest."""
@@ -289,27 +294,26 @@ class MuJoCoWorld(SimWorld):
 
     def _pad_hits(self, side: int):
         """The active contacts between one pad and the object, pressing ones only: their
-        indices, each one's force in its contact frame (normal first), and each one's sense, +1
-        where the pad is the contact's first geom and -1 where it is the second. MuJoCo orders a
-        pair's geoms by type (a cylinder's or a sphere's contact with the box pad lists the
-        object first), and the contact frame's normal points from the first to the second."""
+        indices, each one's force in its contact frame (normal first; (K, 6)), and each one's
+        sense (K,), +1 where the pad is the contact's first geom and -1 where it is the second.
+        MuJoCo orders a pair's geoms by type (a cylinder's or a sphere's contact with the box
+        pad lists the object first), and the contact frame's normal points from the first to
+        the second."""
         m, d = self.model, self.data
         n = d.ncon
         if not n:
-            return [], [], []
+            return [], np.zeros((0, 6)), np.zeros(0)
         geom = d.contact.geom[:n]                # all contacts' geom pairs at once
         pad = self.pad_geoms[side]
         first = (geom[:, 0] == pad) & self.is_object_geom[geom[:, 1]]
         second = (geom[:, 1] == pad) & self.is_object_geom[geom[:, 0]]
-        hits, forces, senses = [], [], []
-        for i in np.flatnonzero(first | second):
-            f6 = np.zeros(6)
-            mujoco.mj_contactForce(m, d, int(i), f6)
-            if f6[0] > 0:
-                hits.append(int(i))
-                forces.append(f6)
-                senses.append(1.0 if first[i] else -1.0)
-        return hits, forces, senses
+        ours = np.flatnonzero(first | second)
+        forces = np.zeros((len(ours), 6))
+        for row, i in zip(forces, ours.tolist()):
+            mujoco.mj_contactForce(m, d, i, row)
+        pressing = forces[:, 0] > 0
+        hits = ours[pressing]
+        return hits.tolist(), forces[pressing], np.where(first[hits], 1.0, -1.0)
 
     def pad_contacts(self, side: int):
         """The contacts between one pad and the object: (positions (K, 3) m, normals (K, 3)
@@ -321,10 +325,12 @@ class MuJoCoWorld(SimWorld):
         c = self.data.contact
         pos, frames = c.pos[hits], c.frame[hits]
         # The first geom pushes the second along +normal: a pad listed first feels the force's
-        # opposite, a pad listed second the force itself.
-        force = [-k * (f.reshape(3, 3).T @ f6[:3]) for f, f6, k in zip(frames, forces, senses)]
-        normals = frames[:, :3] * np.array(senses)[:, None]
-        return pos, normals, np.array(force), np.array([f6[0] for f6 in forces])
+        # opposite, a pad listed second the force itself. Each contact's frame holds its axes
+        # as rows, so the force in the world is the frame's transpose times the force in it.
+        world = np.matmul(frames.reshape(-1, 3, 3).transpose(0, 2, 1), forces[:, :3, None])
+        force = world[:, :, 0] * -senses[:, None]
+        normals = frames[:, :3] * senses[:, None]
+        return pos, normals, force, forces[:, 0].copy()
 
     def surface_normals(self, points_G: np.ndarray, normals_G: np.ndarray) -> np.ndarray:
         """The object's surface normal under each contact point, pointing from the pad into the
@@ -343,7 +349,7 @@ class MuJoCoWorld(SimWorld):
         return out
 
     def pad_normal_force(self, side: int) -> float:
-        return float(np.array([f6[0] for f6 in self._pad_hits(side)[1]]).sum())
+        return float(self._pad_hits(side)[1][:, 0].copy().sum())
 
     def opening_m(self) -> float:
         d = self.data

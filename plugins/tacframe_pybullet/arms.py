@@ -24,9 +24,15 @@ class _TrackingArm(TrackingArm):
 class FloatingArm(_TrackingArm):
     """The hand on a fixed constraint to the world whose pose tracks the commanded one."""
 
+    _sent = (None, None)            # the last rotation followed, and its quaternion
+
     def _follow(self, pos: np.ndarray, R: np.ndarray) -> None:
+        # The commanded rotation is replaced when it turns, never edited in place: the same
+        # array as last time keeps its quaternion (most steps only translate).
+        if R is not self._sent[0]:
+            self._sent = (R, quat(R))
         w = self.world
-        pb.changeConstraint(w.hand_constraint, pos.tolist(), quat(R),
+        pb.changeConstraint(w.hand_constraint, pos.tolist(), self._sent[1],
                             maxForce=w.p["arm_max_force_n"], physicsClientId=w.client)
 
 

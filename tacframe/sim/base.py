@@ -214,6 +214,7 @@ class TrackingArm:
         self.pos, self.R = pos.copy(), R.copy()             # the commanded pose, now
         self.goal_pos, self.goal_R = pos.copy(), R.copy()
         self._at_goal = True
+        self._turning = False       # goal_R differs from R: a rotation still to go
         self.world.add_step_hook(self._step)
 
     def close(self) -> None:
@@ -229,13 +230,14 @@ class TrackingArm:
             lim = self.speed_m_s * dt
             self.pos = self.goal_pos.copy() if dist <= lim else self.pos + step * (lim / dist)
             moved = True
-        if not np.array_equal(self.goal_R, self.R):     # a rotation still to go
+        if self._turning:
             rel = rotvec_from_matrix(self.goal_R @ self.R.T)
             ang = norm(rel)
             if ang > 0:
                 lim = self.max_ang_rad_s * dt
                 self.R = (self.goal_R.copy() if ang <= lim
                           else matrix_from_rotvec(rel * (lim / ang)) @ self.R)
+                self._turning = not np.array_equal(self.goal_R, self.R)
                 moved = True
         if moved:
             self._follow(self.pos, self.R)
@@ -256,11 +258,12 @@ class TrackingArm:
 
     def rotate(self, rpy_rad: np.ndarray) -> None:
         self.goal_R = rpy_world(np.asarray(rpy_rad, dtype=float)) @ self.goal_R
+        self._turning = not np.array_equal(self.goal_R, self.R)
         self._at_goal = False
 
     def stop(self) -> None:
         self.goal_pos, self.goal_R = self.pos.copy(), self.R.copy()
-        self._at_goal = True
+        self._at_goal, self._turning = True, False
 
 
 class GelSensor:

@@ -121,11 +121,16 @@ def test_floating_arm_translates_and_rotates_accurately(rig):
         expect[axis] = math.radians(3.0)
         assert np.degrees(np.abs(turned - expect)).max() < 0.3
     arm.translate(np.array([0.0, 0.0, 0.05]), 0.01)
-    w.advance(0.2)
+    arm.rotate(np.array([math.radians(30.0), 0.0, 0.0]))    # stopped part-way through both
+    w.advance(0.05)
     arm.stop()
-    held = arm.pose().position_m
+    w.advance(0.3)                               # the hand catches up with the stopped command
+    held = arm.pose()
     w.advance(0.5)
-    assert np.linalg.norm(arm.pose().position_m - held) < 5e-4
+    assert np.linalg.norm(arm.pose().position_m - held.position_m) < 5e-4
+    assert 0.5 < math.degrees(np.linalg.norm(rotvec_from_matrix(held.rotation @ before.T))) < 29
+    assert math.degrees(np.linalg.norm(rotvec_from_matrix(
+        arm.pose().rotation @ held.rotation.T))) < 0.3
 
 
 def test_pushing_a_held_object_shears_both_gels_along_the_push(rig):
