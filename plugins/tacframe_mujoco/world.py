@@ -330,7 +330,7 @@ class MuJoCoWorld(SimWorld):
         world = np.matmul(frames.reshape(-1, 3, 3).transpose(0, 2, 1), forces[:, :3, None])
         force = world[:, :, 0] * -senses[:, None]
         normals = frames[:, :3] * senses[:, None]
-        return pos, normals, force, forces[:, 0].copy()
+        return pos, normals, force, forces[:, 0]
 
     def surface_normals(self, points_G: np.ndarray, normals_G: np.ndarray) -> np.ndarray:
         """The object's surface normal under each contact point, pointing from the pad into the
@@ -349,7 +349,7 @@ class MuJoCoWorld(SimWorld):
         return out
 
     def pad_normal_force(self, side: int) -> float:
-        return float(self._pad_hits(side)[1][:, 0].copy().sum())
+        return float(self._pad_hits(side)[1][:, 0].sum())
 
     def opening_m(self) -> float:
         d = self.data
