@@ -9,7 +9,9 @@ Two modes (``host.mode``):
 
 Before the method starts, the grasp check (grasp_monitor.py) verifies that both pads hold the
 object at the commanded force, else the episode aborts, "grasp failed"; in every cycle the drop
-check ends the phase as slipped, dropped, once the pads have lost the object. The early stop
+check ends the phase as slipped, dropped, once the pads have lost the object, or, where the world
+knows its pads still hold it (``ExplainsDrop``, a simulation), as stopped: the tactile sensors
+lost the contact, not the pads the object. The early stop
 (``task.stop_lead_s``) stops the method one lead before the pose source predicts the object in
 the success window: the grip goes to the hold force, the arm stops and the controller waits; an
 object that comes to rest outside the window lets it go on. After a success the hold check
@@ -34,7 +36,7 @@ from tacframe import __version__
 from tacframe.config import Config
 from tacframe.errors import (DeviceFault, DriverError, ObjectRefused, TacframeError,
                              exit_code_for)
-from tacframe.interfaces import PlansGrasp, ReportsGrasp, SteppedWorld
+from tacframe.interfaces import ExplainsDrop, PlansGrasp, ReportsGrasp, SteppedWorld
 from tacframe.method.controller import Command, Controller, Observation
 from tacframe.method.grasp_monitor import (DropDetector, SettleGrip, grasp_failed,
                                            grasp_problem)
@@ -258,7 +260,11 @@ class Host:
             if outcome is None and bad is None:
                 lost = drops.update(frames, grip, force_cmd)
                 if lost:
-                    outcome = tracker.dropped(lost)
+                    floor = self.cfg.host["drop_force_fraction"] * force_cmd
+                    held = (self.world.explain_drop(floor)
+                            if isinstance(self.world, ExplainsDrop) else None)
+                    outcome = (tracker.sensors_lost(lost, held) if held
+                               else tracker.dropped(lost))
             if applied is not None:
                 force_cmd = applied.grip_force_n
             step = early.update(now, tracker) if outcome is None and bad is None else None

@@ -164,6 +164,17 @@ class ExplainsGrasp(Protocol):
 
 
 @runtime_checkable
+class ExplainsDrop(Protocol):
+    """A world that knows whether its pads still hold the object (a simulation): so that a
+    phase the tactile sensors call dropped is not reported as a drop while the object is in the
+    hand."""
+
+    def explain_drop(self, floor_n: float) -> str | None:
+        """Where each pad still carries at least ``floor_n`` (N) of the object, that, with the
+        loads; else None (it has left them)."""
+
+
+@runtime_checkable
 class PlansGrasp(Protocol):
     """A world that planned its grasp from the object's geometry (a simulation with a URDF or
     mesh object): where that grasp meets the environment the object rests on."""

@@ -22,7 +22,10 @@ the object is still firmly held.
   this is what an operator does who feels the part twist in the fingers: squeeze until it stops.
 - **Drop check** (each cycle): a pad's load, or the gripper's measured force, below
   ``drop_force_fraction`` of the force commanded for ``drop_cycles`` cycles in a row means the
-  object has left the pads: the phase ends at once as slipped, dropped.
+  object has left the pads: the phase ends at once as slipped, dropped. A world that knows its
+  pads still hold the object (``ExplainsDrop``, a simulation: both pads loaded with at least
+  ``drop_force_fraction`` of the command in the engine) makes it stopped instead, with both
+  readings: what fell short is what the sensors see of the contact, as at a pad's rim.
 """
 from __future__ import annotations
 

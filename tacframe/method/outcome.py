@@ -171,6 +171,13 @@ class OutcomeTracker:
             modes = ["ST", "SL"]
         return self._end("slipped", f"dropped: {why}", modes)
 
+    def sensors_lost(self, why: str, held: str) -> str:
+        """End the phase as stopped: the tactile sensors show the object gone (``why``) while
+        the world knows the pads still hold it (``held``), so the method has nothing to act on
+        and the object is not dropped."""
+        return self._end("stopped", f"the tactile sensors lost the contact: {why}; {held}",
+                         ["ST"])
+
     def _end(self, outcome: str, reason: str, modes: list[str]) -> str:
         self.outcome, self.reason, self.failure_modes = outcome, reason, modes
         return outcome

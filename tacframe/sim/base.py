@@ -78,6 +78,12 @@ class SimWorld:
         return explain(self.grasp_plan, lever_m=self.grasp_levers_m["gravity"], force_n=force_n,
                        scenario=self.scenario, loads_n=loads, **self.grasp_physics)
 
+    def explain_drop(self, floor_n: float) -> str | None:
+        """Whether the pads still hold the object the tactile sensors lost, each carrying at
+        least ``floor_n`` (tacframe.sim.feasibility.still_held; tacframe.interfaces.ExplainsDrop)."""
+        from tacframe.sim.feasibility import still_held
+        return still_held((self.pad_normal_force(0), self.pad_normal_force(1)), floor_n)
+
     def grasp_report(self) -> dict | None:
         """The planned grasp of a URDF object for the run's record (tacframe.sim.grasp.GraspPlan
         .summary; tacframe.interfaces.ReportsGrasp), or None."""

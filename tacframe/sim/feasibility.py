@@ -97,6 +97,17 @@ def refusal(plan_: GraspPlan, *, mass_kg: float, friction: float, force_range_n,
     return None
 
 
+def still_held(loads_n: tuple[float, float], floor_n: float) -> str | None:
+    """Whether the engine's pads still hold the object, each loaded with at least ``floor_n``
+    (``loads_n``: each pad's normal load in the engine), said with the loads; or None. Then what
+    fell short is what a tactile sensor sees of the contact."""
+    if min(loads_n) < floor_n:
+        return None
+    return (f"the pads hold it ({loads_n[0]:.1f} and {loads_n[1]:.1f} N in the engine): what "
+            f"falls short is what a tactile sensor sees of the contact, as where it lies at "
+            f"a pad's rim, off the markers")
+
+
 def explain(plan_: GraspPlan, *, mass_kg: float, friction: float, spin_m: float,
             lever_m: float, force_n: float, scenario: str,
             loads_n: tuple[float, float]) -> str | None:
@@ -106,10 +117,9 @@ def explain(plan_: GraspPlan, *, mass_kg: float, friction: float, spin_m: float,
     was let go, though the feasibility check (which allows for the grip's maximum) passed it:
     its weight above what the pads hold by friction at that force; gravity's torque above their
     torsion (air); or a pinch within a quarter of the friction cone's half-angle of its edge."""
-    if min(loads_n) >= 0.25 * force_n:
-        return (f"the pads hold it ({loads_n[0]:.1f} and {loads_n[1]:.1f} N in the engine): what "
-                f"falls short is what a tactile sensor sees of the contact, as where it lies at "
-                f"a pad's rim, off the markers")
+    held = still_held(loads_n, 0.25 * force_n)
+    if held:
+        return held
     weight = mass_kg * 9.81
     if weight > 2.0 * friction * force_n:
         return (f"its weight, {weight:.2f} N, exceeds what two pads hold by friction at "
