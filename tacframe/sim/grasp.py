@@ -65,6 +65,7 @@ class GraspPlan:
     antipodal: bool = True      # pinch_deg within the friction cone
     too_thin: bool = False      # sections fit the opening, but none is THINNEST_SECTION_M thick
     axis_tilt_deg: float = 0.0  # the pivot axis off the closing axis (axis_tilt_deg())
+    rim_m: float = 0.0          # the centroid of a pad's touches from its edge, the nearer pad
 
     def summary(self) -> dict:
         """The plan for a run's record, in mm and degrees; ``centre_mm`` in K, from the
@@ -74,7 +75,8 @@ class GraspPlan:
                 "patch_radius_mm": round(self.patch_radius_m * 1000.0, 2),
                 "moved_mm": round(float(self.moved_m) * 1000.0, 2),
                 "pinch_deg": round(self.pinch_deg, 2),
-                "axis_tilt_deg": round(self.axis_tilt_deg, 2)}
+                "axis_tilt_deg": round(self.axis_tilt_deg, 2),
+                "rim_mm": round(self.rim_m * 1000.0, 2)}
 
 
 def rays_agree(xs, zs, hit: np.ndarray, points_K: np.ndarray) -> float:
@@ -213,7 +215,9 @@ def choose(xs, zs, y_plus, y_minus, hit, x_request_m: float, R_HK: np.ndarray,
         radius = float(np.mean([np.mean(np.hypot(X[on] - X[on].mean(), Z[on] - Z[on].mean()))
                                 for on in (on_plus, on_minus)]))
         candidate = GraspPlan(np.array([xs[i], (top + bottom) / 2.0, zc]), width, float(coverage),
-                              radius, abs(xs[i] - x_request_m), True)
+                              radius, abs(xs[i] - x_request_m), True,
+                              rim_m=min(pad_half_m - max(abs(u[on].mean()), abs(v[on].mean()))
+                                        for on in (on_plus, on_minus)))
         opens = width + CLEARANCE_M <= max_opening_m and coverage >= MIN_COVERAGE
         if opens and width < THINNEST_SECTION_M:
             if thin is None or width > thin.width_m:

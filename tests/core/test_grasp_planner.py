@@ -273,3 +273,19 @@ def test_feasible_is_the_checks_verdict():
             with pytest.raises(ObjectRefused, match="too heavy"):
                 check(world, plan, points_K, np.eye(3), np.eye(3), mass_kg, 1.0)
         assert world.grasp_levers_m["gravity"] == pytest.approx(0.03, abs=MAP_PITCH_M)
+
+
+def test_the_plan_says_how_far_inside_its_rim_each_pad_touches():
+    """A flat box is touched over the whole pad, centred; a cylinder across the pads (its axis
+    along K's x, radius 15 mm, centre 5 mm above the pad's centre) where it stands out most, 5 mm
+    off the centre: 12 - 5 = 7 mm inside the rim."""
+    flat = _choose(_map(lambda X, Z: 0.015 + 0 * X, lambda X, Z: -0.015 + 0 * X), friction=0.5)
+    assert flat.rim_m == pytest.approx(PAD_HALF_M, abs=1e-9)
+    assert flat.summary()["rim_mm"] == pytest.approx(12.0)
+
+    def bulge(sign):
+        return lambda X, Z: sign * np.sqrt(np.clip(0.015 ** 2 - (Z - 0.005) ** 2, 0.0, None))
+    round_ = choose(*_map(bulge(1.0), bulge(-1.0), height_m=0.06), 0.0, np.eye(3), PAD_HALF_M,
+                    OPENING_M, 1.0)
+    assert round_.centre_K[2] == pytest.approx(0.0, abs=1e-9)
+    assert round_.rim_m == pytest.approx(PAD_HALF_M - 0.005, abs=MAP_PITCH_M / 2)
