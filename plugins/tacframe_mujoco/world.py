@@ -24,6 +24,7 @@ from tacframe.errors import ConfigError, DriverError, ObjectRefused  # noqa: E40
 from tacframe.sim import disturbances, obstacles  # noqa: E402
 from tacframe.sim import objects as sim_objects  # noqa: E402
 from tacframe.sim.base import SimWorld  # noqa: E402
+from tacframe.sim.feasibility import check_touched  # noqa: E402
 from tacframe.sim.hand import LEFT, PAD_TRAVEL_END_M, RIGHT  # noqa: E402
 from tacframe_mujoco import grasp, scene, urdf_object  # noqa: E402
 
@@ -239,6 +240,11 @@ class MuJoCoWorld(SimWorld):
         for s in (LEFT, RIGHT):
             m.dof_damping[self.pad_dof[s]] = 0.0
         mujoco.mj_forward(m, d)
+        if self.grasp_plan is not None:
+            # MuJoCo finds each step's contacts afresh, with no manifold kept from earlier
+            # steps: the points the pads make as they close are those that hold the object
+            # as it is let go (tacframe.sim.feasibility.check_touched).
+            check_touched(self, [self._pad_face_m(s) for s in (LEFT, RIGHT)])
 
     def _drive_pads(self, force_n: float) -> None:
         """Both pads pushed toward the object with ``force_n`` (N); closed on nothing, a drive
@@ -331,6 +337,11 @@ class MuJoCoWorld(SimWorld):
         force = world[:, :, 0] * -senses[:, None]
         normals = frames[:, :3] * senses[:, None]
         return pos, normals, force, forces[:, 0]
+
+    def _pad_face_m(self, side: int) -> np.ndarray:
+        """The pressing contacts' points on one pad, in its face (its x and z), m."""
+        pos, R = self.pad_pose(side)
+        return ((self.pad_contacts(side)[0] - pos) @ R)[:, [0, 2]]
 
     def surface_normals(self, points_G: np.ndarray, normals_G: np.ndarray) -> np.ndarray:
         """The object's surface normal under each contact point, pointing from the pad into the

@@ -70,13 +70,10 @@ def refusal(plan_: GraspPlan, *, mass_kg: float, friction: float, force_range_n,
                 f"{capacity:.2f} N")
     if scenario == "air":
         torque = weight * lever_m
-        grip_max = torsion_nm(f_max, friction, plan_.patch_radius_m, spin_m)
-        if torque > grip_max:
-            return (f"too heavy for its lever: gravity's torque about the grasp, m g d = "
-                    f"{weight:.2f} N × {lever_m * 1000:.1f} mm = {torque * 1000:.1f} N·mm, "
-                    f"exceeds the pads' torsional friction at the grip's maximum, 2 F_max "
-                    f"(μ r + s) = {grip_max * 1000:.1f} N·mm, so it turns as soon as it is let "
-                    f"go and no grip can stop it at a target")
+        heavy = too_heavy_for_lever(weight, lever_m, f_max, friction, plan_.patch_radius_m,
+                                    spin_m)
+        if heavy:
+            return heavy
         torsion = torsion_nm(f_min, friction, plan_.patch_radius_m, spin_m)
         if torque <= torsion:
             return (f"a lever too short: gravity's torque about the grasp, m g d = {weight:.2f} N "
@@ -95,6 +92,22 @@ def refusal(plan_: GraspPlan, *, mass_kg: float, friction: float, force_range_n,
                     f"grasp, within r + s / μ = {needed * 1000:.1f} mm, where the push slides the "
                     f"object through the pads before its torque can turn it")
     return None
+
+
+def too_heavy_for_lever(weight_n: float, lever_m: float, force_max_n: float, friction: float,
+                        radius_m: float, spin_m: float, as_touched: str = "") -> str | None:
+    """Air: why gravity's torque m g d exceeds the pads' torsional friction at the grip's
+    maximum (the object turns as soon as it is let go, and no grip stops it at a target), or
+    None. ``as_touched`` says where r comes from, when not from the map."""
+    torque = weight_n * lever_m
+    grip_max = torsion_nm(force_max_n, friction, radius_m, spin_m)
+    if torque <= grip_max:
+        return None
+    return (f"too heavy for its lever: gravity's torque about the grasp, m g d = {weight_n:.2f} "
+            f"N × {lever_m * 1000:.1f} mm = {torque * 1000:.1f} N·mm, exceeds the pads' "
+            f"torsional friction at the grip's maximum, 2 F_max (μ r + s) = "
+            f"{grip_max * 1000:.1f} N·mm{as_touched}, so it turns as soon as it is let go and no "
+            f"grip can stop it at a target")
 
 
 def still_held(loads_n: tuple[float, float], floor_n: float) -> str | None:
@@ -177,5 +190,37 @@ def check(world, chosen: GraspPlan, points_K: np.ndarray, R_GK: np.ndarray, R_GH
     offset in the world), for diagnostics and the contact's first push (PlansGrasp)."""
     why, world.grasp_levers_m, world.grasp_physics = _assess(world, chosen, points_K, R_GK, R_GH,
                                                              mass_kg, object_friction)
+    if why:
+        raise ObjectRefused(f"{world.p['object']}: refused, {why}", key="world.object")
+
+
+def touched_radius_m(touches_m) -> float:
+    """r as the engine's pads touch: each pad's contact points' mean distance from their
+    centroid, in the pad's face, averaged over the two pads (m); ``touches_m``: each pad's
+    points as (K, 2), none when a pad touches nothing."""
+    return float(np.mean([np.mean(np.linalg.norm(t - t.mean(axis=0), axis=1)) if len(t) else 0.0
+                          for t in touches_m]))
+
+
+def check_touched(world, touches_m) -> None:
+    """Air: the "too heavy for its lever" check again once the pads have closed, the object
+    still held, with r from the contacts the engine made (:func:`touched_radius_m`; each pad's
+    points in its face, m), for an engine that finds its contacts afresh each step (MuJoCo):
+    those points are what hold the object as it is let go. The map's r can overstate them: where
+    the map finds a line across a pad, as on a curved face, MuJoCo's convex collision may touch at
+    one point, and an object turning on one point a pad slides out of MuJoCo's soft contact
+    (docs/results.md, "The named objects"). PyBullet keeps the map's r: its pads often touch at
+    one point as well, but such an object turns in them only until gravity's lever about the
+    grasp has shortened enough for them to hold it (development object 007: 65° in 0.5 s), and
+    is turned from there. The other checks keep the map's r: they concern the object as it
+    turns, when its contacts are no longer those of the close."""
+    if world.scenario != "air":
+        return
+    r_m = touched_radius_m(touches_m)
+    physics = world.grasp_physics
+    why = too_heavy_for_lever(physics["mass_kg"] * 9.81, world.grasp_levers_m["gravity"],
+                              float(world.force_range_n[1]), physics["friction"], r_m,
+                              physics["spin_m"],
+                              f" with r = {r_m * 1000:.1f} mm as the pads touch it once closed")
     if why:
         raise ObjectRefused(f"{world.p['object']}: refused, {why}", key="world.object")

@@ -5,7 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from tacframe.sim.feasibility import explain, refusal
+from tacframe.errors import ObjectRefused
+from tacframe.sim.feasibility import check_touched, explain, refusal, touched_radius_m
 from tacframe.sim.grasp import (BEARING_DEPTH_M, MAP_PITCH_M, MAX_AXIS_TILT_DEG,
                                  SECTION_SHIFT_M, GraspPlan, choose, face_normals_K,
                                  pinch_angle_deg, table_lever_m)
@@ -289,3 +290,30 @@ def test_the_plan_says_how_far_inside_its_rim_each_pad_touches():
                     OPENING_M, 1.0)
     assert round_.centre_K[2] == pytest.approx(0.0, abs=1e-9)
     assert round_.rim_m == pytest.approx(PAD_HALF_M - 0.005, abs=MAP_PITCH_M / 2)
+
+
+def test_r_as_the_pads_touch_is_each_pads_points_spread_about_their_centroid():
+    corners = np.array([[-0.005, -0.005], [0.005, -0.005], [0.005, 0.005], [-0.005, 0.005]])
+    point = np.array([[0.003, 0.001]])
+    assert touched_radius_m([point, point]) == 0.0
+    assert touched_radius_m([corners, point]) == pytest.approx(0.005 * math.sqrt(2) / 2)
+    assert touched_radius_m([corners, np.zeros((0, 2))]) == pytest.approx(0.005 * math.sqrt(2) / 2)
+
+
+def test_an_object_the_closed_pads_touch_at_one_point_each_is_refused_if_it_would_spin():
+    """The mug at 158 mm and 328 g, 40.2 mm of lever: 129 N·mm of gravity against 2 F_max s =
+    120 N·mm on one point a pad, and 2 F_max (μ r + s) = 403 N·mm on a 10 mm square's corners."""
+    class World:
+        scenario, force_range_n, p = "air", (1.0, 20.0), {"object": "mug.urdf"}
+        grasp_physics = {"mass_kg": 0.3276, "friction": PAD_FRICTION, "spin_m": PAD_SPIN_M}
+        grasp_levers_m = {"gravity": 0.0402}
+    point = np.array([[0.0, 0.0]])
+    with pytest.raises(ObjectRefused) as e:
+        check_touched(World(), [point, point])
+    assert e.value.key == "world.object"
+    assert "too heavy for its lever" in str(e.value) and "r = 0.0 mm as the pads touch" in str(e.value)
+    square = np.array([[-0.005, -0.005], [0.005, -0.005], [0.005, 0.005], [-0.005, 0.005]])
+    check_touched(World(), [square, square])            # 403 N·mm holds it
+    contact = World()
+    contact.scenario = "contact"
+    check_touched(contact, [point, point])              # contact: the map's r stands

@@ -198,6 +198,23 @@ def pybullet_rig(tacframe_manager):
         r.world.close()
 
 
+def test_a_mug_the_closed_pads_touch_at_one_point_each_is_refused_in_the_air(rig, pybullet_rig):
+    """The mug at 158 mm and 328 g: the map finds a line across each pad (r of 1-2 mm, 2 F_max
+    (μ r + s) of 160-200 N·mm against gravity's 129 N·mm, so the plan's check passes it), but
+    MuJoCo's convex collision touches its hull at one point a pad, 120 N·mm at 20 N: it
+    would turn out of the pads as it is let go. PyBullet, in which it turns and is held, keeps
+    the map's r; in contact the check is the map's in both."""
+    sets = (f"world.object={_data_file('objects/mug.urdf')}",
+            "world.object_length_mm=157.628", "world.object_mass_kg=0.32764")
+    with pytest.raises(ObjectRefused) as e:
+        rig("air", *sets)
+    assert e.value.key == "world.object"
+    assert "too heavy for its lever" in str(e.value)
+    assert "r = 0.0 mm as the pads touch it once closed" in str(e.value)
+    assert pybullet_rig("air", *sets).world.grasp_plan.patch_radius_m > 0.001
+    rig("contact", *sets)
+
+
 @pytest.mark.parametrize("name", ["jenga/jenga.urdf", "duck_vhacd.urdf", "objects/mug.urdf",
                                   "random_urdfs/000/000.urdf"])
 def test_a_urdf_object_measures_as_in_pybullet(rig, pybullet_rig, name):
