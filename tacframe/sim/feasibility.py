@@ -9,7 +9,8 @@ stated with the physics, before the episode; and why a grasp the host found shor
   torque gravity can put on the grasp, so nothing turns the object;
 - air only, too heavy for its lever: at the grip's maximum the pads' torsional friction is below
   gravity's torque, so the object turns as soon as it is let go and nothing can stop it at a
-  target. The torsional friction is :func:`torsion_nm`.
+  target. The torsional friction is :func:`torsion_nm`. In MuJoCo it is checked again on the
+  contacts the closed pads made (:func:`check_touched`).
 - contact only, a lever too short: the table pushes up at a horizontal distance d from the grasp.
   The object pivots if that push's torque f d reaches the pads' torsional limit, 2 F (μ r + s),
   before the push itself reaches their translational limit, 2 μ F: so only if d > r + s / μ,
