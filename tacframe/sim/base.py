@@ -221,6 +221,8 @@ class TrackingArm:
         self.goal_pos, self.goal_R = pos.copy(), R.copy()
         self._at_goal = True
         self._turning = False       # goal_R differs from R: a rotation still to go
+        # self.R is replaced when the hand turns, never edited in place: the engines' _follow
+        # keep its quaternion for as long as the same array comes back.
         self.world.add_step_hook(self._step)
 
     def close(self) -> None:
