@@ -11,7 +11,8 @@ import pybullet as pb
 from tacframe.errors import ConfigError
 from tacframe.sim.base import ForceGripper, GelSensor, PoseSource
 from tacframe.sim.hand import PAD_TRAVEL_END_M
-from tacframe_pybullet.world import LEFT, RIGHT, PyBulletWorld, pad_contacts, pad_normal_force
+from tacframe_pybullet.world import (LEFT, RIGHT, PyBulletWorld, friction_on_pad_sign,
+                                    pad_contacts, pad_normal_force)
 
 
 def _world(ctx, role: str) -> PyBulletWorld:
@@ -53,16 +54,16 @@ class SimTactileSensor(GelSensor):
     def contacts_C(self, o_C: np.ndarray, R_GC: np.ndarray):
         # Per contact point, in C (mm, N): positionOnB, and the whole contact force on the pad:
         # the normal force along -n (n points from the pad to the object; on a curved object it
-        # tilts off the pad's normal) plus the lateral friction, which PyBullet reports as the
-        # force on B, the pad (checked by pushing a held object: tests/plugins/pybullet). The
-        # flat gel is pressed by the part along -z_C and sheared by the part in its plane.
+        # tilts off the pad's normal) plus the lateral friction. The flat gel is pressed by the
+        # part along -z_C and sheared by the part in its plane.
         rows = [cp for cp in pad_contacts(self.world, self.side) if cp[9] > 0]
         if not rows:
             return np.zeros((0, 2)), np.zeros((0, 3)), np.zeros(3)
         a = np.array([(*cp[6], *cp[7], *cp[11], *cp[13], cp[9], cp[10], cp[12]) for cp in rows])
         x = (a[:, 0:3] - o_C) @ R_GC * 1000.0
-        force = (a[:, 3:6] * -a[:, 12:13] + a[:, 6:9] * a[:, 13:14]
-                 + a[:, 9:12] * a[:, 14:15]) @ R_GC
+        sign = friction_on_pad_sign(a[:, 3:6], a[:, 6:9], a[:, 9:12])[:, None]
+        force = (a[:, 3:6] * -a[:, 12:13] + a[:, 6:9] * (a[:, 13:14] * sign)
+                 + a[:, 9:12] * (a[:, 14:15] * sign)) @ R_GC
         pressing = force[:, 2] < 0
         x, force = x[pressing, :2], force[pressing]
         normal_C = (a[pressing, 12] @ a[pressing, 3:6] @ R_GC   # pad -> object, by force

@@ -302,5 +302,24 @@ def pad_contacts(world: PyBulletWorld, side: int):
                                physicsClientId=world.client)
 
 
+def friction_on_pad_sign(normal: np.ndarray, dir1: np.ndarray, dir2: np.ndarray) -> np.ndarray:
+    """Per contact point (rows of ``pad_contacts``' contactNormalOnB, lateralFrictionDir1 and
+    lateralFrictionDir2, world frame), the sign that turns PyBullet's lateral friction into the
+    force on the pad, B: +1 or -1.
+
+    PyBullet reports each point's friction as the force on the body its collision pair had
+    first, whatever order ``getContactPoints`` is asked in: when it reports the pair the other
+    way round it flips the normal but not the friction directions. The directions tell the order:
+    the multibody solver takes them from the pair's own normal n0 (``btPlaneSpace1``), so that
+    dir1 x dir2 = n0, and the reported normal is n0 or -n0. Reported as computed (the object
+    first: (dir1 x dir2) . n = +1, as for the convex hulls of a V-HACD compound), the friction is
+    the force on the object, and the pad takes its opposite; reported swapped (-1, as for one
+    convex shape or a primitive against the pad's box), it is the force on the pad already.
+    Checked by equilibrium: a held object, gravity off, pushed; the pads' forces sum to the push
+    (tests/plugins/sim/test_engines.py)."""
+    handedness = np.einsum("ij,ij->i", np.cross(dir1, dir2), normal)
+    return np.where(handedness > 0.0, -1.0, 1.0)
+
+
 def pad_normal_force(world: PyBulletWorld, side: int) -> float:
     return float(sum(cp[9] for cp in pad_contacts(world, side)))

@@ -147,6 +147,34 @@ def test_pushing_a_held_object_shears_both_gels_along_the_push(rig):
     assert h.s1_tangential_mm[2] == pytest.approx(h.slip_mm, rel=0.1)
 
 
+@pytest.mark.parametrize("obj", ["board_eraser", "duck_vhacd.urdf"])
+def test_the_forces_the_gels_are_fed_balance_the_push_on_a_held_object(rig, obj):
+    """Gravity off, a held object pushed: what the engine's contacts give the two gels (the
+    force on each pad, in its frame C) sums to the push, in every direction. The duck's
+    collision shape is a V-HACD compound, whose contacts PyBullet reports the other way round."""
+    if obj.endswith(".urdf"):
+        obj = f"{pytest.importorskip('pybullet_data').getDataPath()}/{obj}"
+        extra = ("world.object_length_mm=150", "world.object_mass_kg=0.1")
+    else:
+        extra = ()
+    r = rig("air", f"world.object={obj}", *extra, *QUIET)
+    w = r.world
+    w.set_gravity((0, 0, 0))
+    w.advance(0.3)
+    R_GH = w.hand_pose()[1]
+    push = _push(w, np.zeros(3))
+    for push_H in ([0.0, 0.0, 1.0], [1.0, 0.0, 0.0], [0.0, 0.0, -0.8]):
+        push.force_n = R_GH @ np.array(push_H)
+        w.advance(0.3)
+        total_G = np.zeros(3)
+        for _, s in r.tactile():
+            o_C, R_GP = w.pad_pose(s.side)
+            R_GC = R_GP @ s.R_HC
+            _, force_C, _ = s.contacts_C(o_C, R_GC)
+            total_G += R_GC @ force_C.sum(axis=0)
+        assert np.abs(R_GH.T @ total_G - push_H).max() < 0.05, (push_H, R_GH.T @ total_G)
+
+
 def test_gravity_torque_on_a_loosened_grasp_raises_S2_before_it_turns(rig):
     r = rig("air", "world.object=glue_bottle", *QUIET)
     g, w, pose = r.get("gripper"), r.world, r.get("pose")
