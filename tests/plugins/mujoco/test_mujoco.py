@@ -383,6 +383,24 @@ def test_a_urdf_object_is_turned_in_both_scenarios(tacframe_manager):
         assert res["outcome"] == "success", (scenario, res)
 
 
+@pytest.mark.slow
+def test_an_object_the_sensors_lose_while_the_pads_hold_it_is_not_reported_as_dropped(
+        tacframe_manager):
+    """Development object 172 at 173 mm and 259 g, in the air: it comes to hang on the pads'
+    corners, whose edges carry it (27.8 and 12.3 N in the engine) while their gels' faces carry
+    less than 1 N. The drop check fires on what the sensors read; the phase ends as stopped,
+    with both readings, not as dropped."""
+    from tacframe.host import Host
+    cfg = config.load("examples/mujoco-air.yaml", tacframe_manager.registry,
+                      [f"world.object={_data_file('random_urdfs/172/172.urdf')}",
+                       "world.object_length_mm=172.74", "world.object_mass_kg=0.2589"],
+                      task_params=TASK_PARAMS, phase_params=PHASE_PARAMS)
+    res = Host(cfg, tacframe_manager, seed=1, quiet=True).run()
+    assert res["outcome"] == "stopped" and res["failure_modes"] == ["ST"], res
+    assert res["reason"].startswith("the tactile sensors lost the contact: tactile sensor"), res
+    assert "the pads hold it" in res["reason"], res
+
+
 def test_the_picture_of_the_final_state_is_written(tmp_path, tacframe_manager):
     """world.picture_path renders through MuJoCo's offscreen context, with no display."""
     pytest.importorskip("matplotlib", reason="needs the plot extra")

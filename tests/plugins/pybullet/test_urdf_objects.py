@@ -354,18 +354,6 @@ def test_a_dropped_object_is_reported_as_dropped(tmp_path, slippery):
 
 
 @pytest.mark.slow
-def test_an_object_the_sensors_lose_while_the_pads_hold_it_is_not_reported_as_dropped(tmp_path):
-    """The duck at 214 mm, pinched at the pads' rims: the right pad's contact lies where its
-    gel's markers see a fraction of the load, and the drop check fires, but the pads still hold
-    the duck. The phase ends as stopped, with the sensors' reading and the engine's loads."""
-    code, res, _ = _run(tmp_path, "contact", f"world.object={DATA}/duck_vhacd.urdf",
-                        "world.object_length_mm=213.6", "world.object_mass_kg=0.071")
-    assert code == 1 and res["outcome"] == "stopped", res
-    assert res["reason"].startswith("the tactile sensors lost the contact: tactile sensor"), res
-    assert "the pads hold it" in res["reason"] and res["failure_modes"] == ["ST"], res
-
-
-@pytest.mark.slow
 def test_success_is_held_at_the_target_or_reported_as_not_held(tmp_path):
     code, res, _ = _run(tmp_path, "air", "world.object=stapler")
     assert code == 0 and res["held"] is True and res["phases"][0]["held"] is True
