@@ -101,6 +101,7 @@ class MuJoCoWorld(SimWorld):
             self.viewer.close()
             self.viewer = None
         self.data = None
+        self.release_files()
 
     # -- building ----------------------------------------------------------------------------
     def _object(self, b: scene.Built, obstacle_frictions: list[float]) -> None:
@@ -113,13 +114,14 @@ class MuJoCoWorld(SimWorld):
             self.size_m = np.array(spec.size_m)
             self.points_O = np.concatenate([_part_points(pt) for pt in sim_objects.parts(spec)])
             self.com_O = np.asarray(sim_objects.nominal_com_m(spec)) + self.com_shift_K
-        elif name.endswith(".urdf"):
-            self._urdf_object(b, name, obstacle_frictions)
+        elif sim_objects.is_file_object(name):
+            self._urdf_object(b, self.object_urdf(), obstacle_frictions)
             return
         else:
             from tacframe.params import did_you_mean
             known = ", ".join(sorted(sim_objects.BUILTIN))
-            raise ConfigError(f"{name!r} is neither a built-in object nor a .urdf path"
+            raise ConfigError(f"{name!r} is neither a built-in object nor a .urdf, .obj or .stl "
+                              f"path"
                               f"{did_you_mean(name, sim_objects.BUILTIN)}; built-ins: {known}",
                               key="world.object")
         self.geometry = None

@@ -84,6 +84,7 @@ class PyBulletWorld(SimWorld):
         self.save_picture(render_png)
         pb.disconnect(physicsClientId=self.client)
         self.client = None
+        self.release_files()
 
     # -- time ------------------------------------------------------------------------------
     def _physics_step(self) -> None:
@@ -169,18 +170,19 @@ class PyBulletWorld(SimWorld):
             spec, self.com_shift_K = sim_objects.builtin(self.p, self.grasp_x_m)
             self.obj = objects.spawn_builtin(c, spec, [0, 0, 1.0], [0, 0, 0, 1], self.com_shift_K)
             self.R_KO = np.eye(3)   # object (base link) frame O -> canonical K (long x, small y)
-        elif name.endswith(".urdf"):
+        elif sim_objects.is_file_object(name):
             sim_objects.check_file_object(self.p)
             self.com_shift_K = np.zeros(3)
             self.obj = objects.spawn_urdf(
-                c, name, [0, 0, 1.0], [0, 0, 0, 1], scale=self.p["object_scale"],
+                c, self.object_urdf(), [0, 0, 1.0], [0, 0, 0, 1], scale=self.p["object_scale"],
                 length_mm=self.p["object_length_mm"], mass_kg=self.p["object_mass_kg"],
                 inertia_from_file=self.p["object_inertia_from_file"])
             self.R_KO = self.obj.geometry.axes_B.T
         else:
             known = ", ".join(sorted(sim_objects.BUILTIN))
             from tacframe.params import did_you_mean
-            raise ConfigError(f"{name!r} is neither a built-in object nor a .urdf path"
+            raise ConfigError(f"{name!r} is neither a built-in object nor a .urdf, .obj or .stl "
+                              f"path"
                               f"{did_you_mean(name, sim_objects.BUILTIN)}; built-ins: {known}",
                               key="world.object")
         L, W, H = self.obj.size_m

@@ -53,6 +53,25 @@ class SimWorld:
         self.last_picture: str | None = None
         self.steps = 0
 
+    # -- the object's file ------------------------------------------------------------------
+    def object_urdf(self) -> str:
+        """The URDF file ``world.object`` loads from: itself, or for a bare mesh (.obj, .stl)
+        a one-link URDF (tacframe.sim.objects.mesh_urdf) in a folder that lives until
+        :meth:`release_files`."""
+        from tacframe.sim.objects import mesh_urdf
+        name = self.p["object"]
+        if name.lower().endswith(".urdf"):
+            return name
+        import tempfile
+        self._files = tempfile.TemporaryDirectory(prefix="tacframe-object-")
+        return mesh_urdf(name, self.p["object_mass_kg"], self._files.name)
+
+    def release_files(self) -> None:
+        """Remove the files :meth:`object_urdf` wrote, if any."""
+        files, self._files = getattr(self, "_files", None), None
+        if files is not None:
+            files.cleanup()
+
     # -- time ------------------------------------------------------------------------------
     def advance(self, dt_s: float) -> None:
         n = max(1, int(round(dt_s / self.dt)))

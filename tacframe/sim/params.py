@@ -27,8 +27,8 @@ OBJECT_PARAMS = (
     Param("object_length_mm", (float, type(None)), None, "a URDF object: scale it uniformly so "
           "that its long side measures this (wins over object_scale)", "mm", min=1.0),
     Param("object_mass_kg", (float, type(None)), None, "a URDF object: its total mass, for a "
-          "file whose mass is a placeholder; every link's mass and inertia scale by one factor",
-          "kg", min=1e-4),
+          "file whose mass is a placeholder; every link's mass and inertia scale by one factor. "
+          "A bare mesh (.obj, .stl) needs it", "kg", min=1e-4),
     Param("object_inertia_from_file", bool, False, "a URDF object: use the file's inertia "
           "tensors; by default the engine computes each link's from its collision shape and mass, "
           "as many files carry a placeholder such as ixx=1"),

@@ -5,6 +5,7 @@ import json
 import math
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -14,6 +15,7 @@ from tacframe.method.features import hand_features, sensor_features
 from tacframe.sim.disturbances import Disturbance
 from tacframe.sim.hand import LEFT, R_HC, RIGHT
 
+from ...meshes import write_obj, write_stl
 from .conftest import example
 
 QUIET = ("tactile.left.noise_mm=0", "tactile.right.noise_mm=0")
@@ -173,6 +175,25 @@ def test_the_forces_the_gels_are_fed_balance_the_push_on_a_held_object(rig, obj)
             _, force_C, _ = s.contacts_C(o_C, R_GC)
             total_G += R_GC @ force_C.sum(axis=0)
         assert np.abs(R_GH.T @ total_G - push_H).max() < 0.05, (push_H, R_GH.T @ total_G)
+
+
+@pytest.mark.parametrize("kind", ["obj", "stl"])
+def test_a_bare_mesh_file_is_an_object_grasped_across_its_width(rig, tmp_path, kind):
+    """A box 140 x 30 x 50 mm as a mesh file alone, with its mass: both pads hold it across its
+    30 mm; the URDF written for it is gone once the world closes."""
+    mesh = tmp_path / f"box.{kind}"
+    if kind == "obj":
+        write_obj(mesh, [((0.14, 0.03, 0.05), (0.01, 0.0, 0.0))])
+    else:
+        write_stl(mesh, (0.14, 0.03, 0.05), (0.01, 0.0, 0.0))
+    r = rig("air", f"world.object={mesh}", "world.object_mass_kg=0.1")
+    w = r.world
+    w.advance(0.5)
+    assert [w.pad_normal_force(side) for side in (0, 1)] == pytest.approx([10.0, 10.0], rel=0.05)
+    assert 28.0 < r.get("gripper").state().opening_mm < 33.0
+    folder = w._files.name
+    r.close()
+    assert not Path(folder).exists()
 
 
 def test_gravity_torque_on_a_loosened_grasp_raises_S2_before_it_turns(rig):
