@@ -37,7 +37,8 @@ def configure(sub) -> None:
     from tacframe.bench_engines import add_engine_options
     o = sub.add_parser("objects", help="every object of a manifest or the command line, in "
                                        "each scenario and seed: success, held success, refusals")
-    o.add_argument("paths", nargs="*", metavar="PATH.urdf", help="URDF objects, as they are")
+    o.add_argument("paths", nargs="*", metavar="PATH.urdf", help="URDF objects, as they are, "
+                   "or bare meshes (.obj, .stl; with --set world.object_mass_kg=KG)")
     o.add_argument("--manifest", default=None, metavar="FILE",
                    help="libraries of objects with their draws "
                         "(examples/bench/objects-pybullet-data.yaml)")
