@@ -56,9 +56,9 @@ class SimWorld:
     # -- the object's file ------------------------------------------------------------------
     def object_urdf(self) -> str:
         """The URDF file ``world.object`` loads from: itself, or for a bare mesh (.obj, .stl)
-        a one-link URDF (tacframe.sim.objects.mesh_urdf) in a folder that lives until
+        a one-link URDF (tacframe.sim.mesh.mesh_urdf) in a folder that lives until
         :meth:`release_files`."""
-        from tacframe.sim.objects import mesh_urdf
+        from tacframe.sim.mesh import mesh_urdf
         name = self.p["object"]
         if name.lower().endswith(".urdf"):
             return name

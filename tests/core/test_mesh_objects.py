@@ -1,12 +1,12 @@
 """A bare mesh file as ``world.object``: read (OBJ, binary and ASCII STL), checked to bound a
-solid, and wrapped as a one-link URDF at its centre of mass (tacframe.sim.objects.mesh_urdf)."""
+solid, and wrapped as a one-link URDF at its centre of mass (tacframe.sim.mesh.mesh_urdf)."""
 import xml.etree.ElementTree as ET
 
 import numpy as np
 import pytest
 
 from tacframe.errors import ConfigError
-from tacframe.sim.objects import mesh_urdf
+from tacframe.sim.mesh import mesh_urdf
 
 from ..meshes import write_obj, write_stl
 

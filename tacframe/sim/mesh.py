@@ -1,0 +1,122 @@
+"""A bare mesh file as an object: an OBJ or STL file read for its triangles, checked to bound a
+solid, and written as a one-link URDF that both engines load as they load any user's URDF
+(``world.object``; docs/simulation.md, "Your own objects"). The mesh is in metres, as a URDF's
+are; ``world.object_scale`` scales it."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from tacframe.errors import ConfigError
+
+MESH_SUFFIXES = (".obj", ".stl")
+
+
+def _stl_pieces(path) -> list[np.ndarray]:
+    """An STL file's triangles, binary or ASCII, as one piece: [(T, 3, 3)] (m, as written)."""
+    data = path.read_bytes()
+    if len(data) >= 84:
+        count = int(np.frombuffer(data, "<u4", 1, 80)[0])
+        if 84 + 50 * count == len(data):
+            rec = np.dtype([("n", "<f4", 3), ("v", "<f4", (3, 3)), ("attr", "<u2")])
+            return [np.frombuffer(data, rec, count, 84)["v"].astype(float)]
+    verts = [line.split()[1:4] for line in data.decode(errors="replace").splitlines()
+             if line.strip().startswith("vertex")]
+    return [np.array(verts, dtype=float).reshape(-1, 3, 3)]
+
+
+def _obj_pieces(path) -> list[np.ndarray]:
+    """An OBJ file's faces as triangles (each polygon a fan), one (T, 3, 3) array for each of its
+    objects or groups (m, as written): a V-HACD file's convex pieces, each a closed surface."""
+    verts, pieces = [], [[]]
+    for line in path.read_text(errors="replace").splitlines():
+        parts = line.split()
+        if not parts:
+            continue
+        if parts[0] == "v" and len(parts) >= 4:
+            verts.append([float(x) for x in parts[1:4]])
+        elif parts[0] in ("o", "g") and pieces[-1]:
+            pieces.append([])
+        elif parts[0] == "f":
+            idx = [int(ref.split("/")[0]) for ref in parts[1:]]
+            idx = [k - 1 if k > 0 else len(verts) + k for k in idx]
+            pieces[-1] += [(idx[0], idx[i], idx[i + 1]) for i in range(1, len(idx) - 1)]
+    v = np.array(verts, dtype=float).reshape(-1, 3)
+    return [v[np.array(tris, dtype=int)] for tris in pieces if tris]
+
+
+def open_edges(triangles: np.ndarray) -> int:
+    """How many edges of a triangle surface (T, 3, 3) border one triangle only, or more than
+    two: none on a closed surface (vertices are matched by position, to a nanometre, as an STL
+    file repeats them per triangle)."""
+    keys = np.round(triangles.reshape(-1, 3) * 1e9).astype(np.int64)
+    _, ids = np.unique(keys, axis=0, return_inverse=True)
+    ids = ids.reshape(-1, 3)
+    edges = np.sort(np.concatenate([ids[:, [0, 1]], ids[:, [1, 2]], ids[:, [2, 0]]]), axis=1)
+    edges = edges[edges[:, 0] != edges[:, 1]]          # a degenerate triangle's collapsed edge
+    _, counts = np.unique(edges, axis=0, return_counts=True)
+    return int(np.count_nonzero(counts != 2))
+
+
+def mesh_centroid_m(triangles: np.ndarray) -> tuple[np.ndarray, float]:
+    """The centre of mass of the solid a closed triangle surface bounds, at uniform density, and
+    its volume (m, m³): by the divergence theorem, the sum over the tetrahedra each triangle
+    spans with the origin, V_t = a · (b × c) / 6 and centroid (a + b + c) / 4, signed."""
+    a, b, c = triangles[:, 0], triangles[:, 1], triangles[:, 2]
+    vol = np.einsum("ij,ij->i", a, np.cross(b, c)) / 6.0
+    total = float(vol.sum())
+    if abs(total) < 1e-15:
+        return np.zeros(3), 0.0
+    return (vol[:, None] * (a + b + c) / 4.0).sum(axis=0) / total, abs(total)
+
+
+MESH_URDF = """<?xml version="1.0"?>
+<robot name="{name}">
+  <link name="{name}">
+    <inertial>
+      <origin xyz="{x!r} {y!r} {z!r}"/>
+      <mass value="{mass!r}"/>
+      <inertia ixx="1e-6" iyy="1e-6" izz="1e-6" ixy="0" ixz="0" iyz="0"/>
+    </inertial>
+    <visual><geometry><mesh filename="{mesh}"/></geometry></visual>
+    <collision><geometry><mesh filename="{mesh}"/></geometry></collision>
+  </link>
+</robot>
+"""
+
+
+def mesh_urdf(mesh_path: str, mass_kg: float | None, directory) -> str:
+    """A bare mesh file (OBJ or STL, in metres) as a one-link URDF object written into
+    ``directory``: the mesh as both its visual and its collision shape, ``mass_kg``
+    (``world.object_mass_kg``, required: a mesh carries no mass) at the centre of mass of the
+    solid it bounds (uniform density, :func:`mesh_centroid_m`), and a placeholder inertia that
+    the engines replace with their own from the collision shape (``object_inertia_from_file``
+    false, the default). The URDF's friction is the engines' default for a file that sets none.
+    Errors name ``world.object`` or ``world.object_mass_kg``."""
+    mesh = Path(mesh_path).expanduser().resolve()
+    if not mesh.is_file():
+        raise ConfigError(f"no mesh file at {mesh_path}", key="world.object")
+    if mass_kg is None:
+        raise ConfigError(f"{mesh_path}: a mesh carries no mass; set world.object_mass_kg",
+                          key="world.object_mass_kg")
+    try:
+        pieces = (_stl_pieces if mesh.suffix.lower() == ".stl" else _obj_pieces)(mesh)
+    except (ValueError, IndexError) as exc:
+        raise ConfigError(f"{mesh_path}: not a mesh this reads ({exc})", key="world.object")
+    if not pieces or not all(np.isfinite(t).all() for t in pieces):
+        raise ConfigError(f"{mesh_path}: no faces, or vertices that are not numbers",
+                          key="world.object")
+    gaps = sum(open_edges(t) for t in pieces)
+    solids = [mesh_centroid_m(t) for t in pieces]
+    volume = sum(vol for _, vol in solids)
+    if gaps or min(vol for _, vol in solids) <= 0.0:
+        raise ConfigError(f"{mesh_path}: the faces do not bound a solid ({gaps} edges border "
+                          f"one face or more than two), so it has no centre of mass; close the "
+                          f"mesh, or write a URDF with its inertial", key="world.object")
+    com = sum(c * vol for c, vol in solids) / volume      # the pieces' union, at one density
+    name = "".join(ch if ch.isalnum() else "_" for ch in mesh.stem) or "mesh"
+    out = Path(directory) / f"{name}.urdf"
+    out.write_text(MESH_URDF.format(name=name, x=float(com[0]), y=float(com[1]),
+                                    z=float(com[2]), mass=float(mass_kg), mesh=mesh.as_posix()))
+    return str(out)
