@@ -27,6 +27,7 @@ import mujoco
 import numpy as np
 
 from tacframe.errors import ConfigError
+from tacframe.sim.mesh import obj_faces
 from tacframe.sim.shape import (KEY, ObjectGeometry, composite, links_without_inertial,
                                  mesh_path, primitive_points)
 
@@ -37,24 +38,9 @@ PREFIX = "object_"
 def obj_pieces(path: Path) -> list[np.ndarray]:
     """The vertices of each object or group of an OBJ file that has faces (one array each; all
     vertices as one piece if none does)."""
-    verts, pieces, current = [], [], None
-    for line in path.read_text(errors="replace").splitlines():
-        parts = line.split()
-        if not parts:
-            continue
-        if parts[0] == "v" and len(parts) >= 4:
-            verts.append([float(x) for x in parts[1:4]])
-        elif parts[0] in ("o", "g"):
-            current = None
-        elif parts[0] == "f":
-            if current is None:
-                current = set()
-                pieces.append(current)
-            for ref in parts[1:]:
-                k = int(ref.split("/")[0])
-                current.add(k - 1 if k > 0 else len(verts) + k)
-    v = np.array(verts, dtype=float).reshape(-1, 3)
-    out = [v[sorted(p)] for p in pieces if len(p) >= 4]
+    v, pieces = obj_faces(path)
+    out = [v[sorted({k for face in faces for k in face})] for faces in pieces]
+    out = [p for p in out if len(p) >= 4]
     return out or ([v] if len(v) >= 4 else [])
 
 

@@ -26,9 +26,10 @@ def _stl_pieces(path) -> list[np.ndarray]:
     return [np.array(verts, dtype=float).reshape(-1, 3, 3)]
 
 
-def _obj_pieces(path) -> list[np.ndarray]:
-    """An OBJ file's faces as triangles (each polygon a fan), one (T, 3, 3) array for each of its
-    objects or groups (m, as written): a V-HACD file's convex pieces, each a closed surface."""
+def obj_faces(path) -> tuple[np.ndarray, list[list[list[int]]]]:
+    """An OBJ file's vertices (V, 3) and its faces, each a list of vertex indices (0-based), one
+    list of faces for each of its objects or groups that has any: a V-HACD file's convex
+    pieces."""
     verts, pieces = [], [[]]
     for line in path.read_text(errors="replace").splitlines():
         parts = line.split()
@@ -40,10 +41,17 @@ def _obj_pieces(path) -> list[np.ndarray]:
             pieces.append([])
         elif parts[0] == "f":
             idx = [int(ref.split("/")[0]) for ref in parts[1:]]
-            idx = [k - 1 if k > 0 else len(verts) + k for k in idx]
-            pieces[-1] += [(idx[0], idx[i], idx[i + 1]) for i in range(1, len(idx) - 1)]
-    v = np.array(verts, dtype=float).reshape(-1, 3)
-    return [v[np.array(tris, dtype=int)] for tris in pieces if tris]
+            pieces[-1].append([k - 1 if k > 0 else len(verts) + k for k in idx])
+    return np.array(verts, dtype=float).reshape(-1, 3), [p for p in pieces if p]
+
+
+def _obj_pieces(path) -> list[np.ndarray]:
+    """An OBJ file's faces as triangles (each polygon a fan), one (T, 3, 3) array for each of its
+    objects or groups (m, as written), each of a V-HACD file's pieces a closed surface."""
+    v, pieces = obj_faces(path)
+    tris = [[(f[0], f[i], f[i + 1]) for f in faces for i in range(1, len(f) - 1)]
+            for faces in pieces]
+    return [v[np.array(t, dtype=int)] for t in tris if t]
 
 
 def open_edges(triangles: np.ndarray) -> int:
