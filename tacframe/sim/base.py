@@ -55,19 +55,13 @@ class SimWorld:
 
     # -- the object's file ------------------------------------------------------------------
     def object_urdf(self) -> str:
-        """The URDF file ``world.object`` loads from: itself, or for a bare mesh (.obj, .stl)
-        a one-link URDF (tacframe.sim.mesh.mesh_urdf) in a folder that lives until
-        :meth:`release_files`."""
-        from tacframe.sim.mesh import mesh_urdf
-        name = self.p["object"]
-        if name.lower().endswith(".urdf"):
-            return name
-        import tempfile
-        self._files = tempfile.TemporaryDirectory(prefix="tacframe-object-")
-        return mesh_urdf(name, self.p["object_mass_kg"], self._files.name)
+        """The URDF ``world.object`` loads from (tacframe.sim.mesh.object_urdf); a bare mesh's
+        is removed by :meth:`release_files`."""
+        from tacframe.sim.mesh import object_urdf
+        path, self._files = object_urdf(self.p["object"], self.p["object_mass_kg"])
+        return path
 
     def release_files(self) -> None:
-        """Remove the files :meth:`object_urdf` wrote, if any."""
         files, self._files = getattr(self, "_files", None), None
         if files is not None:
             files.cleanup()

@@ -4,6 +4,7 @@ solid, and written as a one-link URDF that both engines load as they load any us
 are; ``world.object_scale`` scales it."""
 from __future__ import annotations
 
+import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -128,3 +129,13 @@ def mesh_urdf(mesh_path: str, mass_kg: float | None, directory) -> str:
     out.write_text(MESH_URDF.format(name=name, x=float(com[0]), y=float(com[1]),
                                     z=float(com[2]), mass=float(mass_kg), mesh=mesh.as_posix()))
     return str(out)
+
+
+def object_urdf(name: str, mass_kg: float | None):
+    """The URDF file ``world.object`` loads from, and the folder to remove once the world closes
+    (None): ``name`` itself, or for a bare mesh (.obj, .stl) the one-link URDF :func:`mesh_urdf`
+    writes into a temporary folder."""
+    if name.lower().endswith(".urdf"):
+        return name, None
+    files = tempfile.TemporaryDirectory(prefix="tacframe-object-")
+    return mesh_urdf(name, mass_kg, files.name), files
