@@ -10,6 +10,7 @@ from tacframe.sim.mesh import mesh_urdf
 
 from ..meshes import write_obj, write_stl
 
+
 def _inertial(urdf: str):
     link = ET.parse(urdf).getroot().find("link")
     xyz = np.array(link.find("inertial/origin").get("xyz").split(), dtype=float)
