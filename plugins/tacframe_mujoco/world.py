@@ -121,8 +121,7 @@ class MuJoCoWorld(SimWorld):
             from tacframe.params import did_you_mean
             known = ", ".join(sorted(sim_objects.BUILTIN))
             raise ConfigError(f"{name!r} is neither a built-in object nor a .urdf, .obj or .stl "
-                              f"path"
-                              f"{did_you_mean(name, sim_objects.BUILTIN)}; built-ins: {known}",
+                              f"path{did_you_mean(name, sim_objects.BUILTIN)}; built-ins: {known}",
                               key="world.object")
         self.geometry = None
         W = self.size_m[1]

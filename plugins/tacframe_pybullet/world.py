@@ -182,8 +182,7 @@ class PyBulletWorld(SimWorld):
             known = ", ".join(sorted(sim_objects.BUILTIN))
             from tacframe.params import did_you_mean
             raise ConfigError(f"{name!r} is neither a built-in object nor a .urdf, .obj or .stl "
-                              f"path"
-                              f"{did_you_mean(name, sim_objects.BUILTIN)}; built-ins: {known}",
+                              f"path{did_you_mean(name, sim_objects.BUILTIN)}; built-ins: {known}",
                               key="world.object")
         L, W, H = self.obj.size_m
         # A URDF object's sections are tested by the grasp planner (a neck may fit where the

@@ -138,4 +138,8 @@ def object_urdf(name: str, mass_kg: float | None):
     if name.lower().endswith(".urdf"):
         return name, None
     files = tempfile.TemporaryDirectory(prefix="tacframe-object-")
-    return mesh_urdf(name, mass_kg, files.name), files
+    try:
+        return mesh_urdf(name, mass_kg, files.name), files
+    except Exception:
+        files.cleanup()                 # a mesh refused leaves no folder behind
+        raise
