@@ -173,7 +173,8 @@ def test_the_shipped_layout_is_the_sdks_and_plots_what_a_recording_has(recording
 
 def test_live_paces_a_simulated_episode_to_the_speed_asked(tmp_path):
     """A simulated episode with a live view runs at --live-speed times real time (here 1x), not
-    as fast as it can; 0 leaves it unpaced; a negative speed is a usage error."""
+    as fast as it can (a lower bound, which the sleeps give on any machine); 0 leaves it
+    unpaced; a negative speed is a usage error."""
     import json
     import socket
     import subprocess
@@ -195,6 +196,15 @@ def test_live_paces_a_simulated_episode_to_the_speed_asked(tmp_path):
     cycles_s = (paced["cycles"] - 1) / 30.0
     assert paced["wall_s"] >= 0.95 * cycles_s
     code, free, _ = run("--live-speed", "0")
-    assert code == 0 and free["wall_s"] < 0.6 * paced["wall_s"]
+    assert code == 0 and free["outcome"] == paced["outcome"]
+    # Whether the view paces is its own decision, told apart without timing the machine (an
+    # unpaced episode is only as fast as the machine is): speed 0 leaves a simulated episode
+    # unpaced, and a real rig, not in lock-step, is never paced.
+    from tacframe_record.live import LiveView
+    for speed, lockstep, paces in ((1.0, True, True), (0.0, True, False), (1.0, False, False)):
+        view = LiveView(0, speed)
+        view.tacframe_episode_start({"config": {}, "lockstep": lockstep})
+        assert view._paced is paces, (speed, lockstep)
+        view.tacframe_episode_end({})
     code, _, out = run("--live-speed", "-1")
     assert code == 2 and "--live-speed" in out.stderr
