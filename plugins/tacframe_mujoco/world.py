@@ -67,8 +67,11 @@ class MuJoCoWorld(SimWorld):
         self.pad_qpos = {s: m.joint(scene.PAD_NAMES[s]).qposadr[0] for s in (LEFT, RIGHT)}
         self.pad_dof = {s: m.joint(scene.PAD_NAMES[s]).dofadr[0] for s in (LEFT, RIGHT)}
         self.pad_act = {s: m.actuator(scene.PAD_NAMES[s]).id for s in (LEFT, RIGHT)}
-        self.is_object_geom = np.zeros(m.ngeom, bool)         # indexed by geom id
-        self.is_object_geom[[m.geom(g).id for g in b.object_geoms]] = True
+        # For the per-step drive: each pad's joint position and actuator, and MuJoCo's arrays
+        # (views of the same data for the data's life).
+        self._pad_drives = [(int(self.pad_qpos[s]), int(self.pad_act[s])) for s in (LEFT, RIGHT)]
+        self._qpos, self._ctrl = self.data.qpos, self.data.ctrl
+        self.object_geom_ids = frozenset(m.geom(g).id for g in b.object_geoms)
         free = m.body_jntadr[self.body_object]
         self.obj_qpos = m.jnt_qposadr[free]
         self.obj_dof = m.jnt_dofadr[free]
@@ -249,17 +252,16 @@ class MuJoCoWorld(SimWorld):
 
     def _drive_pads(self, force_n: float) -> None:
         """Both pads pushed toward the object with ``force_n`` (N); closed on nothing, a drive
-        stops at its travel end rather than push on."""
-        d = self.data
-        for s in (LEFT, RIGHT):
-            closed = d.qpos[self.pad_qpos[s]] <= PAD_TRAVEL_END_M and force_n > 0
-            d.ctrl[self.pad_act[s]] = 0.0 if closed else -force_n
+        stops at its travel end rather than push on. Runs every physics step."""
+        qpos, ctrl = self._qpos, self._ctrl
+        for q, a in self._pad_drives:
+            ctrl[a] = 0.0 if force_n > 0 and qpos[q] <= PAD_TRAVEL_END_M else -force_n
 
     # -- per-step physics --------------------------------------------------------------------
     def _physics_step(self) -> None:
         d = self.data
-        d.xfrc_applied[self.body_object] = 0.0
         if self.disturbances:
+            d.xfrc_applied[self.body_object] = 0.0
             self._apply_disturbances()
         mujoco.mj_step(self.model, d)
         if self.viewer is not None:
@@ -308,19 +310,23 @@ class MuJoCoWorld(SimWorld):
         the second."""
         m, d = self.model, self.data
         n = d.ncon
-        if not n:
+        pad, objects = self.pad_geoms[side], self.object_geom_ids
+        ours, senses = [], []                    # a few contacts: plain Python beats numpy here
+        for i, (a, b) in enumerate(d.contact.geom[:n].tolist() if n else ()):
+            if a == pad and b in objects:
+                ours.append(i)
+                senses.append(1.0)
+            elif b == pad and a in objects:
+                ours.append(i)
+                senses.append(-1.0)
+        if not ours:
             return [], np.zeros((0, 6)), np.zeros(0)
-        geom = d.contact.geom[:n]                # all contacts' geom pairs at once
-        pad = self.pad_geoms[side]
-        first = (geom[:, 0] == pad) & self.is_object_geom[geom[:, 1]]
-        second = (geom[:, 1] == pad) & self.is_object_geom[geom[:, 0]]
-        ours = np.flatnonzero(first | second)
         forces = np.zeros((len(ours), 6))
-        for row, i in zip(forces, ours.tolist()):
+        for row, i in zip(forces, ours):
             mujoco.mj_contactForce(m, d, i, row)
         pressing = forces[:, 0] > 0
-        hits = ours[pressing]
-        return hits.tolist(), forces[pressing], np.where(first[hits], 1.0, -1.0)
+        hits = [i for i, p in zip(ours, pressing.tolist()) if p]
+        return hits, forces[pressing], np.array(senses)[pressing]
 
     def pad_contacts(self, side: int):
         """The contacts between one pad and the object: (positions (K, 3) m, normals (K, 3)

@@ -68,15 +68,16 @@ class SimWorld:
 
     # -- time ------------------------------------------------------------------------------
     def advance(self, dt_s: float) -> None:
-        n = max(1, int(round(dt_s / self.dt)))
-        for _ in range(n):
-            for hook in self._step_hooks:
-                hook(self.dt)
-            self._physics_step()
+        dt, hooks, samplers, physics_step = self.dt, self._step_hooks, self._samplers, \
+            self._physics_step                   # this loop runs every physics step
+        for _ in range(max(1, int(round(dt_s / dt)))):
+            for hook in hooks:
+                hook(dt)
+            physics_step()
             self.steps += 1
-            self.time_s = self.steps * self.dt
-            for sampler in self._samplers:
-                sampler(self.time_s)
+            t = self.time_s = self.steps * dt
+            for sampler in samplers:
+                sampler(t)
 
     def _physics_step(self) -> None:  # pragma: no cover - abstract
         raise NotImplementedError

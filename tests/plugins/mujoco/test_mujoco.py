@@ -328,7 +328,7 @@ def test_a_v_hacd_file_collides_as_its_convex_pieces(rig):
     """The duck's OBJ holds several convex pieces: each is a mesh geom of its own, as PyBullet's
     compound; one hull over all of them would fill the duck's concave parts."""
     w = rig("air", f"world.object={_data_file('duck_vhacd.urdf')}").world
-    pieces = np.flatnonzero(w.is_object_geom)
+    pieces = sorted(w.object_geom_ids)
     assert len(pieces) > 1
     assert all(w.model.geom_type[g] == mujoco.mjtGeom.mjGEOM_MESH for g in pieces)
 
