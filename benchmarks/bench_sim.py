@@ -4,7 +4,8 @@
 - whole episodes: physics + tactile + controller + host, as a real-time factor, next to the
   same episode's own physics (the time spent stepping the engine during it), so the overhead
   is a ratio for the very scene that ran (contact and grasp change the physics' cost several
-  fold from the bare scene's); and each episode's ratio to the first engine's;
+  fold from the bare scene's); where the wall went (the physics steps, the tactile drivers'
+  frames, the controller, the rest); and each episode's ratio to the first engine's;
 - tactile emulation: cost per frame for the two 400-marker pads.
 
 Usage: python benchmarks/bench_sim.py [--engines pybullet,mujoco] [--objects a,b] [--set K=V]...
@@ -72,6 +73,8 @@ def episode(m, engine, scenario, obj, timer, overrides=()):
     result["physics_s"] = timer.seconds
     tactile = [s.compute_s for _, s in host.rig.tactile()]
     per_frame = (np.array(tactile[0]) + np.array(tactile[1])) * 1e3
+    result["tactile_s"] = float(np.sum(tactile[0]) + np.sum(tactile[1]))
+    result["controller_s"] = float(np.sum(host.timing.controller_us)) / 1e6
     return result, per_frame
 
 
@@ -103,10 +106,14 @@ def main():
                     ratio = f"; {rt / first[scenario, obj]:.1f}x {engines[0]}'s"
                 else:
                     first[scenario, obj] = rt
+                wall = r["wall_s"]
+                rest = wall - r["physics_s"] - r["tactile_s"] - r["controller_s"]
                 print(f"{engine}: episode {scenario:7s} {obj:13s}: {rt:6.1f}x real time "
-                      f"({r['duration_s']:.1f} s simulated in {r['wall_s']:.2f} s wall, "
-                      f"{r['outcome']}); its physics alone {rt_phys:6.1f}x "
-                      f"({r['physics_s'] / r['wall_s']:.0%} of the wall); controller p50 "
+                      f"({r['duration_s']:.1f} s simulated in {wall:.2f} s wall, "
+                      f"{r['outcome']}); its physics alone {rt_phys:6.1f}x; the wall: physics "
+                      f"{r['physics_s'] / wall:.0%}, tactile drivers {r['tactile_s'] / wall:.0%}, "
+                      f"controller {r['controller_s'] / wall:.0%}, the rest (the drives, the "
+                      f"arm, the host) {rest / wall:.0%}; controller p50 "
                       f"{r['timing']['controller_us_p50']:.0f} us{ratio}")
         t = np.concatenate(tact)
         print(f"{engine}: tactile emulation, two 400-marker pads: p50 {np.percentile(t, 50):.3f} "
