@@ -48,6 +48,7 @@ class SimWorld:
         # What a planned grasp's explanation needs, and its levers (sim.feasibility.check).
         self.grasp_physics = None
         self.grasp_levers_m: dict | None = None
+        self.grasp_object: dict | None = None
         self._step_hooks: list = []       # called before every physics step
         self._samplers: list = []         # called after every physics step, sample when due
         self.last_picture: str | None = None
@@ -100,8 +101,19 @@ class SimWorld:
 
     def grasp_report(self) -> dict | None:
         """The planned grasp of a URDF object for the run's record (tacframe.sim.grasp.GraspPlan
-        .summary; tacframe.interfaces.ReportsGrasp), or None."""
-        return None if self.grasp_plan is None else self.grasp_plan.summary()
+        .summary; tacframe.interfaces.ReportsGrasp), with the object as measured and the
+        feasibility check's quantities (tacframe.sim.feasibility.margins) once it has run; or
+        None."""
+        if self.grasp_plan is None:
+            return None
+        report = self.grasp_plan.summary()
+        if self.grasp_physics is not None:
+            from tacframe.sim.feasibility import margins
+            report["object"] = self.grasp_object
+            report["margins"] = margins(self.grasp_plan, levers_m=self.grasp_levers_m,
+                                        force_range_n=self.force_range_n,
+                                        scenario=self.scenario, **self.grasp_physics)
+        return report
 
     def table_offset_m(self) -> np.ndarray | None:
         """Where a planned grasp (a URDF object's) meets the table, from the grasp centre, world

@@ -111,6 +111,33 @@ def too_heavy_for_lever(weight_n: float, lever_m: float, force_max_n: float, fri
             f"grip can stop it at a target")
 
 
+def margins(plan_: GraspPlan, *, mass_kg: float, friction: float, spin_m: float,
+            levers_m: dict, force_range_n, scenario: str) -> dict:
+    """The quantities the check weighs, for a run's record (N, N·mm, mm), so that an object the
+    check passes says how far inside each limit it lies: its weight against what two pads hold
+    by friction at the grip's maximum, 2 μ F_max; the friction cone's half-angle, atan μ, which
+    the pinch must lie within; in the air, gravity's torque about the grasp,
+    m g d, against the pads' torsional friction 2 F (μ r + s) at the grip's minimum (it must
+    exceed that, or nothing turns it) and maximum (it must stay below, or nothing stops it); in
+    contact, the table's lever against r + s / μ."""
+    f_min, f_max = float(force_range_n[0]), float(force_range_n[1])
+    weight = mass_kg * 9.81
+    out = {"weight_n": round(weight, 3), "friction_hold_n": round(2.0 * friction * f_max, 3),
+           "friction_cone_deg": round(math.degrees(math.atan(friction)), 2)}
+    if scenario == "air":
+        out.update({
+            "gravity_torque_nmm": round(weight * levers_m["gravity"] * 1000.0, 2),
+            "torsion_at_min_nmm": round(torsion_nm(f_min, friction, plan_.patch_radius_m,
+                                                   spin_m) * 1000.0, 2),
+            "torsion_at_max_nmm": round(torsion_nm(f_max, friction, plan_.patch_radius_m,
+                                                   spin_m) * 1000.0, 2)})
+    elif scenario == "contact":
+        out.update({"table_lever_mm": round(-levers_m["table_x"] * 1000.0, 2),
+                    "table_lever_needed_mm": round((plan_.patch_radius_m + spin_m / friction)
+                                                   * 1000.0, 2)})
+    return out
+
+
 def still_held(loads_n: tuple[float, float], floor_n: float) -> str | None:
     """Whether the engine's pads still hold the object, each loaded with at least ``floor_n``
     (``loads_n``: each pad's normal load in the engine), said with the loads; or None. Then what
@@ -188,9 +215,14 @@ def check(world, chosen: GraspPlan, points_K: np.ndarray, R_GK: np.ndarray, R_GH
     table's, the horizontal distance from the grasp centre to the object's lowest point. The
     levers are kept as ``world.grasp_levers_m`` (gravity; table_x and table_depth, the lowest
     point's offset along the hand's x and depth below the grasp centre; table_offset, that
-    offset in the world), for diagnostics and the contact's first push (PlansGrasp)."""
+    offset in the world), for diagnostics and the contact's first push (PlansGrasp), and the
+    object as measured (``world.grasp_object``: its mass and its extents along K's axes, the
+    long one first) for the run's record."""
     why, world.grasp_levers_m, world.grasp_physics = _assess(world, chosen, points_K, R_GK, R_GH,
                                                              mass_kg, object_friction)
+    world.grasp_object = {"mass_kg": round(float(mass_kg), 4),
+                          "size_mm": [round(float(v) * 1000.0, 1)
+                                      for v in points_K.max(axis=0) - points_K.min(axis=0)]}
     if why:
         raise ObjectRefused(f"{world.p['object']}: refused, {why}", key="world.object")
 

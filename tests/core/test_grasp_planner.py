@@ -5,8 +5,10 @@ import math
 import numpy as np
 import pytest
 
+from tacframe.cli import grasp_line
 from tacframe.errors import ObjectRefused
-from tacframe.sim.feasibility import check_touched, explain, refusal, touched_radius_m
+from tacframe.sim.feasibility import (check_touched, explain, margins, refusal,
+                                      touched_radius_m)
 from tacframe.sim.grasp import (BEARING_DEPTH_M, MAP_PITCH_M, MAX_AXIS_TILT_DEG,
                                  SECTION_SHIFT_M, GraspPlan, choose, face_normals_K,
                                  pinch_angle_deg, table_lever_m)
@@ -210,6 +212,39 @@ def test_a_lost_grasp_is_explained_by_the_physics_at_the_force_it_was_held_with(
     assert "40° off the faces' normals" in explain(plan, mass_kg=0.05, lever_m=0.02, **kw)
     held = explain(plan, mass_kg=0.3, lever_m=0.05, **{**kw, "loads_n": (7.7, 9.2)})
     assert held.startswith("the pads hold it (7.7 and 9.2 N")        # the sensor's view, then
+
+
+def test_the_record_says_how_far_inside_each_limit_of_the_check_an_object_lies():
+    """300 g on a 2 mm patch, μ = 0.5 and s = 3 mm, a grip of 1-20 N: it weighs 2.94 N of the
+    2 μ F_max = 20 N the pads hold; in the air gravity's 147.2 N·mm over a 50 mm lever lies
+    between the pads' torsion 2 F (μ r + s) = 8 N·mm at 1 N and 160 at 20 N; in contact the
+    table's 30 mm lever against r + s / μ = 8 mm."""
+    plan = GraspPlan(np.zeros(3), 0.03, 1.0, 0.002, 0.0, True)
+    kw = dict(mass_kg=0.3, friction=0.5, spin_m=0.003, force_range_n=(1.0, 20.0),
+              levers_m={"gravity": 0.05, "table_x": -0.03})
+    air = margins(plan, scenario="air", **kw)
+    assert air == {"weight_n": 2.943, "friction_hold_n": 20.0, "friction_cone_deg": 26.57,
+                   "gravity_torque_nmm": 147.15, "torsion_at_min_nmm": 8.0,
+                   "torsion_at_max_nmm": 160.0}
+    contact = margins(plan, scenario="contact", **kw)
+    assert contact == {"weight_n": 2.943, "friction_hold_n": 20.0, "friction_cone_deg": 26.57,
+                       "table_lever_mm": 30.0, "table_lever_needed_mm": 8.0}
+    # Where the check refuses, the same numbers show the limit crossed: at a 55 mm lever
+    # gravity's 161.9 N·mm exceeds the 160 N·mm the pads resist at the grip's maximum.
+    long = margins(plan, scenario="air", **{**kw, "levers_m": {"gravity": 0.055}})
+    assert long["gravity_torque_nmm"] > long["torsion_at_max_nmm"]
+    kw.pop("levers_m")
+    assert refusal(plan, lever_m=0.055, table_lever_m=0.03, scenario="air", max_opening_m=0.11,
+                   **kw).startswith("too heavy for its lever")
+    # `tacframe run` says it in one line after the outcome.
+    report = {**plan.summary(), "object": {"mass_kg": 0.3, "size_mm": [120.0, 30.0, 40.0]}}
+    line = grasp_line({**report, "margins": air})
+    assert line.startswith("grasp: 30 mm across, pinched 0° off the faces' normals")
+    assert "the object 120 × 30 × 40 mm, 300 g" in line and "2.943 N of the 20 N" in line
+    assert "gravity's torque about the grasp 147.15 N·mm, the pads' torsion 8-160 N·mm" in line
+    assert "the table pushes 30 mm from the grasp, beyond r + s / μ = 8 mm" in grasp_line(
+        {**report, "margins": contact})
+    assert grasp_line(plan.summary()).count(";") == 0     # a plan the check has not seen
 
 
 def test_in_contact_the_section_puts_the_table_where_its_push_turns_the_object_the_right_way():

@@ -272,6 +272,12 @@ def test_an_object_outside_a_pivot_is_refused_with_the_physics(tmp_path, sets, w
     assert why in res["reason"] and "world.object" in res["reason"]
     assert res["held"] is False
     assert res["grasp"]["width_mm"] > 0.0          # the section the refusal was judged on
+    m = res["grasp"]["margins"]                    # and the record shows the limit it crosses
+    crossed = {"too wide": True, "too heavy": m["weight_n"] > m["friction_hold_n"],
+               "a lever too short: gravity's torque":
+                   m["gravity_torque_nmm"] <= m["torsion_at_min_nmm"],
+               "too heavy for its lever": m["gravity_torque_nmm"] > m["torsion_at_max_nmm"]}
+    assert crossed[why], m
 
 
 def test_the_air_moves_across_the_long_axis_to_a_section_the_check_passes(rig):

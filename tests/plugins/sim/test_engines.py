@@ -180,7 +180,8 @@ def test_the_forces_the_gels_are_fed_balance_the_push_on_a_held_object(rig, obj)
 @pytest.mark.parametrize("kind", ["obj", "stl"])
 def test_a_bare_mesh_file_is_an_object_grasped_across_its_width(rig, tmp_path, kind):
     """A box 140 x 30 x 50 mm as a mesh file alone, with its mass: both pads hold it across its
-    30 mm; the URDF written for it is gone once the world closes."""
+    30 mm, and the run's record has it as measured; the URDF written for it is gone once the
+    world closes."""
     mesh = tmp_path / f"box.{kind}"
     if kind == "obj":
         write_obj(mesh, [((0.14, 0.03, 0.05), (0.01, 0.0, 0.0))])
@@ -191,6 +192,9 @@ def test_a_bare_mesh_file_is_an_object_grasped_across_its_width(rig, tmp_path, k
     w.advance(0.5)
     assert [w.pad_normal_force(side) for side in (0, 1)] == pytest.approx([10.0, 10.0], rel=0.05)
     assert 28.0 < r.get("gripper").state().opening_mm < 33.0
+    report = w.grasp_report()
+    assert report["object"] == {"mass_kg": 0.1, "size_mm": [140.0, 30.0, 50.0]}
+    assert report["margins"]["weight_n"] == pytest.approx(0.981)
     folder = w._files.name
     r.close()
     assert not Path(folder).exists()
