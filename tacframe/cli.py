@@ -204,6 +204,8 @@ def cmd_probe(args, manager) -> int:
                 print(f"  error: {entry['error']}")
             if entry.get("counters"):
                 print(f"  counters: {entry['counters']}")
+        if report.get("grasp"):
+            print(grasp_line(report["grasp"]))
     return 0 if report["ok"] else 3
 
 

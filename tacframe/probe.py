@@ -11,7 +11,7 @@ import numpy as np
 
 from tacframe.config import Config
 from tacframe.errors import TacframeError
-from tacframe.interfaces import SteppedWorld
+from tacframe.interfaces import ReportsGrasp, SteppedWorld
 from tacframe.method.features import sensor_features
 from tacframe.registry import Registry
 from tacframe.rig import Rig
@@ -58,12 +58,17 @@ def probe(cfg: Config, registry: Registry, frames: int, timeout_s: float = 2.0) 
         rig.build()
         failed = rig.open(keep_going=True)      # a driver that fails is reported, not fatal
         world = rig.world if "world" not in failed else None
+        # The grasp a simulated world planned, refused or not: the plan and its margins.
+        if isinstance(rig.world, ReportsGrasp) and (grasp := rig.world.grasp_report()) is not None:
+            report["grasp"] = grasp
         stepped = isinstance(world, SteppedWorld)
         period = 1.0 / cfg.host["rate_hz"]
         entries = {rc.role: {"driver": rc.driver, "kind": rc.kind, "samples": []}
                    for rc in cfg.roles.values()}
         for role, err in failed.items():
-            entries[role]["error"] = f"failed to open: {err}"
+            entries[role]["error"] = ("not opened: the world did not open"
+                                      if role != "world" and "world" in failed
+                                      else f"failed to open: {err}")
             report["ok"] = False
         roles = [rc for rc in cfg.roles.values() if rc.kind != "world" and rc.role not in failed]
         last = {rc.role: None for rc in roles}

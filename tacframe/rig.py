@@ -48,9 +48,14 @@ class Rig:
 
     def open(self, keep_going: bool = False) -> dict[str, TacframeError]:
         """Open every driver in OPEN_ORDER. The first failure raises, unless ``keep_going``
-        (``tacframe probe``): then each failure is returned by role and the rest still open."""
+        (``tacframe probe``): then each failure is returned by role and the rest still open,
+        except that drivers are not opened on a world that did not open (they would fail on
+        what it never built)."""
         failed: dict[str, TacframeError] = {}
         for role in self.drivers:            # insertion order is OPEN_ORDER
+            if "world" in failed:
+                failed[role] = DriverError(f"{role}: not opened: the world did not open")
+                continue
             try:
                 self.drivers[role].open()
             except Exception as exc:

@@ -440,3 +440,24 @@ def test_the_world_says_where_the_planned_grasp_meets_the_table(rig):
     off, lv = w.table_offset_m(), w.grasp_levers_m
     assert off[0] == pytest.approx(lv["table_x"]) and -off[2] == pytest.approx(lv["table_depth"])
     assert rig("contact", "world.object=glue_bottle").world.table_offset_m() is None
+
+
+def test_probe_says_what_the_check_weighed_and_opens_nothing_on_a_refused_world(capsys):
+    """`tacframe probe` on a user's object: the plan and its margins, and for an object the check
+    refuses (the duck four times over, 219 N·mm of gravity against 167 N·mm of torsion at the
+    grip's maximum) the refusal, the limit crossed, and no driver opened on a world that did
+    not open."""
+    from tacframe.cli import main
+    duck = f"world.object={DATA}/duck_vhacd.urdf"
+    assert main(["probe", "examples/sim-air.yaml", "--frames", "1", "--json", "--set", duck]) == 0
+    report = json.loads(capsys.readouterr().out)
+    m = report["grasp"]["margins"]
+    assert m["torsion_at_min_nmm"] < m["gravity_torque_nmm"] < m["torsion_at_max_nmm"]
+    assert main(["probe", "examples/sim-air.yaml", "--frames", "1", "--set", duck,
+                 "--set", "world.object_scale=4"]) == 3
+    out = capsys.readouterr().out
+    assert "refused, too heavy for its lever" in out
+    assert out.count("not opened: the world did not open") == 5      # gripper to tactile
+    assert "AttributeError" not in out
+    line = next(x for x in out.splitlines() if x.startswith("grasp: "))
+    assert "gravity's torque about the grasp 219" in line
