@@ -155,22 +155,25 @@ def cmd_run(args, manager) -> int:
               f"{result['duration_s']} s simulated/controller time, {result['wall_s']} s wall)"
               f"{held}")
         if result.get("grasp"):
-            print(grasp_line(result["grasp"]))
+            print(grasp_text(result["grasp"]))
     return result.get("exit_code", EXIT_BY_OUTCOME[result["outcome"]])
 
 
-def grasp_line(grasp: dict) -> str:
-    """A planned grasp as a run's record has it (a simulated world's ``grasp_report``), in one
-    line: the section, the object as measured and how far inside each limit of the feasibility
-    check it lies (tacframe.sim.feasibility.margins)."""
+def grasp_text(grasp: dict) -> str:
+    """A planned grasp as a run's record has it (a simulated world's ``grasp_report``): the
+    section and the object as measured on a ``grasp:`` line, and how far inside each limit of
+    the feasibility check it lies (tacframe.sim.feasibility.margins) on a ``limits:`` line."""
+    m = grasp.get("margins") or {}
+    cone = f" (the friction cone {m['friction_cone_deg']:g}°)" if m else ""
     text = (f"grasp: {grasp['width_mm']:g} mm across, pinched {grasp['pinch_deg']:g}° off the "
-            f"faces' normals, its pivot axis {grasp['axis_tilt_deg']:g}° off the closing axis")
+            f"faces' normals{cone}, its pivot axis {grasp['axis_tilt_deg']:g}° off the closing "
+            f"axis")
     if obj := grasp.get("object"):
         size = " × ".join(f"{v:g}" for v in obj["size_mm"])
         text += f"; the object {size} mm, {obj['mass_kg'] * 1000:g} g"
-    if m := grasp.get("margins"):
-        text += (f"; the friction cone {m['friction_cone_deg']:g}°; its weight {m['weight_n']:g} N "
-                 f"of the {m['friction_hold_n']:g} N the pads hold at the grip's maximum")
+    if m:
+        text += (f"\nlimits: its weight {m['weight_n']:g} N of the {m['friction_hold_n']:g} N the "
+                 f"pads hold at the grip's maximum")
         if "gravity_torque_nmm" in m:
             text += (f"; gravity's torque about the grasp {m['gravity_torque_nmm']:g} N·mm, the "
                      f"pads' torsion {m['torsion_at_min_nmm']:g}-{m['torsion_at_max_nmm']:g} "
@@ -205,7 +208,7 @@ def cmd_probe(args, manager) -> int:
             if entry.get("counters"):
                 print(f"  counters: {entry['counters']}")
         if report.get("grasp"):
-            print(grasp_line(report["grasp"]))
+            print(grasp_text(report["grasp"]))
     return 0 if report["ok"] else 3
 
 

@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from tacframe.cli import grasp_line
+from tacframe.cli import grasp_text
 from tacframe.errors import ObjectRefused
 from tacframe.sim.feasibility import (check_touched, explain, margins, refusal,
                                       touched_radius_m)
@@ -236,15 +236,17 @@ def test_the_record_says_how_far_inside_each_limit_of_the_check_an_object_lies()
     kw.pop("levers_m")
     assert refusal(plan, lever_m=0.055, table_lever_m=0.03, scenario="air", max_opening_m=0.11,
                    **kw).startswith("too heavy for its lever")
-    # `tacframe run` says it in one line after the outcome.
+    # `tacframe run` says it after the outcome: the grasp, then the limits.
     report = {**plan.summary(), "object": {"mass_kg": 0.3, "size_mm": [120.0, 30.0, 40.0]}}
-    line = grasp_line({**report, "margins": air})
-    assert line.startswith("grasp: 30 mm across, pinched 0° off the faces' normals")
-    assert "the object 120 × 30 × 40 mm, 300 g" in line and "2.943 N of the 20 N" in line
-    assert "gravity's torque about the grasp 147.15 N·mm, the pads' torsion 8-160 N·mm" in line
-    assert "the table pushes 30 mm from the grasp, beyond r + s / μ = 8 mm" in grasp_line(
-        {**report, "margins": contact})
-    assert grasp_line(plan.summary()).count(";") == 0     # a plan the check has not seen
+    grasp, limits = grasp_text({**report, "margins": air}).splitlines()
+    assert grasp.startswith("grasp: 30 mm across, pinched 0° off the faces' normals (the "
+                            "friction cone 26.57°)")
+    assert grasp.endswith("; the object 120 × 30 × 40 mm, 300 g")
+    assert limits.startswith("limits: its weight 2.943 N of the 20 N the pads hold")
+    assert "gravity's torque about the grasp 147.15 N·mm, the pads' torsion 8-160 N·mm" in limits
+    assert grasp_text({**report, "margins": contact}).endswith(
+        "the table pushes 30 mm from the grasp, beyond r + s / μ = 8 mm needed")
+    assert "\n" not in grasp_text(plan.summary())         # a plan the check has not seen
 
 
 def test_in_contact_the_section_puts_the_table_where_its_push_turns_the_object_the_right_way():

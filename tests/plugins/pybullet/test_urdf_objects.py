@@ -459,5 +459,5 @@ def test_probe_says_what_the_check_weighed_and_opens_nothing_on_a_refused_world(
     assert "refused, too heavy for its lever" in out
     assert out.count("not opened: the world did not open") == 5      # gripper to tactile
     assert "AttributeError" not in out
-    line = next(x for x in out.splitlines() if x.startswith("grasp: "))
-    assert "gravity's torque about the grasp 219" in line
+    limits = next(x for x in out.splitlines() if x.startswith("limits: "))
+    assert "gravity's torque about the grasp 219" in limits
