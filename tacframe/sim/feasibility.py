@@ -118,15 +118,19 @@ def margins(plan_: GraspPlan, *, mass_kg: float, friction: float, spin_m: float,
     by friction at the grip's maximum, 2 μ F_max; the friction cone's half-angle, atan μ, which
     the pinch must lie within; in the air, gravity's torque about the grasp,
     m g d, against the pads' torsional friction 2 F (μ r + s) at the grip's minimum (it must
-    exceed that, or nothing turns it) and maximum (it must stay below, or nothing stops it); in
-    contact, the table's lever against r + s / μ."""
+    exceed that, or nothing turns it) and maximum (it must stay below, or nothing stops it), and
+    the grip at which the two match, below which the object turns; in contact, the table's lever
+    against r + s / μ."""
     f_min, f_max = float(force_range_n[0]), float(force_range_n[1])
     weight = mass_kg * 9.81
     out = {"weight_n": round(weight, 3), "friction_hold_n": round(2.0 * friction * f_max, 3),
            "friction_cone_deg": round(math.degrees(math.atan(friction)), 2)}
     if scenario == "air":
+        torque = weight * levers_m["gravity"]
         out.update({
-            "gravity_torque_nmm": round(weight * levers_m["gravity"] * 1000.0, 2),
+            "gravity_torque_nmm": round(torque * 1000.0, 2),
+            "breakaway_grip_n": round(torque / torsion_nm(1.0, friction, plan_.patch_radius_m,
+                                                          spin_m), 2),
             "torsion_at_min_nmm": round(torsion_nm(f_min, friction, plan_.patch_radius_m,
                                                    spin_m) * 1000.0, 2),
             "torsion_at_max_nmm": round(torsion_nm(f_max, friction, plan_.patch_radius_m,

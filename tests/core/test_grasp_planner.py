@@ -217,15 +217,15 @@ def test_a_lost_grasp_is_explained_by_the_physics_at_the_force_it_was_held_with(
 def test_the_record_says_how_far_inside_each_limit_of_the_check_an_object_lies():
     """300 g on a 2 mm patch, μ = 0.5 and s = 3 mm, a grip of 1-20 N: it weighs 2.94 N of the
     2 μ F_max = 20 N the pads hold; in the air gravity's 147.2 N·mm over a 50 mm lever lies
-    between the pads' torsion 2 F (μ r + s) = 8 N·mm at 1 N and 160 at 20 N; in contact the
-    table's 30 mm lever against r + s / μ = 8 mm."""
+    between the pads' torsion 2 F (μ r + s) = 8 N·mm at 1 N and 160 at 20 N, which match it at
+    18.4 N; in contact the table's 30 mm lever against r + s / μ = 8 mm."""
     plan = GraspPlan(np.zeros(3), 0.03, 1.0, 0.002, 0.0, True)
     kw = dict(mass_kg=0.3, friction=0.5, spin_m=0.003, force_range_n=(1.0, 20.0),
               levers_m={"gravity": 0.05, "table_x": -0.03})
     air = margins(plan, scenario="air", **kw)
     assert air == {"weight_n": 2.943, "friction_hold_n": 20.0, "friction_cone_deg": 26.57,
-                   "gravity_torque_nmm": 147.15, "torsion_at_min_nmm": 8.0,
-                   "torsion_at_max_nmm": 160.0}
+                   "gravity_torque_nmm": 147.15, "breakaway_grip_n": 18.39,
+                   "torsion_at_min_nmm": 8.0, "torsion_at_max_nmm": 160.0}
     contact = margins(plan, scenario="contact", **kw)
     assert contact == {"weight_n": 2.943, "friction_hold_n": 20.0, "friction_cone_deg": 26.57,
                        "table_lever_mm": 30.0, "table_lever_needed_mm": 8.0}
@@ -243,7 +243,8 @@ def test_the_record_says_how_far_inside_each_limit_of_the_check_an_object_lies()
                             "friction cone 26.57°)")
     assert grasp.endswith("; the object 120 × 30 × 40 mm, 300 g")
     assert limits.startswith("limits: its weight 2.943 N of the 20 N the pads hold")
-    assert "gravity's torque about the grasp 147.15 N·mm, the pads' torsion 8-160 N·mm" in limits
+    assert ("gravity's torque about the grasp 147.15 N·mm, which the pads' torsion (8-160 N·mm "
+            "over the grip's range) matches at 18.39 N: gripped less, it turns") in limits
     assert grasp_text({**report, "margins": contact}).endswith(
         "the table pushes 30 mm from the grasp, beyond r + s / μ = 8 mm needed")
     assert "\n" not in grasp_text(plan.summary())         # a plan the check has not seen
