@@ -7,15 +7,16 @@ Each object of a manifest library is drawn as `tacframe bench objects` draws it 
 by the world's planner, let go at the phase's grip force and left for `host.settle_s`; the
 contacts are then those the tactile drivers feed their gels (`contacts_C`). With `--results`
 (a `tacframe bench objects` results.json of the same library and engine) the figures are split
-by each episode's outcome. `--bar DEG` measures one object instead: a 120 × 40 mm bar of 100 g
-whose pinched faces taper by DEG (30 mm apart at the bottom), each pad's contacts printed.
+by each episode's outcome. `--object NAME|PATH` measures one object instead (a built-in one, a
+URDF, or a mesh with `--set world.object_mass_kg=KG`), and `--bar DEG` a 120 × 40 mm bar of
+100 g whose pinched faces taper by DEG (30 mm apart at the bottom), each pad printed.
 `--winkler` prints what a gel would do: the force centre of a face tilted off the pad on a
 Winkler layer of the tactile model's normal stiffness (tacframe.sim.gel.GelParams), the reference
 the engines' rigid and soft contacts are compared with.
 
 Usage: python benchmarks/pad_touches.py [--engine pybullet|mujoco] [--scenario air|contact]
            [--manifest FILE] [--library NAME] [--first N] [--count N] [--results FILE]
-           [--bar DEG] [--winkler] [--set KEY=VALUE]...
+           [--object NAME|PATH | --bar DEG | --winkler] [--set KEY=VALUE]...
 """
 import argparse
 import json
@@ -147,6 +148,7 @@ def main():
     ap.add_argument("--first", type=int, default=0, help="the library's first object (0-based)")
     ap.add_argument("--count", type=int, default=100)
     ap.add_argument("--results", help="a tacframe bench objects results.json to split by outcome")
+    ap.add_argument("--object", metavar="NAME|PATH", help="measure this one object instead")
     ap.add_argument("--bar", type=float, metavar="DEG",
                     help="measure a bar whose pinched faces taper by DEG instead")
     ap.add_argument("--winkler", action="store_true",
@@ -162,12 +164,16 @@ def main():
         return
     m = default_manager()
     cfg_path = ENGINES[args.engine][args.scenario]
-    if args.bar is not None:
+    if args.object is not None or args.bar is not None:
         with tempfile.TemporaryDirectory() as tmp:
-            bar = Path(tmp) / "bar.obj"
-            tapered_bar(bar, args.bar)
-            t = touches(m, cfg_path, str(bar), {}, ["world.object_mass_kg=0.1", *args.overrides])
-        print(f"{args.engine}, {args.scenario}, a bar tapered by {args.bar}°:")
+            what, sets = args.object, args.overrides
+            if args.bar is not None:
+                what = str(Path(tmp) / "bar.obj")
+                tapered_bar(Path(what), args.bar)
+                sets = ["world.object_mass_kg=0.1", *sets]
+            t = touches(m, cfg_path, what, {}, sets)
+        name = args.object or f"a bar tapered by {args.bar}°"
+        print(f"{args.engine}, {args.scenario}, {name}:")
         print(json.dumps(t, indent=1) if isinstance(t, dict) else t)
         return
     manifest = read_manifest(args.manifest)
