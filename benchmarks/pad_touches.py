@@ -1,4 +1,4 @@
-"""Where the engine's pads touch an object once it hangs in the grasp: the contact points
+"""Where the engine's pads touch an object once the grasp has settled: the contact points
 each pad carries, where their force centre lies on the pad's face, the tilt of the line between
 the two force centres off the closing axis, and the shear each pad carries against its normal
 load, which the gel reads as S1 against the indentation (docs/tactile-model.md).
@@ -148,11 +148,12 @@ def main():
     ap.add_argument("--first", type=int, default=0, help="the library's first object (0-based)")
     ap.add_argument("--count", type=int, default=100)
     ap.add_argument("--results", help="a tacframe bench objects results.json to split by outcome")
-    ap.add_argument("--object", metavar="NAME|PATH", help="measure this one object instead")
-    ap.add_argument("--bar", type=float, metavar="DEG",
-                    help="measure a bar whose pinched faces taper by DEG instead")
-    ap.add_argument("--winkler", action="store_true",
-                    help="print a gel layer's force centre under a tilted face instead")
+    one = ap.add_mutually_exclusive_group()
+    one.add_argument("--object", metavar="NAME|PATH", help="measure this one object instead")
+    one.add_argument("--bar", type=float, metavar="DEG",
+                     help="measure a bar whose pinched faces taper by DEG instead")
+    one.add_argument("--winkler", action="store_true",
+                     help="print a gel layer's force centre under a tilted face instead")
     ap.add_argument("--set", dest="overrides", action="append", default=[], metavar="K=V")
     args = ap.parse_args()
     if args.winkler:
