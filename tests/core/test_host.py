@@ -234,6 +234,21 @@ def test_probe_reports_each_driver_and_accepts_a_partial_config(run_cli, rig_con
     assert "tactile.left (pattern):" in r.stdout and "S1_mm=[0.2" in r.stdout
 
 
+def test_probe_says_how_much_of_its_load_each_patch_carries_as_shear(run_cli, rig_config):
+    # The pattern sensor indents every marker 0.2 mm and shears it shear_mm along x: the patch
+    # covers the whole face, centred, and carries shear / indentation of its load as shear.
+    for shear_mm, ratio in ((0.05, 0.25), (0.0, 0.0)):
+        cfg = rig_config("world: {driver: clock}\ntactile:\n  left: {driver: pattern, "
+                         f"R_HC: [[1,0,0],[0,1,0],[0,0,1]], shear_mm: {shear_mm}}}\n",
+                         name="shear.yaml")
+        r = run_cli("probe", cfg, "--frames", "1", "--json")
+        assert r.returncode == 0, r.stderr
+        s = json.loads(r.stdout)["drivers"]["tactile.left"]["samples"][0]
+        assert s["contact_markers"] == 400
+        assert s["patch_centre_mm"] == pytest.approx([0.0, 0.0], abs=1e-9)
+        assert s["shear_ratio"] == pytest.approx(ratio, abs=1e-9)
+
+
 def test_paced_mode_follows_the_sensors_in_real_time(manager, rig_config):
     import time as _time
     h = host_for(manager, rig_config(), ["world.driver=wall", "pose.rate_deg_s=40"])
