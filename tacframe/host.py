@@ -38,6 +38,7 @@ from tacframe.errors import (DeviceFault, DriverError, ObjectRefused, TacframeEr
                              exit_code_for)
 from tacframe.interfaces import ExplainsDrop, PlansGrasp, ReportsGrasp, SteppedWorld
 from tacframe.method.controller import Command, Controller, Observation
+from tacframe.method.features import sensor_features, shear_ratio
 from tacframe.method.grasp_monitor import (DropDetector, SettleGrip, grasp_failed,
                                            grasp_problem)
 from tacframe.method.outcome import EarlyStop, HoldCheck, OutcomeTracker
@@ -334,13 +335,18 @@ class Host:
         if grip.raised:
             self.event(self._now(), "settle", result["settle"])
             self.say(grip.message())
-        self._check_grasp(sensors, gripper, grip.force_n, thresholds, grip.let_go_at_n)
+        frames = self._check_grasp(sensors, gripper, grip.force_n, thresholds, grip.let_go_at_n)
+        # How each pad holds it as the method starts: the share of its load carried as shear.
+        result["settle"]["shear_ratio"] = [
+            None if r is None else round(r, 4)
+            for r in (shear_ratio(sensor_features(f, *thresholds)) for f in frames)]
         return grip.force_n
 
     def _check_grasp(self, sensors, gripper, force_n: float, thresholds,
-                     let_go_at_n: float) -> None:
+                     let_go_at_n: float) -> list:
         """Abort before the method starts unless both pads hold the object at ``force_n``; a
-        grip still closing is given ``host.grasp_timeout_s`` to get there."""
+        grip still closing is given ``host.grasp_timeout_s`` to get there. Returns the frames
+        that showed the grasp."""
         h = self.cfg.host
         t0 = self._now()
         while True:
@@ -349,7 +355,7 @@ class Host:
                    grasp_problem(frames, gripper.state(), force_n, h["drop_force_fraction"],
                                  h["grasp_min_force_fraction"], thresholds))
             if why is None:
-                return
+                return frames
             if self.interrupted:
                 raise KeyboardInterrupt
             if self._now() - t0 >= h["grasp_timeout_s"]:

@@ -12,28 +12,24 @@ import numpy as np
 from tacframe.config import Config
 from tacframe.errors import TacframeError
 from tacframe.interfaces import ReportsGrasp, SteppedWorld
-from tacframe.geometry import norm
-from tacframe.method.features import sensor_features, tangential_part
+from tacframe.method.features import sensor_features, shear_ratio
 from tacframe.registry import Registry
 from tacframe.rig import Rig
 
 
 def _tactile_sample(frame) -> dict:
-    """One frame as probe reports it: the markers, S1 and S2, and where the patch lies. The
-    patch's ``shear_ratio`` is |S1_t| / |S1·n|, the share of its load it carries as shear (the
-    ratio ``task.slip_threshold_ratio`` bounds; tacframe.method.features), None off contact."""
+    """One frame as probe reports it: the markers, S1 and S2, and where the patch lies and how
+    much of its load it carries as shear (tacframe.method.features.shear_ratio)."""
     f = sensor_features(frame)
     d = frame.displacements_mm[frame.valid]
     mean = np.nanmean(d, axis=0) if d.size else np.full(3, np.nan)
-    indentation = abs(float(f.s1_mm @ f.normal))
     return {"index": frame.frame_index, "timestamp_s": frame.timestamp_s,
             "markers": frame.marker_count, "valid": int(frame.valid.sum()),
             "mean_displacement_mm": [float(x) for x in mean],
             "S1_mm": [float(x) for x in f.s1_mm], "S2_mm": f.s2_mm,
             "contact_markers": f.contact_count,
             "patch_centre_mm": [float(x) for x in f.centroid_mm[:2]],
-            "shear_ratio": (norm(tangential_part(f.s1_mm, f.normal)) / indentation
-                            if f.contact_count and indentation > 0 else None)}
+            "shear_ratio": shear_ratio(f)}
 
 
 def _sample(kind: str, driver, last):

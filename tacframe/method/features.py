@@ -156,6 +156,16 @@ def tangential_part(v: np.ndarray, n: np.ndarray) -> np.ndarray:
     return v - float(v @ n) * n
 
 
+def shear_ratio(f: SensorFeatures) -> float | None:
+    """|S1_t| / |S1·n| of one sensor: the share of its patch's load carried as shear (a gel
+    whose shear and normal stiffness per marker are alike; the ratio
+    ``task.slip_threshold_ratio`` bounds), or None off contact."""
+    indentation = abs(float(f.s1_mm @ f.normal))
+    if f.contact_count == 0 or indentation <= 0.0:
+        return None
+    return norm(tangential_part(f.s1_mm, f.normal)) / indentation
+
+
 def hand_features(per_sensor: list[SensorFeatures], R_HC: list[np.ndarray],
                   pivot_axis_hand: np.ndarray, direction: float) -> Features:
     """Combine the fingers in the hand frame.

@@ -249,6 +249,12 @@ def test_probe_says_how_much_of_its_load_each_patch_carries_as_shear(run_cli, ri
         assert s["shear_ratio"] == pytest.approx(ratio, abs=1e-9)
 
 
+def test_the_record_says_how_much_of_its_load_each_pad_carries_as_shear_at_the_start(
+        manager, rig_config):
+    res = host_for(manager, rig_config(), ["tactile.left.shear_mm=0.05"]).run()
+    assert res["settle"]["shear_ratio"] == pytest.approx([0.25, 0.0], abs=1e-4)
+
+
 def test_paced_mode_follows_the_sensors_in_real_time(manager, rig_config):
     import time as _time
     h = host_for(manager, rig_config(), ["world.driver=wall", "pose.rate_deg_s=40"])
