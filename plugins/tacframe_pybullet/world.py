@@ -13,7 +13,12 @@ Physics parameters and why (``docs/simulation.md`` has the full table):
   early below PyBullet's residual threshold, 1e-7 (set explicitly; 1e-5 is not converged).
 - **gel pads**: lateral friction μ_pad = 1.0 (silicone on dry surfaces is grippy); the contact
   uses PyBullet's default stiff contact so the rigid-body slip law stays Coulomb; the gel's
-  compliance lives in the tactile model, which does not feed back into the physics.
+  compliance lives in the tactile model, which does not feed back into the physics. With
+  ``pad_face_tiles`` N > 0 each pad's face is N x N compliant tiles instead (:func:`pad_tiles`).
+  A rigid box touches a convex mesh's facet at one point, at a corner or an edge where the gel
+  would spread the load; the tiles spread it by their own sinking, each point's force its share
+  of the gel's stiffness times its depth, and Bullet's friction anchors keep the compliant
+  contact from creeping below the friction cone.
 - **spinning friction on the pads only** (``PAD_SPIN_M``, objects 0): the gel patch's torsional
   friction around each contact point. Bullet combines spin_A μ_B + spin_B μ_A, so each point
   resists μ_object (2/3) a N of torsion; without it a line or point contact (a cylinder, the
@@ -23,6 +28,8 @@ Physics parameters and why (``docs/simulation.md`` has the full table):
 The hand and its frames are tacframe.sim.hand's, as in every engine.
 """
 from __future__ import annotations
+
+import math
 
 import numpy as np
 import pybullet as pb
@@ -34,10 +41,32 @@ from tacframe.sim import disturbances as sim_disturbances
 from tacframe.sim import objects as sim_objects
 from tacframe.sim import obstacles as sim_obstacles
 from tacframe.sim.base import SimWorld
-from tacframe.sim.hand import LEFT, PAD_FRICTION, PAD_HALF_M, PAD_SPIN_M, RIGHT
+from tacframe.sim.hand import LEFT, PAD_FRICTION, PAD_HALF_M, PAD_MASS_KG, PAD_SPIN_M, RIGHT
 from tacframe_pybullet import disturbances, grasp, objects, obstacles
 
 FINGER_COUPLING_MAX_N = 1000.0          # what the finger linkage bears along the closing axis
+
+
+def pad_tiles(n: int) -> tuple[list, list, float]:
+    """A pad face of n x n tiles: their half extents and centres in the pad link's frame at the
+    +y side (the -y pad mirrors y), and each contact point's stiffness (N/m).
+
+    The gel's normal stiffness over the whole face (the tactile model's k_n per marker times
+    the markers on the pad: 0.1 N/mm x 400 = 40 N/mm) is shared among the tiles, one n² th
+    each. Bullet applies it at each contact point: a convex mesh meets a tile it covers at about
+    one point (the blob of tests/plugins/pybullet/test_pad_tiles.py: 14 points a pad), so
+    the face sinks as the gel does, 0.25 mm at 10 N spread over it; a box meets a tile at up to
+    four, up to four times stiffer. PyBullet's compound shape keeps its first 16 children and
+    drops the rest without a word, so n is at most 4."""
+    from tacframe.sim.gel import GelParams
+    g = GelParams()
+    hx, hy, hz = PAD_HALF_M
+    tx, tz = hx / n, hz / n
+    centres = [[-hx + tx * (2 * i + 1), hy, -hz + tz * (2 * k + 1)]
+               for i in range(n) for k in range(n)]
+    markers = (2 * hx * 1000.0 / g.pitch_mm) * (2 * hz * 1000.0 / g.pitch_mm)
+    face_n_per_m = g.normal_stiffness_n_per_mm * 1000.0 * markers
+    return [[tx, hy, tz]] * len(centres), centres, face_n_per_m / (n * n)
 
 
 def quat(R: np.ndarray) -> list[float]:
@@ -109,11 +138,19 @@ class PyBulletWorld(SimWorld):
                                         visualFramePosition=[0, 0, 0.10],
                                         rgbaColor=[0.3, 0.3, 0.3, 1], physicsClientId=c)
         pads = []
+        tiles = self.p["pad_face_tiles"]
         for side in (LEFT, RIGHT):
             sgn = 1.0 if side == LEFT else -1.0
-            col = pb.createCollisionShape(pb.GEOM_BOX, halfExtents=list(PAD_HALF_M),
-                                          collisionFramePosition=[0, sgn * PAD_HALF_M[1], 0],
-                                          physicsClientId=c)
+            if tiles:
+                halves, centres, tile_k = pad_tiles(tiles)
+                col = pb.createCollisionShapeArray(
+                    [pb.GEOM_BOX] * len(centres), halfExtents=halves,
+                    collisionFramePositions=[[x, sgn * y, z] for x, y, z in centres],
+                    physicsClientId=c)
+            else:
+                col = pb.createCollisionShape(pb.GEOM_BOX, halfExtents=list(PAD_HALF_M),
+                                              collisionFramePosition=[0, sgn * PAD_HALF_M[1], 0],
+                                              physicsClientId=c)
             vis = pb.createVisualShapeArray(
                 [pb.GEOM_BOX, pb.GEOM_BOX],
                 halfExtents=[list(PAD_HALF_M), [0.006, 0.003, 0.05]],
@@ -136,6 +173,10 @@ class PyBulletWorld(SimWorld):
             pb.changeDynamics(self.hand, j, lateralFriction=PAD_FRICTION, spinningFriction=PAD_SPIN_M,
                               rollingFriction=0.0, jointLowerLimit=0.0, jointUpperLimit=half_open,
                               physicsClientId=c)
+            if tiles:     # critically damped against the pad's own mass
+                pb.changeDynamics(self.hand, j, contactStiffness=tile_k,
+                                  contactDamping=2.0 * math.sqrt(tile_k * PAD_MASS_KG),
+                                  frictionAnchor=1, physicsClientId=c)
             pb.setJointMotorControl2(self.hand, j, pb.VELOCITY_CONTROL, force=0, physicsClientId=c)
         # The fingers of a parallel gripper are coupled (a linkage or a rack): they close and open
         # symmetrically, so a load along the closing axis cannot shove the object and both pads
