@@ -53,11 +53,11 @@ def pad_tiles(n: int) -> tuple[list, list, float]:
 
     The gel's normal stiffness over the whole face (the tactile model's k_n per marker times
     the markers on the pad: 0.1 N/mm x 400 = 40 N/mm) is shared among the tiles, one n² th
-    each. Bullet applies it at each contact point: a convex mesh meets a tile it covers at about
-    one point (the blob of tests/plugins/pybullet/test_pad_tiles.py: 14 points a pad), so
-    the face sinks as the gel does, 0.25 mm at 10 N spread over it; a box meets a tile at up to
-    four, up to four times stiffer. PyBullet's compound shape keeps its first 16 children and
-    drops the rest without a word, so n is at most 4."""
+    each, so that a face pressing every tile at one point is as stiff as the gel. Bullet applies
+    the stiffness at each contact point: a convex mesh meets a tile at about one (the blob of
+    tests/plugins/pybullet/test_pad_tiles.py: 14 points a pad), a box's face at up to four, up
+    to four times stiffer. PyBullet's compound shape keeps its first 16 children and drops the
+    rest without a word, so n is at most 4."""
     from tacframe.sim.gel import GelParams
     g = GelParams()
     hx, hy, hz = PAD_HALF_M
@@ -139,10 +139,11 @@ class PyBulletWorld(SimWorld):
                                         rgbaColor=[0.3, 0.3, 0.3, 1], physicsClientId=c)
         pads = []
         tiles = self.p["pad_face_tiles"]
+        if tiles:
+            halves, centres, tile_k = pad_tiles(tiles)
         for side in (LEFT, RIGHT):
             sgn = 1.0 if side == LEFT else -1.0
             if tiles:
-                halves, centres, tile_k = pad_tiles(tiles)
                 col = pb.createCollisionShapeArray(
                     [pb.GEOM_BOX] * len(centres), halfExtents=halves,
                     collisionFramePositions=[[x, sgn * y, z] for x, y, z in centres],
