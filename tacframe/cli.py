@@ -168,6 +168,9 @@ def grasp_text(grasp: dict) -> str:
     text = (f"grasp: {grasp['width_mm']:g} mm across, pinched {grasp['pinch_deg']:g}° off the "
             f"faces' normals{cone}, its pivot axis {grasp['axis_tilt_deg']:g}° off the closing "
             f"axis")
+    if grasp.get("roll_deg"):
+        text += (f", closed across a direction {grasp['roll_deg']:g}° about the long axis from "
+                 f"the narrowest")
     if obj := grasp.get("object"):
         size = " × ".join(f"{v:g}" for v in obj["size_mm"])
         text += f"; the object {size} mm, {obj['mass_kg'] * 1000:g} g"

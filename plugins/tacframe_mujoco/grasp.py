@@ -47,7 +47,7 @@ def plan_in_world(world, hand_pos: np.ndarray, R_GH: np.ndarray,
     com_G = hand_pos.copy()
     world._set_object(com_G, R_GO)
     mujoco.mj_kinematics(world.model, world.data)
-    points_K = (g.points_B - g.com_B) @ g.axes_B
+    points_K = (g.points_B - g.com_B) @ world.R_KO.T
     xs, zs, y_plus, y_minus, hit = face_map(world.model, world.data, com_G, R_GK,
                                             points_K.min(axis=0), points_K.max(axis=0))
     chosen = choose(xs, zs, y_plus, y_minus, hit, world.grasp_x_m(g.size_m[0]), R_GH.T @ R_GK,

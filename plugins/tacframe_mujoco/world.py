@@ -208,13 +208,13 @@ class MuJoCoWorld(SimWorld):
 
     def _grasp(self) -> None:
         m, d = self.model, self.data
-        hand_pos, R_GH, R_HO = self.initial_layout()
-        R_GO = R_GH @ R_HO
         L, W, H = self.size_m
         if self.geometry is None:
+            hand_pos, R_GH, R_HO = self.initial_layout()
+            R_GO = R_GH @ R_HO
             grasp_K = np.array([self.grasp_x_m(L), 0.0, 0.0]) - self.com_shift_K
         else:
-            grasp_K, W = grasp.plan_in_world(self, hand_pos, R_GH, R_GO)
+            hand_pos, R_GH, R_GO, grasp_K, W = self.planned_layout(grasp.plan_in_world)
         com_G = hand_pos - R_GO @ (self.R_KO.T @ grasp_K)
         if self.scenario == "contact":
             lowest = float((self.points_O @ R_GO.T)[:, 2].min()

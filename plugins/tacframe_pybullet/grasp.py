@@ -114,7 +114,7 @@ def plan_in_world(world, hand_pos: np.ndarray, R_GH: np.ndarray,
     com_G = hand_pos + np.array([0.0, 0.0, 0.6])     # clear of the hand and the table
     pb.resetBasePositionAndOrientation(world.obj.body, (com_G - R_GO @ g.com_B).tolist(),
                                        quat(R_GO), physicsClientId=c)
-    points_K = (g.points_B - g.com_B) @ g.axes_B
+    points_K = (g.points_B - g.com_B) @ world.R_KO.T
     object_friction = pb.getDynamicsInfo(world.obj.body, -1, physicsClientId=c)[1]
     chosen = plan(c, world.obj.body, com_G, R_GK, quat(R_GK), points_K,
                   world.grasp_x_m(g.size_m[0]), R_GH.T @ R_GK, PAD_HALF_M[0],

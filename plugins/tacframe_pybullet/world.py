@@ -244,17 +244,17 @@ class PyBulletWorld(SimWorld):
     # -- the initial grasp -------------------------------------------------------------------
     def _grasp(self) -> None:
         c = self.client
-        hand_pos, R_GH, R_HO = self.initial_layout()
-        R_GO = R_GH @ R_HO
         if self.obj.geometry is None:
             # A built-in object is laid out from its model: symmetric about the grasp plane, the
             # grasp point on its long axis, relative to the true centre of mass.
+            hand_pos, R_GH, R_HO = self.initial_layout()
+            R_GO = R_GH @ R_HO
             L, W, H = self.obj.size_m
             grasp_K = np.array([self.grasp_x_m(L), 0.0, 0.0]) - self.com_shift_K
             obj_pos = hand_pos - R_GO @ (self.R_KO.T @ grasp_K)
             width = W
         else:
-            grasp_K, width = grasp.plan_in_world(self, hand_pos, R_GH, R_GO)
+            hand_pos, R_GH, R_GO, grasp_K, width = self.planned_layout(grasp.plan_in_world)
             obj_pos = hand_pos - R_GO @ (self.R_KO.T @ grasp_K) - R_GO @ self.obj.com_B
         pb.resetBasePositionAndOrientation(self.obj.body, obj_pos.tolist(), quat(R_GO),
                                            physicsClientId=c)

@@ -51,6 +51,12 @@ RAYS_AGREE = 0.95          # the share of collision points the ray map must cove
 BEARING_DEPTH_M = 0.002
 MAX_AXIS_TILT_DEG = 1.0
 SECTION_SHIFT_M = 0.012
+# The closing direction. K's y, the narrowest direction across the long axis, is one way to
+# close on the object; rolled about the long axis, the pads meet other faces, whose pivot axis
+# may lie straight where K's does not, at the same place along the long axis and so with the same
+# lever for gravity (:func:`prefer_roll`; docs/results.md, "The closing direction rolled about
+# the long axis"). In the air, a roll's section counts as at the same place within this.
+ROLL_SAME_PLACE_M = 0.005
 
 
 @dataclass
@@ -66,6 +72,7 @@ class GraspPlan:
     too_thin: bool = False      # sections fit the opening, but none is THINNEST_SECTION_M thick
     axis_tilt_deg: float = 0.0  # the pivot axis off the closing axis (axis_tilt_deg())
     rim_m: float = 0.0          # the centroid of a pad's touches from its edge, the nearer pad
+    roll_deg: float = 0.0       # the closing direction's roll about the long axis (rolls_deg())
 
     def summary(self) -> dict:
         """The plan for a run's record, in mm and degrees; ``centre_mm`` in K, from the
@@ -76,7 +83,7 @@ class GraspPlan:
                 "moved_mm": round(float(self.moved_m) * 1000.0, 2),
                 "pinch_deg": round(self.pinch_deg, 2),
                 "axis_tilt_deg": round(self.axis_tilt_deg, 2),
-                "rim_mm": round(self.rim_m * 1000.0, 2)}
+                "rim_mm": round(self.rim_m * 1000.0, 2), "roll_deg": round(self.roll_deg, 1)}
 
 
 def rays_agree(xs, zs, hit: np.ndarray, points_K: np.ndarray) -> float:
@@ -263,6 +270,37 @@ def choose(xs, zs, y_plus, y_minus, hit, x_request_m: float, R_HK: np.ndarray,
         return thin
     fallback.fits, fallback.width_m = False, best_width
     return fallback
+
+
+def rolls_deg(count: int) -> list[float]:
+    """The closing directions to plan along, as rolls about K's long axis (x), from its y:
+    ``count`` of them 180° / ``count`` apart, K's own y first (a roll of 180° closes along the
+    same line)."""
+    return [180.0 * i / count for i in range(count)]
+
+
+def prefer_roll(plans: list, air: bool) -> int:
+    """Which closing direction to grasp along: the index into ``plans`` (a GraspPlan per roll of
+    :func:`rolls_deg`, or None where the object was refused along it). K's y (the first) if its
+    pivot axis lies within MAX_AXIS_TILT_DEG of the closing axis; otherwise the least roll whose
+    axis does, in the air only at the first's place along the long axis (within
+    ROLL_SAME_PLACE_M), which sets gravity's lever; where the first was refused, the least roll
+    that was not; else the first."""
+    first, n = plans[0], len(plans)
+
+    def straight(plan) -> bool:
+        return plan is not None and plan.axis_tilt_deg <= MAX_AXIS_TILT_DEG
+
+    if straight(first):
+        return 0
+    by_roll = sorted(range(1, n), key=lambda i: (min(i, n - i), i))
+    for i in by_roll:
+        if straight(plans[i]) and (not air or first is None or abs(
+                float(plans[i].centre_K[0] - first.centre_K[0])) <= ROLL_SAME_PLACE_M):
+            return i
+    if first is None:
+        return next((i for i in by_roll if plans[i] is not None), 0)
+    return 0
 
 
 def table_point_K(points_K: np.ndarray, R_GK: np.ndarray) -> np.ndarray:

@@ -57,6 +57,12 @@ SCENE_PARAMS = (
     Param("grasp_offset_fraction", float, 0.25,
           "grasp point offset from the centre of mass along the long axis, as a fraction of the "
           "length", min=0.0, max=0.45),
+    Param("grasp_rolls", int, 6, "a URDF or mesh object: how many closing directions the grasp "
+          "planner tries, rolled about the object's long axis 180°/N apart from its narrowest "
+          "direction (1: the narrowest only). It keeps the narrowest unless the pivot axis "
+          "there tilts off the closing axis and another's does not (docs/simulation.md, "
+          "\"The grasp\"); the object's canonical frame, in which disturbances attach, rolls "
+          "with it", min=1, max=36),
     Param("air_tilt_deg", float, 0.0, "initial tilt of the long axis, its longer +x side raised (air)",
           "deg", min=-80, max=80),
     Param("contact_tilt_deg", float, 45.0, "initial tilt of the long axis (contact), its "

@@ -10,8 +10,9 @@ from tacframe.errors import ObjectRefused
 from tacframe.sim.feasibility import (check_touched, explain, margins, refusal,
                                       touched_radius_m)
 from tacframe.sim.grasp import (BEARING_DEPTH_M, MAP_PITCH_M, MAX_AXIS_TILT_DEG,
-                                 SECTION_SHIFT_M, GraspPlan, choose, face_normals_K,
-                                 pinch_angle_deg, table_lever_m)
+                                 ROLL_SAME_PLACE_M, SECTION_SHIFT_M, GraspPlan, choose,
+                                 face_normals_K, pinch_angle_deg, prefer_roll, rolls_deg,
+                                 table_lever_m)
 from tacframe.sim.hand import PAD_FRICTION, PAD_SPIN_M
 
 PAD_HALF_M = 0.012
@@ -248,6 +249,11 @@ def test_the_record_says_how_far_inside_each_limit_of_the_check_an_object_lies()
     assert grasp_text({**report, "margins": contact}).endswith(
         "the table pushes 30 mm from the grasp, beyond r + s / μ = 8 mm needed")
     assert "\n" not in grasp_text(plan.summary())         # a plan the check has not seen
+    assert "about the long axis" not in grasp
+    plan.roll_deg = 30.0
+    assert ("its pivot axis 0° off the closing axis, closed across a direction 30° about the "
+            "long axis from the narrowest; the object") in grasp_text(
+                {**plan.summary(), "object": report["object"]})
 
 
 def test_in_contact_the_section_puts_the_table_where_its_push_turns_the_object_the_right_way():
@@ -355,3 +361,44 @@ def test_an_object_the_closed_pads_touch_at_one_point_each_is_refused_if_it_woul
     contact = World()
     contact.scenario = "contact"
     check_touched(contact, [point, point])              # contact: the map's r stands
+
+
+def _planned(x_m, tilt_deg):
+    return GraspPlan(np.array([x_m, 0.0, 0.0]), 0.03, 1.0, 0.005, 0.0, True,
+                     axis_tilt_deg=tilt_deg)
+
+
+def test_the_closing_directions_are_rolls_about_the_long_axis_the_narrowest_first():
+    assert rolls_deg(1) == [0.0]
+    assert rolls_deg(6) == [0.0, 30.0, 60.0, 90.0, 120.0, 150.0]
+
+
+@pytest.mark.parametrize("air", [True, False])
+def test_the_narrowest_direction_is_kept_while_its_pivot_axis_is_straight(air):
+    plans = [_planned(-0.03, MAX_AXIS_TILT_DEG), _planned(-0.03, 0.0)]
+    assert prefer_roll(plans, air) == 0
+
+
+def test_a_tilted_axis_takes_the_least_roll_whose_axis_is_straight():
+    """Rolls of 30° and 150° are as far from the narrowest direction; the first listed wins."""
+    tilted, straight = _planned(-0.03, 8.0), _planned(-0.03, 0.5)
+    assert prefer_roll([tilted, _planned(-0.03, 3.0), straight, straight, None, straight],
+                       air=True) == 5
+    assert prefer_roll([tilted, straight, None, None, None, straight], air=True) == 1
+    assert prefer_roll([tilted, _planned(-0.03, 2.0)], air=True) == 0      # none straight
+
+
+def test_in_the_air_a_roll_must_keep_the_place_along_the_long_axis():
+    """The place along the long axis sets gravity's lever; in contact the planner already moves
+    along it, and so may a roll."""
+    far = _planned(-0.03 + 2 * ROLL_SAME_PLACE_M, 0.0)
+    near = _planned(-0.03 + 0.5 * ROLL_SAME_PLACE_M, 0.0)
+    assert prefer_roll([_planned(-0.03, 6.0), far, near], air=True) == 2
+    assert prefer_roll([_planned(-0.03, 6.0), far, None], air=True) == 0
+    assert prefer_roll([_planned(-0.03, 6.0), far, None], air=False) == 1
+
+
+def test_an_object_refused_across_its_narrowest_direction_is_grasped_across_another():
+    assert prefer_roll([None, _planned(0.01, 4.0), _planned(-0.05, 0.2)], air=True) == 2
+    assert prefer_roll([None, None, _planned(-0.05, 4.0)], air=True) == 2
+    assert prefer_roll([None, None, None], air=True) == 0

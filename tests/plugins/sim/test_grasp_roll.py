@@ -1,0 +1,56 @@
+"""The closing direction rolled about the object's long axis: where the pads, closing across the
+object's narrowest direction, meet faces whose pivot axis tilts, the planner closes across
+another direction at the same place along the long axis, where it does not."""
+import pytest
+
+from tacframe.sim.grasp import MAX_AXIS_TILT_DEG, ROLL_SAME_PLACE_M
+
+
+def _box(name, size, mass):
+    return f"""<link name='{name}'>
+      <inertial><mass value='{mass}'/><inertia ixx='1e-5' ixy='0' ixz='0' iyy='1e-5' iyz='0'
+        izz='1e-5'/></inertial>
+      <collision><geometry><box size='{size}'/></geometry></collision></link>"""
+
+
+def _fixed(child, xyz):
+    return (f"<joint name='{child}' type='fixed'><parent link='slab'/><child link='{child}'/>"
+            f"<origin xyz='{xyz}'/></joint>")
+
+
+@pytest.fixture
+def stepped(tmp_path):
+    """A slab 150 x 20 x 80 mm with a 3 mm rib along each of its broad faces, the one on +y
+    over z from -4 to 35 mm and the one on -y from -35 to 4: closed across y (its narrowest,
+    26 mm), the pads bear on the two ribs, offset in z, so the line between them tilts off the
+    closing axis wherever a pad lies; closed across z (80 mm), on two flat parallel ends."""
+    path = tmp_path / "stepped.urdf"
+    path.write_text("<robot name='stepped'>"
+                    + _box("slab", "0.15 0.02 0.08", 0.10)
+                    + _box("up", "0.15 0.003 0.039", 0.02)
+                    + _box("down", "0.15 0.003 0.039", 0.02)
+                    + _fixed("up", "0 0.0115 0.0155") + _fixed("down", "0 -0.0115 -0.0155")
+                    + "</robot>")
+    return str(path)
+
+
+@pytest.mark.parametrize("scenario", ["air", "contact"])
+def test_a_tilted_pivot_axis_is_avoided_by_closing_across_another_direction(rig, stepped,
+                                                                            scenario):
+    narrowest = rig(scenario, f"world.object={stepped}", "world.grasp_rolls=1").world.grasp_plan
+    assert narrowest.roll_deg == 0.0
+    assert narrowest.axis_tilt_deg > 3.0 and narrowest.width_m < 0.03
+    rolled = rig(scenario, f"world.object={stepped}", "world.grasp_rolls=6").world.grasp_plan
+    assert rolled.roll_deg == 90.0
+    assert rolled.axis_tilt_deg <= MAX_AXIS_TILT_DEG
+    assert rolled.width_m == pytest.approx(0.080, abs=0.002)      # across the flat ends
+    if scenario == "air":         # the same place along the long axis: the same lever
+        assert abs(rolled.centre_K[0] - narrowest.centre_K[0]) <= ROLL_SAME_PLACE_M
+
+
+def test_a_straight_pivot_axis_across_the_narrowest_direction_is_kept(rig, tmp_path):
+    box = tmp_path / "box.urdf"
+    box.write_text("<robot name='box'>" + _box("slab", "0.15 0.03 0.06", 0.1) + "</robot>")
+    plan = rig("air", f"world.object={box}").world.grasp_plan
+    assert plan.roll_deg == 0.0 and plan.axis_tilt_deg <= MAX_AXIS_TILT_DEG
+    assert plan.width_m == pytest.approx(0.030, abs=0.001)
