@@ -190,11 +190,13 @@ class SimWorld:
             if plans[0] is not None and plans[0].axis_tilt_deg <= MAX_AXIS_TILT_DEG:
                 break
         pick = prefer_roll(plans, self.scenario == "air")
-        if refusals[pick] is not None:
-            raise refusals[pick]
         self.R_KO = rot_x(math.radians(rolls[pick])).T @ R_KO
-        if pick != len(plans) - 1:   # the planner's state (its plan, the levers) is the last's
+        if pick != len(plans) - 1:
+            # The planner's state (its plan, the levers a refusal reports) is the last roll's:
+            # plan the pick again, which refuses again if it was refused.
             grasp_K, width = plan_in_world(self, *layouts[pick])
+        elif refusals[pick] is not None:
+            raise refusals[pick]
         self.grasp_plan.roll_deg = rolls[pick]
         return (*layouts[pick], grasp_K, width)
 
