@@ -24,6 +24,7 @@ from tacframe.errors import ConfigError, DriverError, ObjectRefused  # noqa: E40
 from tacframe.sim import disturbances, obstacles  # noqa: E402
 from tacframe.sim import objects as sim_objects  # noqa: E402
 from tacframe.sim.base import SimWorld  # noqa: E402
+from tacframe.sim.grasp import planned_layout  # noqa: E402
 from tacframe.sim.feasibility import check_touched  # noqa: E402
 from tacframe.sim.hand import LEFT, PAD_TRAVEL_END_M, RIGHT  # noqa: E402
 from tacframe_mujoco import grasp, scene, urdf_object  # noqa: E402
@@ -214,7 +215,7 @@ class MuJoCoWorld(SimWorld):
             R_GO = R_GH @ R_HO
             grasp_K = np.array([self.grasp_x_m(L), 0.0, 0.0]) - self.com_shift_K
         else:
-            hand_pos, R_GH, R_GO, grasp_K, W = self.planned_layout(grasp.plan_in_world)
+            hand_pos, R_GH, R_GO, grasp_K, W = planned_layout(self, grasp.plan_in_world)
         com_G = hand_pos - R_GO @ (self.R_KO.T @ grasp_K)
         if self.scenario == "contact":
             lowest = float((self.points_O @ R_GO.T)[:, 2].min()

@@ -41,6 +41,7 @@ from tacframe.sim import disturbances as sim_disturbances
 from tacframe.sim import objects as sim_objects
 from tacframe.sim import obstacles as sim_obstacles
 from tacframe.sim.base import SimWorld
+from tacframe.sim.grasp import planned_layout
 from tacframe.sim.hand import LEFT, PAD_FRICTION, PAD_HALF_M, PAD_MASS_KG, PAD_SPIN_M, RIGHT
 from tacframe_pybullet import disturbances, grasp, objects, obstacles
 
@@ -254,7 +255,7 @@ class PyBulletWorld(SimWorld):
             obj_pos = hand_pos - R_GO @ (self.R_KO.T @ grasp_K)
             width = W
         else:
-            hand_pos, R_GH, R_GO, grasp_K, width = self.planned_layout(grasp.plan_in_world)
+            hand_pos, R_GH, R_GO, grasp_K, width = planned_layout(self, grasp.plan_in_world)
             obj_pos = hand_pos - R_GO @ (self.R_KO.T @ grasp_K) - R_GO @ self.obj.com_B
         pb.resetBasePositionAndOrientation(self.obj.body, obj_pos.tolist(), quat(R_GO),
                                            physicsClientId=c)

@@ -15,11 +15,8 @@ from collections import deque
 import numpy as np
 
 from tacframe import ArmPose, GripperState, PoseSample, TactileFrame
-from tacframe.errors import ObjectRefused
-from tacframe.geometry import (matrix_from_rotvec, norm, rot_x, rot_y, rotvec_from_matrix,
-                               rpy_world)
+from tacframe.geometry import (matrix_from_rotvec, norm, rot_y, rotvec_from_matrix, rpy_world)
 from tacframe.sim import gel
-from tacframe.sim.grasp import MAX_AXIS_TILT_DEG, prefer_roll, rolls_deg
 from tacframe.sim.hand import HAND_START_M, R_HC, SIDES
 
 
@@ -165,40 +162,6 @@ class SimWorld:
         tilt = self.p["contact_tilt_deg"] if self.scenario == "contact" else self.p["air_tilt_deg"]
         R_HO = rot_y(math.radians(-tilt)) @ self.R_KO     # R_HK R_KO: O is the base link's frame
         return np.array(HAND_START_M, dtype=float), np.eye(3), R_HO
-
-    def planned_layout(self, plan_in_world) -> tuple:
-        """A file object's start: (hand position, R_GH, R_GO, grasp centre in K, the section's
-        width), planned by the engine's ``plan_in_world`` (which refuses what a pivot cannot
-        turn and leaves its plan in ``grasp_plan``) along each closing direction of
-        ``world.grasp_rolls`` (tacframe.sim.grasp.rolls_deg) until K's own is straight, and laid
-        out along the one tacframe.sim.grasp.prefer_roll picks: ``R_KO`` rolls with it."""
-        R_KO = self.R_KO
-        rolls = rolls_deg(self.p["grasp_rolls"])
-        plans, refusals, layouts = [], [], []
-        for roll in rolls:
-            self.R_KO = rot_x(math.radians(roll)).T @ R_KO
-            hand_pos, R_GH, R_HO = self.initial_layout()
-            try:
-                grasp_K, width = plan_in_world(self, hand_pos, R_GH, R_GH @ R_HO)
-            except ObjectRefused as why:
-                plans.append(None)
-                refusals.append(why)
-            else:
-                plans.append(self.grasp_plan)
-                refusals.append(None)
-            layouts.append((hand_pos, R_GH, R_GH @ R_HO))
-            if plans[0] is not None and plans[0].axis_tilt_deg <= MAX_AXIS_TILT_DEG:
-                break
-        pick = prefer_roll(plans, self.scenario == "air")
-        self.R_KO = rot_x(math.radians(rolls[pick])).T @ R_KO
-        if pick != len(plans) - 1:
-            # The planner's state (its plan, the levers a refusal reports) is the last roll's:
-            # plan the pick again, which refuses again if it was refused.
-            grasp_K, width = plan_in_world(self, *layouts[pick])
-        elif refusals[pick] is not None:
-            raise refusals[pick]
-        self.grasp_plan.roll_deg = rolls[pick]
-        return (*layouts[pick], grasp_K, width)
 
     def grasp_x_m(self, length_m: float) -> float:
         """The grasp point along the long axis from the model's centre of mass (m): on the -x

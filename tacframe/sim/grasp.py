@@ -27,6 +27,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from tacframe.errors import ObjectRefused
+from tacframe.geometry import rot_x
 from tacframe.sim.hand import PAD_FRICTION, PAD_SPIN_M, PAD_TRAVEL_END_M
 
 MAP_PITCH_M = 0.002        # the ray map's spacing in the long-middle plane
@@ -301,6 +303,42 @@ def prefer_roll(plans: list, air: bool) -> int:
     if first is None:
         return next((i for i in by_roll if plans[i] is not None), 0)
     return 0
+
+
+def planned_layout(world, plan_in_world) -> tuple:
+    """A file object's start in a simulated ``world`` (tacframe.sim.base.SimWorld): (hand
+    position, R_GH, R_GO, grasp centre in K, the section's width), planned by the engine's
+    ``plan_in_world`` (which refuses what a pivot cannot turn and leaves its plan in
+    ``world.grasp_plan``) along each closing direction of ``world.grasp_rolls``
+    (:func:`rolls_deg`) until K's own is straight, and laid out along the one
+    :func:`prefer_roll` picks: ``world.R_KO`` rolls with it."""
+    R_KO = world.R_KO
+    rolls = rolls_deg(world.p["grasp_rolls"])
+    plans, refusals, layouts = [], [], []
+    for roll in rolls:
+        world.R_KO = rot_x(math.radians(roll)).T @ R_KO
+        hand_pos, R_GH, R_HO = world.initial_layout()
+        try:
+            grasp_K, width = plan_in_world(world, hand_pos, R_GH, R_GH @ R_HO)
+        except ObjectRefused as why:
+            plans.append(None)
+            refusals.append(why)
+        else:
+            plans.append(world.grasp_plan)
+            refusals.append(None)
+        layouts.append((hand_pos, R_GH, R_GH @ R_HO))
+        if plans[0] is not None and plans[0].axis_tilt_deg <= MAX_AXIS_TILT_DEG:
+            break
+    pick = prefer_roll(plans, world.scenario == "air")
+    world.R_KO = rot_x(math.radians(rolls[pick])).T @ R_KO
+    if pick != len(plans) - 1:
+        # The planner's state (its plan, the levers a refusal reports) is the last roll's:
+        # plan the pick again, which refuses again if it was refused.
+        grasp_K, width = plan_in_world(world, *layouts[pick])
+    elif refusals[pick] is not None:
+        raise refusals[pick]
+    world.grasp_plan.roll_deg = rolls[pick]
+    return (*layouts[pick], grasp_K, width)
 
 
 def table_point_K(points_K: np.ndarray, R_GK: np.ndarray) -> np.ndarray:
