@@ -281,6 +281,11 @@ def rolls_deg(count: int) -> list[float]:
     return [180.0 * i / count for i in range(count)]
 
 
+def _straight(plan: GraspPlan | None) -> bool:
+    """A plan whose pivot axis lies within MAX_AXIS_TILT_DEG of the closing axis."""
+    return plan is not None and plan.axis_tilt_deg <= MAX_AXIS_TILT_DEG
+
+
 def prefer_roll(plans: list, air: bool) -> int:
     """Which closing direction to grasp along: the index into ``plans`` (a GraspPlan per roll of
     :func:`rolls_deg`, or None where the object was refused along it). K's y (the first) if its
@@ -289,15 +294,11 @@ def prefer_roll(plans: list, air: bool) -> int:
     ROLL_SAME_PLACE_M), which sets gravity's lever; where the first was refused, the least roll
     that was not; else the first."""
     first, n = plans[0], len(plans)
-
-    def straight(plan) -> bool:
-        return plan is not None and plan.axis_tilt_deg <= MAX_AXIS_TILT_DEG
-
-    if straight(first):
+    if _straight(first):
         return 0
     by_roll = sorted(range(1, n), key=lambda i: (min(i, n - i), i))
     for i in by_roll:
-        if straight(plans[i]) and (not air or first is None or abs(
+        if _straight(plans[i]) and (not air or first is None or abs(
                 float(plans[i].centre_K[0] - first.centre_K[0])) <= ROLL_SAME_PLACE_M):
             return i
     if first is None:
@@ -318,16 +319,16 @@ def planned_layout(world, plan_in_world) -> tuple:
     for roll in rolls:
         world.R_KO = rot_x(math.radians(roll)).T @ R_KO
         hand_pos, R_GH, R_HO = world.initial_layout()
+        layouts.append((hand_pos, R_GH, R_GH @ R_HO))
         try:
-            grasp_K, width = plan_in_world(world, hand_pos, R_GH, R_GH @ R_HO)
+            grasp_K, width = plan_in_world(world, *layouts[-1])
         except ObjectRefused as why:
             plans.append(None)
             refusals.append(why)
         else:
             plans.append(world.grasp_plan)
             refusals.append(None)
-        layouts.append((hand_pos, R_GH, R_GH @ R_HO))
-        if plans[0] is not None and plans[0].axis_tilt_deg <= MAX_AXIS_TILT_DEG:
+        if _straight(plans[0]):
             break
     pick = prefer_roll(plans, world.scenario == "air")
     world.R_KO = rot_x(math.radians(rolls[pick])).T @ R_KO
