@@ -112,9 +112,16 @@ class Host:
             self.rig.open()
             self._t0_s = time.monotonic()
             self._notify("tacframe_episode_start", info=self._info())
-            for i, phase in enumerate(self.cfg.task["phases"]):
+            phases = self.cfg.task["phases"]
+            for i, phase in enumerate(phases):
                 tracker = self._run_phase(i, phase, result)
                 if tracker.outcome != "success":
+                    break
+                if tracker.went_on and not tracker.went_on["kept"] and i + 1 < len(phases):
+                    # The phase succeeded, but going on from there lost the object: the task
+                    # cannot go on to the next phase.
+                    result.update(outcome="slipped", failure_modes=["SL"],
+                                  reason=f"after phase {i}'s success: {tracker.went_on['reason']}")
                     break
         except KeyboardInterrupt:
             result["outcome"], result["reason"] = "interrupted", "interrupted by signal"
@@ -293,8 +300,10 @@ class Host:
                     command is None, tracker.error_deg, cycle_ns / 1e3))
             if outcome is not None:
                 break
+        went_on = tracker.went_on
         hold = (self._hold_check(phase, tracker, gripper, arm, pose_src, sample)
-                if tracker.outcome == "success" else None)
+                if tracker.outcome == "success" and (went_on is None or went_on["kept"])
+                else None)
         result.update({"outcome": tracker.outcome, "reason": tracker.reason,
                        "final_error_deg": tracker.error_deg,
                        "max_slip_mm": round(max(result.get("max_slip_mm", 0.0),
@@ -311,6 +320,9 @@ class Host:
              "held": bool(hold and hold.held),
              **({"held_reason": hold.reason, "hold_max_error_deg": round(hold.max_error_deg, 3),
                  "hold_max_rate_deg_s": round(hold.max_rate_deg_s, 2)} if hold else {}),
+             **({"went_on": {k: went_on[k] for k in ("s", "reason")}} if went_on else {}),
+             **({"held_reason": f"going on toward the target after the success: "
+                                f"{went_on['reason']}"} if went_on and not went_on["kept"] else {}),
              **({"inserted_mm": round(tracker.inserted_mm, 3)} if tracker.inserting else {})})
         self.event(self._now(), "outcome", {"phase": index, "outcome": tracker.outcome,
                                             "reason": tracker.reason})

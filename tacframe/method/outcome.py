@@ -75,6 +75,13 @@ class OutcomeTracker:
         self.remaining_deg = abs(phase["target_deg"])
         self.off_axis_deg = 0.0             # the rest of the error, about the other axes
         self.approach_deg_s = 0.0
+        # Going on after the success (``stop_within_deg``; None: the phase ends on the first
+        # sample inside the window): when and why the success was scored, and how going on ended.
+        self.aim_deg = phase.get("stop_within_deg")
+        self.aim_s = phase.get("stop_within_s")
+        self.scored: tuple[float, str] | None = None
+        self.went_on: dict | None = None
+        self._t_now = t_start_s
         self.outcome: str | None = None
         self.reason = ""
         self.failure_modes: list[str] = []
@@ -99,6 +106,7 @@ class OutcomeTracker:
         """Score one pose sample; returns the outcome once the phase has ended, else None."""
         if self.outcome is not None:
             return self.outcome
+        self._t_now = t_s
         if not sample.reliable:  # an ambiguous pose (docs/camera.md): no measurement of the object
             self.unreliable_samples += 1
             return self._out_of_time(t_s)
@@ -124,9 +132,12 @@ class OutcomeTracker:
             if self.inserted_mm >= p["insert_depth_mm"]:
                 return self._end("success", f"inserted {self.inserted_mm:.1f} mm >= "
                                  f"{p['insert_depth_mm']} mm", [])
-        elif self.error_deg < p["success_tolerance_deg"]:
-            return self._end("success", f"error {self.error_deg:.2f}° < "
-                             f"{p['success_tolerance_deg']}°", [])
+        elif self.error_deg < (tol := p["success_tolerance_deg"]):
+            if self.scored is None:
+                self.scored = (t_s, f"error {_below(self.error_deg, tol)}° < {tol}°")
+            if self.aim_deg is None or self.remaining_deg <= self.aim_deg:
+                return self._end("success", f"within {self.aim_deg}° of the target about the "
+                                 f"pivot axis ({self.remaining_deg:+.2f}° to go)", [])
         if self.max_slip_mm > p["slip_limit_mm"]:
             modes = ["SL"]
             if (self.inserted_mm < 1.0 if self.inserting else
@@ -142,8 +153,12 @@ class OutcomeTracker:
         return self._out_of_time(t_s)
 
     def _out_of_time(self, t_s: float) -> str | None:
-        """ST once the stall window has passed without progress, or the budget is spent."""
+        """ST once the stall window has passed without progress, or the budget is spent; after a
+        success, the end of going on toward the target once ``stop_within_s`` has passed."""
         p = self.p
+        if self.scored is not None and t_s - self.scored[0] >= self.aim_s:
+            return self._end("success", f"{self.remaining_deg:.2f}° short of the target about "
+                             f"the pivot axis after {self.aim_s} s", [])
         if t_s - self._t_ref > p["stall_window_s"]:
             if self.inserting:
                 return self._end("stopped", f"less than 1 mm of insertion in "
@@ -179,8 +194,24 @@ class OutcomeTracker:
                          ["ST"])
 
     def _end(self, outcome: str, reason: str, modes: list[str]) -> str:
+        """End the phase. After a success the method went on (``stop_within_deg``), the outcome
+        is the success, scored as the paper scores it, and ``went_on`` says how going on ended:
+        ``kept`` unless the object slipped or was dropped, which no hold then follows."""
+        if self.scored is not None:
+            if self._t_now > self.scored[0]:
+                self.went_on = {"s": round(self._t_now - self.scored[0], 6),
+                                "reason": reason if outcome == "success" else
+                                f"{outcome}: {reason}", "kept": outcome != "slipped"}
+            outcome, reason, modes = "success", self.scored[1], []
         self.outcome, self.reason, self.failure_modes = outcome, reason, modes
         return outcome
+
+
+def _below(value: float, limit: float) -> str:
+    """``value`` (< ``limit``) to two decimals, cut rather than rounded where rounding would
+    reach the limit: 4.997 is "4.99", not "5.00"."""
+    text = f"{value:.2f}"
+    return text if float(text) < limit else f"{math.floor(value * 100) / 100:.2f}"
 
 
 def rest_point_deg(remaining_deg: float, approach_deg_s: float, lead_s: float) -> float:
@@ -216,6 +247,8 @@ class EarlyStop:
             return False
         lead_s = self.lead_s + max(0.0, t_s - tr.last_sample_s)
         rest = rest_point_deg(tr.remaining_deg, tr.approach_deg_s, lead_s)
+        if tr.scored is not None:     # going on after the success: toward stop_within_deg
+            return rest <= tr.aim_deg
         return rest < 0.0 or math.hypot(rest, tr.off_axis_deg) < tr.p["success_tolerance_deg"]
 
     def update(self, t_s: float, tr: OutcomeTracker) -> str | None:

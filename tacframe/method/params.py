@@ -166,6 +166,17 @@ TASK_PARAMS: tuple[Param, ...] = (
           "goes to the hold force and the arm stops; the phase is scored as always, and the "
           "method goes on once the object is at rest outside the window (a deviation from the "
           "paper; null: stop only on a sample inside the window)", "s", min=0.0),
+    # The first sample inside the window is often at its edge: an object turned slowly, by the
+    # table's push or a creep, enters it a hundredth of a degree inside, and the grip's rise at the
+    # stop springs it back out. Going on toward the target keeps the paper's score (everything up
+    # to that sample is as before) and holds the object where it has a margin.
+    Param("stop_within_deg", (float, type(None)), 2.5, "after the first pose sample inside the "
+          "success window, where the success is scored as the paper scores it, the method goes "
+          "on until the object is within this of the target about the pivot axis, or past it, "
+          "then stops and holds (the early stop aims there too); a deviation from the paper; "
+          "null: stop on that first sample", "deg", min=0.0),
+    Param("stop_within_s", float, 3.0, "the longest the method goes on after a success toward "
+          "stop_within_deg; then it holds the object where it is", "s", min=0.0),
     # Once an object turns, kinetic friction is below static, and the grip that held it still
     # before it broke away no longer stops it: the hold squeezes as hard as the safety range
     # allows. Chosen on the development objects (docs/results.md, "The built-in objects: held

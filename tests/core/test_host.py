@@ -279,3 +279,44 @@ def test_after_the_stop_the_grip_holds_at_the_safety_maximum_or_as_set(manager, 
     assert h.run()["outcome"] == "success"
     assert tuple(h.cfg.safety["grip_force_n"])[1] == 20.0
     assert h.rig.get("gripper").commands[-1] == expected_n
+
+
+def test_after_the_success_the_method_goes_on_toward_the_target(manager, rig_config):
+    """The object turns at 10°/s toward 20°: the success is scored on entering the window, at 15°
+    (1.5 s), and the method goes on to within ``task.stop_within_deg`` of the target (2.5°, at
+    1.75 s); the paper's stop (null) ends the phase at the success."""
+    paper = host_for(manager, rig_config(), ["task.stop_within_deg=null"]).run()
+    going = host_for(manager, rig_config()).run()
+    assert paper["reason"] == going["reason"] and paper["reason"].startswith("error 4.")
+    assert "went_on" not in paper["phases"][0]
+    went_on = going["phases"][0]["went_on"]
+    assert went_on["s"] == pytest.approx(0.25, abs=0.034)
+    assert going["final_error_deg"] < 2.5 <= paper["final_error_deg"] - 2.0
+    # The ramp never stops turning: neither is held.
+    assert not paper["held"] and not going["held"]
+    assert "still turning" in going["phases"][0]["held_reason"]
+
+
+def test_an_object_dropped_while_going_on_ends_the_task(manager, rig_config):
+    """The success of the first phase is its score; the slip that follows while the method goes
+    on loses the object, so there is no hold and no second phase."""
+    two = rig_config(
+        "world: {driver: clock}\n"
+        "tactile:\n"
+        "  left: {driver: pattern, R_HC: [[1, 0, 0], [0, 0, 1], [0, -1, 0]]}\n"
+        "  right: {driver: pattern, R_HC: [[1, 0, 0], [0, 0, -1], [0, 1, 0]]}\n"
+        "gripper: {driver: ideal}\narm: {driver: ideal}\n"
+        "pose: {driver: ramp, rate_deg_s: 10.0, slip_at_s: 1.6}\n"
+        "task:\n  budget_s: 10\n  phases:\n"
+        "    - {scenario: contact, target_deg: 20}\n"
+        "    - {scenario: contact, target_deg: 20}\n"
+        "host:\n  settle_s: 0.0\n")
+    result = host_for(manager, two).run()
+    assert [ph["outcome"] for ph in result["phases"]] == ["success"]
+    phase = result["phases"][0]
+    assert not phase["held"] and "hold_max_error_deg" not in phase
+    assert phase["held_reason"].startswith("going on toward the target after the success: "
+                                           "slipped: dropped")
+    assert result["outcome"] == "slipped" and result["failure_modes"] == ["SL"]
+    assert result["reason"].startswith("after phase 0's success: slipped: dropped")
+    assert not result["held"]

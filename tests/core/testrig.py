@@ -172,6 +172,7 @@ class RampPose:
 
     def __init__(self, params, ctx):
         self.world, self.rate = ctx.world, math.radians(params["rate_deg_s"])
+        self.slip_at_s = params["slip_at_s"]
 
     def open(self):
         JOURNAL.append("open pose")
@@ -180,8 +181,9 @@ class RampPose:
         JOURNAL.append("close pose")
 
     def read(self):
-        angle = self.rate * now(self.world)
-        return PoseSample(matrix_from_rotvec(np.array([0.0, angle, 0.0])), now(self.world), 0.0)
+        t = now(self.world)
+        slip = 0.0 if self.slip_at_s is None or t < self.slip_at_s else 25.0
+        return PoseSample(matrix_from_rotvec(np.array([0.0, self.rate * t, 0.0])), t, slip)
 
 
 @tacframe.hookimpl
@@ -197,5 +199,6 @@ def tacframe_drivers():
             Param("invalid_after_s", opt, None))),
         DriverSpec("gripper", "ideal", IdealGripper, (Param("fault_at_s", opt, None),)),
         DriverSpec("arm", "ideal", IdealArm, ()),
-        DriverSpec("pose", "ramp", RampPose, (Param("rate_deg_s", float, 10.0),)),
+        DriverSpec("pose", "ramp", RampPose, (Param("rate_deg_s", float, 10.0),
+                                              Param("slip_at_s", opt, None, unit="s"))),
     ]

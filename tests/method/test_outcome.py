@@ -179,3 +179,67 @@ def test_a_stall_says_when_its_error_lies_off_the_pivot_axis():
     for k in range(12):
         outcome = short.update(float(k), PoseSample(turned(15.0), float(k)))
     assert outcome == "stopped" and "pivot" not in short.reason
+
+
+GOING_ON = dict(HOLD, stop_within_deg=2.5, stop_within_s=3.0)
+
+
+def _going_on(angles_deg, phase=GOING_ON, slip_mm=None):
+    """A tracker fed pose samples at 30 Hz at the given angles (target 30°); its last verdict."""
+    tr = OutcomeTracker(phase, np.eye(3), 0.0)
+    verdict = None
+    for k, a in enumerate(angles_deg):
+        slip = None if slip_mm is None else slip_mm[k]
+        verdict = tr.update(k / 30, PoseSample(turned(a), k / 30, slip_mm=slip))
+        if verdict is not None:
+            return verdict, tr, k
+    return verdict, tr, None
+
+
+def test_the_paper_stops_on_the_first_sample_inside_the_window():
+    verdict, tr, k = _going_on([20.0, 25.005, 26.0], dict(GOING_ON, stop_within_deg=None))
+    assert (verdict, k) == ("success", 1) and tr.went_on is None
+    assert tr.reason == "error 4.99° < 5.0°"
+
+
+def test_after_the_success_the_method_goes_on_to_within_stop_within_of_the_target():
+    verdict, tr, k = _going_on([20.0, 25.005, 26.0, 27.0, 27.6, 28.0])
+    # Scored at the first sample inside the window, as the paper scores it; the phase ends
+    # once 2.4° are left to go.
+    assert (verdict, k) == ("success", 4)
+    assert tr.reason == "error 4.99° < 5.0°" and tr.failure_modes == []
+    assert tr.went_on["kept"] and tr.went_on["s"] == pytest.approx(3 / 30)
+    assert "within 2.5° of the target" in tr.went_on["reason"]
+    # Past the target ends it too: going on can only turn the object further away.
+    verdict, tr, k = _going_on([20.0, 25.005, 33.0])
+    assert (verdict, k) == ("success", 2) and "-3.00° to go" in tr.went_on["reason"]
+
+
+def test_going_on_ends_after_stop_within_s_where_the_object_is():
+    verdict, tr, k = _going_on([20.0, 25.5] + [26.0] * 100)
+    assert verdict == "success" and k == 1 + 90            # 3 s after the success
+    assert tr.went_on["kept"] and "4.00° short of the target" in tr.went_on["reason"]
+
+
+def test_an_object_dropped_while_going_on_keeps_the_success_but_no_hold():
+    verdict, tr, k = _going_on([20.0, 25.5, 26.0, 26.5], slip_mm=[0.0, 1.0, 5.0, 25.0])
+    assert (verdict, k) == ("success", 3) and tr.reason == "error 4.50° < 5.0°"
+    assert not tr.went_on["kept"] and tr.went_on["reason"].startswith("slipped: dropped")
+    # A drop the grasp monitor finds, likewise.
+    verdict, tr, k = _going_on([20.0, 25.5, 26.0])
+    assert verdict is None
+    assert tr.dropped("a pad lost its load") == "success"
+    assert not tr.went_on["kept"] and "a pad lost its load" in tr.went_on["reason"]
+
+
+def test_after_the_success_the_early_stop_aims_at_stop_within():
+    from tacframe.method.outcome import EarlyStop
+    early = EarlyStop(dict(GOING_ON, stop_lead_s=0.067))
+    # 4.5° to go at 15°/s: the rest point, 3.5° from the target, is inside the window but
+    # short of the aim.
+    _, tr, _ = _going_on([25.0, 25.5])
+    assert tr.scored is not None and tr.outcome is None
+    assert not early.due(tr, tr.last_sample_s)
+    # At 45°/s it is 1.5° from the target: stop.
+    _, tr, _ = _going_on([24.0, 25.5])
+    assert early.due(tr, tr.last_sample_s)

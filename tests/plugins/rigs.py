@@ -1,5 +1,6 @@
-"""Opening simulated rigs from example configs, for the engine tests' fixtures."""
+"""Opening simulated rigs and hosts from example configs, for the engine tests."""
 from tacframe import config
+from tacframe.host import Host
 from tacframe.method.params import PHASE_PARAMS, TASK_PARAMS
 from tacframe.rig import Rig
 
@@ -20,3 +21,11 @@ def rig_factory(manager, path_of):
     yield make
     for r in opened:
         r.close()
+
+
+def host_of(manager, example: str, *sets: str, observers=(), seed: int = 0) -> Host:
+    """A Host on an example config with overrides, in this process (its events and world at
+    hand)."""
+    cfg = config.load(example, manager.registry, list(sets), task_params=TASK_PARAMS,
+                      phase_params=PHASE_PARAMS)
+    return Host(cfg, manager, seed=seed, quiet=True, observers=list(observers))

@@ -13,6 +13,8 @@ import pytest
 from tacframe.method.features import hand_features, sensor_features
 from tacframe.sim.hand import R_HC
 
+from ..rigs import host_of
+
 OBJECTS = ["board_eraser", "glue_bottle", "glue_stick", "mouse", "stapler"]
 
 
@@ -107,16 +109,6 @@ def _run(*args):
     return json.loads(out.stdout)
 
 
-def _host(manager, example: str, *sets: str, observers=(), seed: int = 0):
-    """A Host on an example config with overrides, in this process (its events and world at hand)."""
-    from tacframe import config
-    from tacframe.host import Host
-    from tacframe.method.params import PHASE_PARAMS, TASK_PARAMS
-    cfg = config.load(example, manager.registry, list(sets), task_params=TASK_PARAMS,
-                      phase_params=PHASE_PARAMS)
-    return Host(cfg, manager, seed=seed, quiet=True, observers=list(observers))
-
-
 def test_the_controller_runs_through_the_hardware_interfaces():
     """The method package imports nothing from the simulation, and a whole episode runs through
     the same driver interfaces as a rig: tactile frames, gripper state and arm pose only."""
@@ -142,7 +134,7 @@ def test_a_gripper_fault_mid_episode_aborts(tacframe_manager):
             if record.cycle == 20:
                 host.rig.drivers["gripper"].inject_fault("overcurrent")
 
-    host = _host(tacframe_manager, "examples/sim-air.yaml", "world.object=glue_bottle",
+    host = host_of(tacframe_manager, "examples/sim-air.yaml", "world.object=glue_bottle",
                  observers=[FaultAt()])
     res = host.run()
     assert res["outcome"] == "aborted" and "overcurrent" in res["reason"]
@@ -164,7 +156,7 @@ def test_a_slim_light_object_does_not_rock_against_the_table(tacframe_manager):
             _, omega = pb.getBaseVelocity(w.object_body, physicsClientId=w.client)
             rates.append(abs(math.degrees(w.object_pose()[1][:, 0] @ np.array(omega))))
 
-    host = _host(tacframe_manager, "examples/sim-contact.yaml", "world.object=glue_stick",
+    host = host_of(tacframe_manager, "examples/sim-contact.yaml", "world.object=glue_stick",
                  observers=[RollRate()])
     res = host.run()
     assert res["outcome"] == "success", res
@@ -192,7 +184,7 @@ def test_the_early_stop_brings_a_swing_to_rest_at_the_target(tacframe_manager):
         out = []
         for seed in range(1, 9):
             commanded.clear()
-            host = _host(tacframe_manager, "examples/sim-air.yaml", "world.object=glue_bottle",
+            host = host_of(tacframe_manager, "examples/sim-air.yaml", "world.object=glue_bottle",
                          "task.slip_threshold_ratio=null", "task.n_coor_about_pivot_axis=false",
                          *sets, observers=observers, seed=seed)
             out.append((host.run(), host.events, list(commanded)))
@@ -201,7 +193,7 @@ def test_the_early_stop_brings_a_swing_to_rest_at_the_target(tacframe_manager):
     def phases(episodes):
         return [(res["outcome"], res["phases"][0]) for res, _, _ in episodes]
 
-    paper = runs("task.stop_lead_s=null", "task.hold_force_n=10")
+    paper = runs("task.stop_lead_s=null", "task.stop_within_deg=null", "task.hold_force_n=10")
     swings = [res for res, _, _ in paper if res["outcome"] == "success"
               and res["phases"][0]["final_rate_deg_s"] > 50.0]
     assert len(swings) >= 6, phases(paper)                     # it arrives swinging
