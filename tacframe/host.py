@@ -14,8 +14,9 @@ knows its pads still hold it (``ExplainsDrop``, a simulation), as stopped: the t
 lost the contact, not the pads the object. The early stop
 (``task.stop_lead_s``) stops the method one lead before the pose source predicts the object in
 the success window: the grip goes to the hold force, the arm stops and the controller waits; an
-object that comes to rest outside the window lets it go on. After a success the hold check
-(outcome.py) decides whether it is held.
+object that comes to rest outside the window lets it go on. After a success the method goes on
+toward the target (``task.stop_within_deg``), and then the hold check (outcome.py) decides
+whether it is held.
 
 The watchdog turns a stale sensor (no new frame for ``host.watchdog_periods`` periods) or an invalid
 one (no valid marker) into a safe hold: the arm stops and the grip is kept. A hold that lasts
@@ -117,7 +118,7 @@ class Host:
                 tracker = self._run_phase(i, phase, result)
                 if tracker.outcome != "success":
                     break
-                if tracker.went_on and not tracker.went_on["kept"] and i + 1 < len(phases):
+                if not tracker.holds_after and i + 1 < len(phases):
                     # The phase succeeded, but going on from there lost the object: the task
                     # cannot go on to the next phase.
                     result.update(outcome="slipped", failure_modes=["SL"],
@@ -300,10 +301,8 @@ class Host:
                     command is None, tracker.error_deg, cycle_ns / 1e3))
             if outcome is not None:
                 break
-        went_on = tracker.went_on
         hold = (self._hold_check(phase, tracker, gripper, arm, pose_src, sample)
-                if tracker.outcome == "success" and (went_on is None or went_on["kept"])
-                else None)
+                if tracker.outcome == "success" and tracker.holds_after else None)
         result.update({"outcome": tracker.outcome, "reason": tracker.reason,
                        "final_error_deg": tracker.error_deg,
                        "max_slip_mm": round(max(result.get("max_slip_mm", 0.0),
@@ -312,18 +311,7 @@ class Host:
                        "final_force_n": round(ctrl.force_n, 4),
                        "optimiser_updates": result.get("optimiser_updates", 0) + ctrl.opt.updates})
         result.setdefault("phases", []).append(
-            {"name": name, "outcome": tracker.outcome, "reason": tracker.reason,
-             "final_error_deg": tracker.error_deg, "end_s": round(self._now(), 6),
-             "rotation_deg": round(tracker.rotation_deg(sample.rotation), 4),
-             "final_off_axis_deg": round(tracker.off_axis_deg, 4),
-             "final_rate_deg_s": round(tracker.rate_deg_s, 2),
-             "held": bool(hold and hold.held),
-             **({"held_reason": hold.reason, "hold_max_error_deg": round(hold.max_error_deg, 3),
-                 "hold_max_rate_deg_s": round(hold.max_rate_deg_s, 2)} if hold else {}),
-             **({"went_on": {k: went_on[k] for k in ("s", "reason")}} if went_on else {}),
-             **({"held_reason": f"going on toward the target after the success: "
-                                f"{went_on['reason']}"} if went_on and not went_on["kept"] else {}),
-             **({"inserted_mm": round(tracker.inserted_mm, 3)} if tracker.inserting else {})})
+            tracker.record(name, round(self._now(), 6), sample.rotation, hold))
         self.event(self._now(), "outcome", {"phase": index, "outcome": tracker.outcome,
                                             "reason": tracker.reason})
         self.say(f"phase {name}: {tracker.outcome} ({tracker.reason}); error "

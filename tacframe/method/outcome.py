@@ -29,6 +29,14 @@ method's last motion, and the hold is what follows it.
 host stops the method one lead before the object, at its measured turn rate, would reach the
 success window, and lets it go on if the object comes to rest outside it. The pose still only
 decides when the method stops; the controller never sees it.
+
+**Going on after the success** (``task.stop_within_deg``, a deviation from the paper): the
+success is scored on the first sample inside the window, as the paper scores it, and everything
+up to that sample is the paper's episode; the method then goes on, the early stop aiming at the
+new bound, until the object is within ``stop_within_deg`` of the target about the pivot axis
+(or past it), or for at most ``stop_within_s``; the hold check follows from there. An object
+that slips or is dropped while the method goes on keeps its success, the paper's score, and is
+not held (``went_on`` in the phase's record says how going on ended).
 """
 from __future__ import annotations
 
@@ -193,6 +201,30 @@ class OutcomeTracker:
         return self._end("stopped", f"the tactile sensors lost the contact: {why}; {held}",
                          ["ST"])
 
+    @property
+    def holds_after(self) -> bool:
+        """Whether the object is still in the hand for the hold check: not when it slipped or
+        was dropped while the method went on after the success."""
+        return self.went_on is None or self.went_on["kept"]
+
+    def record(self, name: str, end_s: float, R_HO: np.ndarray, hold: HoldCheck | None) -> dict:
+        """The phase's entry in the episode's record, ended at ``end_s`` with the object at
+        ``R_HO`` (the last sample's), after ``hold`` (None: no hold check ran)."""
+        went_on = self.went_on
+        return {
+            "name": name, "outcome": self.outcome, "reason": self.reason,
+            "final_error_deg": self.error_deg, "end_s": end_s,
+            "rotation_deg": round(self.rotation_deg(R_HO), 4),
+            "final_off_axis_deg": round(self.off_axis_deg, 4),
+            "final_rate_deg_s": round(self.rate_deg_s, 2),
+            "held": bool(hold and hold.held),
+            **({"held_reason": hold.reason, "hold_max_error_deg": round(hold.max_error_deg, 3),
+                "hold_max_rate_deg_s": round(hold.max_rate_deg_s, 2)} if hold else {}),
+            **({"went_on": {k: went_on[k] for k in ("s", "reason")}} if went_on else {}),
+            **({"held_reason": f"going on toward the target after the success: "
+                               f"{went_on['reason']}"} if not self.holds_after else {}),
+            **({"inserted_mm": round(self.inserted_mm, 3)} if self.inserting else {})}
+
     def _end(self, outcome: str, reason: str, modes: list[str]) -> str:
         """End the phase. After a success the method went on (``stop_within_deg``), the outcome
         is the success, scored as the paper scores it, and ``went_on`` says how going on ended:
@@ -224,9 +256,10 @@ def rest_point_deg(remaining_deg: float, approach_deg_s: float, lead_s: float) -
 class EarlyStop:
     """The early stop (``task.stop_lead_s``; off when it is None): feed it the tracker after each
     pose sample. It says when the method should stop, one lead before the object would reach the
-    success window, and when it should go on: once the object has had the lead to come to rest
-    and turns slower than ``hold_max_rate_deg_s``, or ``hold_check_s`` has passed, outside the
-    window (inside it the tracker has scored a success and the phase is over)."""
+    success window (after the success, going on: ``stop_within_deg`` of the target), and when it
+    should go on: once the object has had the lead to come to rest and turns slower than
+    ``hold_max_rate_deg_s``, or ``hold_check_s`` has passed, short of where it aims (there the
+    tracker has ended the phase)."""
 
     def __init__(self, phase: dict):
         self.lead_s = phase["stop_lead_s"]
@@ -241,8 +274,10 @@ class EarlyStop:
     def due(self, tr: OutcomeTracker, t_s: float) -> bool:
         """Whether the object, turning toward the target, would reach the success window within
         the lead, or pass the target (the error at :func:`rest_point_deg`, with the off-axis part
-        as it is, below ``success_tolerance_deg``; or the rest point past the target). The lead
-        counts from the last measurement: a pose source's latency adds to it."""
+        as it is, below ``success_tolerance_deg``; or the rest point past the target); after the
+        success, whether the rest point is within ``stop_within_deg`` of the target about the
+        pivot axis. The lead counts from the last measurement: a pose source's latency adds to
+        it."""
         if tr.inserting or tr.approach_deg_s <= 0.0 or tr.outcome is not None:
             return False
         lead_s = self.lead_s + max(0.0, t_s - tr.last_sample_s)
