@@ -145,9 +145,12 @@ def cmd_run(args, manager) -> int:
         print(json.dumps(result, default=_jsonable))
     else:
         held = ""
+        phases = result.get("phases", [])
         if result["outcome"] == "success":
-            why = "; ".join(ph.get("held_reason", "") for ph in result.get("phases", []))
+            why = "; ".join(ph.get("held_reason", "") for ph in phases)
             held = f"; held: {'yes' if result.get('held') else 'no'} ({why})"
+        held = "".join(f"; went on {ph['went_on']['s']:.2f} s toward the target: "
+                       f"{ph['went_on']['reason']}" for ph in phases if "went_on" in ph) + held
         error = result["final_error_deg"]
         print(f"{result['outcome']}: {result['reason']} (error "
               f"{'not measured' if error is None else f'{error}°'}, "

@@ -297,6 +297,15 @@ def test_after_the_success_the_method_goes_on_toward_the_target(manager, rig_con
     assert "still turning" in going["phases"][0]["held_reason"]
 
 
+def test_run_says_how_far_the_method_went_on(run_cli, rig_config):
+    r = run_cli("run", rig_config())
+    assert r.returncode == 0, r.stderr
+    line = r.stdout.splitlines()[0]
+    assert line.startswith("success: error 4.")
+    assert "; went on 0.2" in line and "s toward the target: within 2.5° of the target" in line
+    assert line.index("went on") < line.index("; held: no (still turning")
+
+
 def test_an_object_dropped_while_going_on_ends_the_task(manager, rig_config):
     """The success of the first phase is its score; the slip that follows while the method goes
     on loses the object, so there is no hold and no second phase."""
