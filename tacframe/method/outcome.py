@@ -143,7 +143,9 @@ class OutcomeTracker:
         elif self.error_deg < (tol := p["success_tolerance_deg"]):
             if self.scored is None:
                 self.scored = (t_s, f"error {_below(self.error_deg, tol)}° < {tol}°")
-            if self.aim_deg is None or self.remaining_deg <= self.aim_deg:
+            if self.aim_deg is None:
+                return self._end("success", self.scored[1], [])
+            if self.remaining_deg <= self.aim_deg:
                 return self._end("success", f"within {self.aim_deg}° of the target about the "
                                  f"pivot axis ({self.remaining_deg:+.2f}° to go)", [])
         if self.max_slip_mm > p["slip_limit_mm"]:
