@@ -51,8 +51,9 @@ def pad_load(frame: TactileFrame, contact_threshold_mm: float,
     """The normal load one pad carries (N), from its markers' forces where measured; else the
     count of its markers in contact (-1 when the load is known: not computed, on the hot path)."""
     if frame.forces_n is not None:
-        fz = np.where(frame.valid, frame.forces_n[:, 2], 0.0)
-        return PadLoad(float(np.abs(np.nansum(fz))), -1)
+        fz = frame.forces_n[:, 2]
+        fz = np.where(frame.valid & (fz == fz), fz, 0.0)    # a NaN (fz != fz) counts as 0
+        return PadLoad(abs(float(np.add.reduce(fz))), -1)
     mask = contact_mask(frame, contact_threshold_mm, max_displacement_mm)
     return PadLoad(None, int(mask.sum()))
 

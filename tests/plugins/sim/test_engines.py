@@ -39,6 +39,23 @@ def test_the_gripper_applies_the_commanded_force(rig, force_n):
     assert 20.0 < g.state().opening_mm < 31.0          # across the 30 mm eraser, pads pressed in
 
 
+def test_the_pads_contacts_are_read_afresh_after_every_step(rig):
+    """The gripper's measured force and the tactile frames share a step's contacts, read once
+    for that step: while the grip rises through the drive's lag, every step's reading is new,
+    and within a step the gripper and the gels agree with each other."""
+    r = rig("air", "world.object=board_eraser", *QUIET)
+    g, w = r.get("gripper"), r.world
+    w.advance(0.3)
+    g.set_force(15.0)
+    forces = []
+    for _ in range(20):
+        w.advance(w.dt)
+        forces.append(g.state().force_n)
+        assert g.state().force_n == forces[-1]          # the same step: the same contacts
+    assert all(b > a for a, b in zip(forces, forces[1:]))
+    assert forces[-1] - forces[0] > 1.0                # 20 ms of a 20 ms lag toward +5 N
+
+
 def _slide_onset_n(rig, obj, grip_n, ramp_to_n=12.0, ramp_s=2.0):
     """Gravity off, grasped at the centre of mass: the push along the pads, ramped, at which the
     object has moved 1 mm relative to the hand (None if it never does)."""
