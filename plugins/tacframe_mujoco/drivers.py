@@ -40,7 +40,7 @@ class FloatingArm(TrackingArm):
     def __init__(self, params: dict, ctx):
         super().__init__(params, ctx, _world(ctx, ctx.role))
 
-    def _follow(self, pos: np.ndarray, R: np.ndarray) -> None:
+    def _follow(self, pos, R: np.ndarray) -> None:
         self.world.set_hand_target(pos, R)
 
 

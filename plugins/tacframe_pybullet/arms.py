@@ -26,13 +26,13 @@ class FloatingArm(_TrackingArm):
 
     _sent = (None, None)            # the last rotation followed, and its quaternion
 
-    def _follow(self, pos: np.ndarray, R: np.ndarray) -> None:
+    def _follow(self, pos, R: np.ndarray) -> None:
         # The commanded rotation is replaced when it turns, never edited in place: the same
         # array as last time keeps its quaternion (most steps only translate).
         if R is not self._sent[0]:
             self._sent = (R, quat(R))
         w = self.world
-        pb.changeConstraint(w.hand_constraint, pos.tolist(), self._sent[1],
+        pb.changeConstraint(w.hand_constraint, list(pos), self._sent[1],
                             maxForce=w.p["arm_max_force_n"], physicsClientId=w.client)
 
 
@@ -104,7 +104,7 @@ class PandaArm(_TrackingArm):
         extra = dict(lowerLimits=self.lower, upperLimits=self.upper, jointRanges=self.ranges,
                      restPoses=self.rest) if null_space else {}
         q = pb.calculateInverseKinematics(
-            self.body, PANDA_EE_LINK, pos.tolist(), quat(R_GH @ R_EE_H.T),
+            self.body, PANDA_EE_LINK, [float(v) for v in pos], quat(R_GH @ R_EE_H.T),
             maxNumIterations=self.iterations, residualThreshold=1e-6,
             physicsClientId=self.world.client, **extra)
         return list(q[:len(PANDA_ARM_JOINTS)])
@@ -114,7 +114,7 @@ class PandaArm(_TrackingArm):
                              physicsClientId=self.world.client)
         return float(np.linalg.norm(np.asarray(ls[4]) - pos))
 
-    def _follow(self, pos: np.ndarray, R: np.ndarray) -> None:
+    def _follow(self, pos, R: np.ndarray) -> None:
         pb.setJointMotorControlArray(self.body, PANDA_ARM_JOINTS, pb.POSITION_CONTROL,
                                      targetPositions=self._ik(pos, R), forces=self.max_torque,
                                      positionGains=[self.gain] * len(PANDA_ARM_JOINTS),

@@ -19,6 +19,10 @@ from tacframe.geometry import (matrix_from_rotvec, norm, rot_y, rotvec_from_matr
 from tacframe.sim import gel
 from tacframe.sim.hand import HAND_START_M, R_HC, SIDES
 
+# A sample due at time t is taken at the first step whose time reaches t within this (s): the
+# steps' times are products of the step count and dt, and round.
+SAMPLE_SLACK_S = 1e-12
+
 
 class SimWorld:
     """The shared resource of a simulated rig: a fixed-step clock with hooks before each physics
@@ -50,7 +54,8 @@ class SimWorld:
         self.grasp_levers_m: dict | None = None
         self.grasp_object: dict | None = None
         self._step_hooks: list = []       # called before every physics step
-        self._samplers: list = []         # called after every physics step, sample when due
+        self._samplers: list = []         # called after a physics step once one is due
+        self._sample_due = -math.inf      # the earliest time a sampler asked to be called at
         self.last_picture: str | None = None
         self.steps = 0
 
@@ -69,6 +74,10 @@ class SimWorld:
 
     # -- time ------------------------------------------------------------------------------
     def advance(self, dt_s: float) -> None:
+        """Step the physics for ``dt_s``: before each step the step hooks, after it the samplers
+        once one is due. A sampler ``fn(t)`` samples if it is due at ``t`` and returns the time
+        it is next due at; the samplers are called together, each sampling only when due, so
+        that between those times the loop calls none of them."""
         dt, hooks, samplers, physics_step = self.dt, self._step_hooks, self._samplers, \
             self._physics_step                   # this loop runs every physics step
         for _ in range(max(1, int(round(dt_s / dt)))):
@@ -77,8 +86,8 @@ class SimWorld:
             physics_step()
             self.steps += 1
             t = self.time_s = self.steps * dt
-            for sampler in samplers:
-                sampler(t)
+            if t + SAMPLE_SLACK_S >= self._sample_due:
+                self._sample_due = min([sampler(t) for sampler in samplers], default=math.inf)
 
     def _physics_step(self) -> None:  # pragma: no cover - abstract
         raise NotImplementedError
@@ -145,6 +154,7 @@ class SimWorld:
 
     def add_sampler(self, fn) -> None:
         self._samplers.append(fn)
+        self._sample_due = -math.inf           # asked at the next step when it is next due
 
     def remove_sampler(self, fn) -> None:
         if fn in self._samplers:
@@ -243,8 +253,10 @@ class TrackingArm:
 
     def open(self) -> None:
         pos, R = self.world.hand_pose0
-        self.pos, self.R = pos.copy(), R.copy()             # the commanded pose, now
-        self.goal_pos, self.goal_R = pos.copy(), R.copy()
+        # The commanded position, now and at the goal, as (x, y, z) floats: the per-step motion
+        # is a few scalar operations, cheaper as floats than as numpy calls.
+        self.pos = self.goal_pos = tuple(float(v) for v in pos)
+        self.R, self.goal_R = R.copy(), R.copy()             # the commanded rotation
         self._at_goal = True
         self._turning = False       # goal_R differs from R: a rotation still to go
         # self.R is replaced when the hand turns, never edited in place: the engines' _follow
@@ -258,11 +270,16 @@ class TrackingArm:
         if self._at_goal:
             return
         moved = False
-        step = self.goal_pos - self.pos
-        dist = norm(step)
+        (gx, gy, gz), (px, py, pz) = self.goal_pos, self.pos
+        sx, sy, sz = gx - px, gy - py, gz - pz
+        dist = math.sqrt(sx * sx + sy * sy + sz * sz)
         if dist > 0:
             lim = self.speed_m_s * dt
-            self.pos = self.goal_pos.copy() if dist <= lim else self.pos + step * (lim / dist)
+            if dist <= lim:
+                self.pos = self.goal_pos
+            else:
+                f = lim / dist
+                self.pos = (px + sx * f, py + sy * f, pz + sz * f)
             moved = True
         if self._turning:
             rel = rotvec_from_matrix(self.goal_R @ self.R.T)
@@ -278,7 +295,8 @@ class TrackingArm:
         else:
             self._at_goal = True
 
-    def _follow(self, pos: np.ndarray, R: np.ndarray) -> None:  # pragma: no cover - abstract
+    def _follow(self, pos: tuple, R: np.ndarray) -> None:  # pragma: no cover - abstract
+        """Make the hand follow the commanded pose: ``pos`` (x, y, z) m, ``R`` R_GH."""
         raise NotImplementedError
 
     def pose(self) -> ArmPose:
@@ -286,7 +304,8 @@ class TrackingArm:
         return ArmPose(pos, R, self.world.time_s)
 
     def translate(self, delta_m: np.ndarray, speed_m_s: float) -> None:
-        self.goal_pos = self.goal_pos + np.asarray(delta_m, dtype=float)
+        self.goal_pos = tuple(g + d for g, d in zip(self.goal_pos,
+                                                    np.asarray(delta_m, dtype=float).tolist()))
         self.speed_m_s = min(abs(float(speed_m_s)), self.max_speed_m_s)
         self._at_goal = False
 
@@ -296,7 +315,7 @@ class TrackingArm:
         self._at_goal = False
 
     def stop(self) -> None:
-        self.goal_pos, self.goal_R = self.pos.copy(), self.R.copy()
+        self.goal_pos, self.goal_R = self.pos, self.R.copy()
         self._at_goal, self._turning = True, False
 
 
@@ -343,16 +362,17 @@ class GelSensor:
 
     def read(self) -> TactileFrame | None:
         t = self.world.time_s
-        while self._queue and self._queue[0][0] <= t + 1e-12:
+        while self._queue and self._queue[0][0] <= t + SAMPLE_SLACK_S:
             self._latest = self._queue.popleft()[1]
         return self._latest
 
-    def _sample(self, t: float) -> None:
-        if t + 1e-12 < self._next_t:
-            return
+    def _sample(self, t: float) -> float:
+        if t + SAMPLE_SLACK_S < self._next_t:
+            return self._next_t
         self._next_t += self.period_s
         frame = self.measure(t)
         self._queue.append((t + self.latency_s, frame))
+        return self._next_t
 
     def contacts_C(self, o_C: np.ndarray, R_GC: np.ndarray):  # pragma: no cover - abstract
         """The engine's contacts on this pad, in C: (positions (K, 2) mm in the face, forces on
@@ -417,14 +437,15 @@ class PoseSource:
         slip_mm = 1000.0 * math.hypot(gap[0], gap[2])
         return PoseSample(R_HO, t, slip_mm, position_m=pos_o)
 
-    def _sample(self, t: float) -> None:
-        if t + 1e-12 < self._next_t:
-            return
+    def _sample(self, t: float) -> float:
+        if t + SAMPLE_SLACK_S < self._next_t:
+            return self._next_t
         self._next_t += self.period_s
         self._queue.append((t + self.latency_s, self._measure(t)))
+        return self._next_t
 
     def read(self) -> PoseSample | None:
         t = self.world.time_s
-        while self._queue and self._queue[0][0] <= t + 1e-12:
+        while self._queue and self._queue[0][0] <= t + SAMPLE_SLACK_S:
             self._latest = self._queue.popleft()[1]
         return self._latest
