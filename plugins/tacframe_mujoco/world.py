@@ -72,7 +72,7 @@ class MuJoCoWorld(SimWorld):
         # (views of the same data for the data's life).
         self._pad_drives = [(int(self.pad_qpos[s]), int(self.pad_act[s])) for s in (LEFT, RIGHT)]
         self._qpos, self._ctrl = self.data.qpos, self.data.ctrl
-        self._hits_step, self._hits = -1, {}     # _pad_hits' contacts and the step they are of
+        self.forget_readings()                   # a new scene: no reading is of it yet
         self.object_geom_ids = frozenset(m.geom(g).id for g in b.object_geoms)
         free = m.body_jntadr[self.body_object]
         self.obj_qpos = m.jnt_qposadr[free]
@@ -311,14 +311,7 @@ class MuJoCoWorld(SimWorld):
         pad lists the object first), and the contact frame's normal points from the first to
         the second. Once the world runs, kept for the physics step they were read at: the
         gripper's measured force and the pad's tactile frame read the same contacts."""
-        if self.steps:
-            if self._hits_step != self.steps:
-                self._hits_step, self._hits = self.steps, {}
-            hits = self._hits.get(side)
-            if hits is None:
-                hits = self._hits[side] = self._read_pad_hits(side)
-            return hits
-        return self._read_pad_hits(side)
+        return self.step_cached(("pad hits", side), lambda: self._read_pad_hits(side))
 
     def _read_pad_hits(self, side: int):
         m, d = self.model, self.data

@@ -93,8 +93,8 @@ class PyBulletWorld(SimWorld):
         if self.client < 0:
             raise DriverError("pybullet: could not connect (GUI needs a display)")
         c = self.client
-        self.contacts_read: dict = {}            # pad_contacts' points, and the step they are of
         pb.resetSimulation(physicsClientId=c)
+        self.forget_readings()                   # a new scene: no reading is of it yet
         pb.setAdditionalSearchPath(pybullet_data.getDataPath(), physicsClientId=c)
         pb.setPhysicsEngineParameter(fixedTimeStep=self.dt, numSolverIterations=self.p["solver_iterations"],
                                      solverResidualThreshold=self.p["solver_residual_threshold"],
@@ -345,19 +345,8 @@ def pad_contacts(world: PyBulletWorld, side: int):
     """PyBullet's contact points between the object (A) and one pad (B). Once the world runs,
     kept for the physics step they were read at: the gripper's measured force and the pad's
     tactile frame read the same contacts."""
-    if not world.steps:
-        return pb.getContactPoints(bodyA=world.object_body, bodyB=world.hand, linkIndexB=side,
-                                   physicsClientId=world.client)
-    cache = world.contacts_read
-    if cache.get("step") != world.steps:
-        cache.clear()
-        cache["step"] = world.steps
-    points = cache.get(side)
-    if points is None:
-        points = cache[side] = pb.getContactPoints(
-            bodyA=world.object_body, bodyB=world.hand, linkIndexB=side,
-            physicsClientId=world.client)
-    return points
+    return world.step_cached(("pad contacts", side), lambda: pb.getContactPoints(
+        bodyA=world.object_body, bodyB=world.hand, linkIndexB=side, physicsClientId=world.client))
 
 
 def friction_on_pad_sign(normal: np.ndarray, dir1: np.ndarray, dir2: np.ndarray) -> np.ndarray:

@@ -58,6 +58,7 @@ class SimWorld:
         self._sample_due = -math.inf      # the earliest time a sampler asked to be called at
         self.last_picture: str | None = None
         self.steps = 0
+        self.forget_readings()
 
     # -- the object's file ------------------------------------------------------------------
     def object_urdf(self) -> str:
@@ -91,6 +92,25 @@ class SimWorld:
 
     def _physics_step(self) -> None:  # pragma: no cover - abstract
         raise NotImplementedError
+
+    def forget_readings(self) -> None:
+        """Drop :meth:`step_cached`'s readings, as a new scene is built."""
+        self._read_at: tuple[int, dict] = (-1, {})
+
+    def step_cached(self, key, read):
+        """``read()``, kept under ``key`` for the physics step it was read at once the world
+        runs: the gripper's measured force and the tactile frames read a pad's contacts at the
+        same step. Before the first step (the grasp closing, the scene set up) it reads afresh."""
+        if not self.steps:
+            return read()
+        step, readings = self._read_at
+        if step != self.steps:
+            readings = {}
+            self._read_at = (self.steps, readings)
+        value = readings.get(key)
+        if value is None:
+            value = readings[key] = read()
+        return value
 
     def explain_grasp(self, force_n: float) -> str | None:
         """Why a planned grasp (a URDF object's) cannot hold at ``force_n``, or None

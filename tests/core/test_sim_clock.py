@@ -78,3 +78,24 @@ def test_a_sampler_added_while_the_world_runs_is_asked_at_the_next_step():
     w.remove_sampler(late)
     w.advance(0.1)                                       # nothing left to ask
     assert w.steps == 251 and len(first.calls) + len(late.calls) == calls
+
+
+def test_a_reading_is_kept_for_its_step_and_read_afresh_after_the_next():
+    w = Clock(0.001)
+    reads = []
+
+    def read():
+        reads.append(w.steps)
+        return ("contacts at step", w.steps)
+
+    assert w.step_cached("pad", read) == w.step_cached("pad", read)
+    assert reads == [0, 0]                        # before the first step: always afresh
+    w.advance(0.001)
+    assert w.step_cached("pad", read) == w.step_cached("pad", read) == ("contacts at step", 1)
+    assert w.step_cached("other pad", read) == ("contacts at step", 1)
+    assert reads == [0, 0, 1, 1]                  # once per key and step
+    w.advance(0.001)
+    assert w.step_cached("pad", read) == ("contacts at step", 2)
+    w.forget_readings()                           # a new scene at the same step
+    w.step_cached("pad", read)
+    assert reads == [0, 0, 1, 1, 2, 2]
