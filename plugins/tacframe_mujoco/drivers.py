@@ -1,13 +1,13 @@
 """Gripper, floating arm, tactile sensors and pose source on the MuJoCo world.
 
-The drivers' behaviour is the simulated rig's (tacframe.sim.base); this is MuJoCo's side of it.
+The drivers' behaviour is the simulated rig's (tacframe.sim.drivers); this is MuJoCo's side of it.
 """
 from __future__ import annotations
 
 import numpy as np
 
 from tacframe.errors import ConfigError
-from tacframe.sim.base import ForceGripper, GelSensor, PoseSource, TrackingArm
+from tacframe.sim.drivers import ForceGripper, GelSensor, PoseSource, TrackingArm
 from tacframe.sim.hand import LEFT, RIGHT
 from tacframe_mujoco.world import MuJoCoWorld
 
@@ -66,7 +66,7 @@ class SimTactileSensor(GelSensor):
 
 
 class SimPoseSource(PoseSource):
-    """Ground truth R_HO and the macroscopic slip (tacframe.sim.base.PoseSource)."""
+    """Ground truth R_HO and the macroscopic slip (tacframe.sim.drivers.PoseSource)."""
 
     def __init__(self, params: dict, ctx):
         super().__init__(params, ctx, _world(ctx, ctx.role))

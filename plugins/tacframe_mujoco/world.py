@@ -8,7 +8,8 @@ Physics parameters and why (``docs/simulation.md``, MuJoCo, has the study):
 - **contact softness** ``solref`` (5 ms, 1): the contacts' time constant, at least two steps;
   a held object sinks 0.16 mm into each pad at 10 N.
 
-The drivers' behaviour is tacframe.sim.base's; this is MuJoCo's side of it.
+The world's clock is tacframe.sim.base's, the drivers' behaviour tacframe.sim.drivers'; this is
+MuJoCo's side of them.
 """
 from __future__ import annotations
 

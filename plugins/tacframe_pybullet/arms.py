@@ -11,7 +11,7 @@ import numpy as np
 import pybullet as pb
 
 from tacframe.errors import ConfigError
-from tacframe.sim.base import TrackingArm
+from tacframe.sim.drivers import TrackingArm
 from tacframe_pybullet.drivers import _world
 from tacframe_pybullet.world import quat
 

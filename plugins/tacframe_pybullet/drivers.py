@@ -1,6 +1,6 @@
 """Gripper, tactile sensors and pose source on the PyBullet world (the arms: arms.py).
 
-The drivers' behaviour is the simulated rig's (tacframe.sim.base); this is PyBullet's side of it.
+The drivers' behaviour is the simulated rig's (tacframe.sim.drivers); this is PyBullet's side of it.
 Each driver reads only what its real counterpart would measure; the controller sees nothing else.
 """
 from __future__ import annotations
@@ -9,7 +9,7 @@ import numpy as np
 import pybullet as pb
 
 from tacframe.errors import ConfigError
-from tacframe.sim.base import ForceGripper, GelSensor, PoseSource
+from tacframe.sim.drivers import ForceGripper, GelSensor, PoseSource
 from tacframe.sim.hand import PAD_TRAVEL_END_M
 from tacframe_pybullet.world import (LEFT, RIGHT, PyBulletWorld, friction_on_pad_sign,
                                     pad_contacts, pad_normal_force)
@@ -72,7 +72,7 @@ class SimTactileSensor(GelSensor):
 
 
 class SimPoseSource(PoseSource):
-    """Ground truth R_HO and the macroscopic slip (tacframe.sim.base.PoseSource)."""
+    """Ground truth R_HO and the macroscopic slip (tacframe.sim.drivers.PoseSource)."""
 
     def __init__(self, params: dict, ctx):
         super().__init__(params, ctx, _world(ctx, ctx.role))
