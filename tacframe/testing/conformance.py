@@ -357,14 +357,26 @@ class PoseSourceContract(_Contract):
         finally:
             h.cleanup()
 
+    def _read(self, h: Harness, n: int) -> list:
+        """n new samples, each from a later advance; a source with its own thread may need a few
+        periods to publish its first one."""
+        out, last = [], None
+        for _ in range(n * 50):
+            h.advance()
+            s = h.driver.read()
+            if s is not None and s is not last:
+                out.append(s)
+                last = s
+                if len(out) == n:
+                    break
+        assert len(out) == n, f"read() gave {len(out)} new samples in {n * 50} advances, not {n}"
+        return out
+
     def test_samples_are_rotations_in_order(self):
         h = self._opened()
         try:
             t = []
-            for _ in range(self.samples):
-                h.advance()
-                s = h.driver.read()
-                assert s is not None, "read() gave nothing after time passed"
+            for s in self._read(h, self.samples):
                 R = s.rotation
                 assert R.shape == (3, 3) and np.allclose(R @ R.T, np.eye(3), atol=1e-6) and \
                     np.linalg.det(R) > 0, "rotation must be a proper rotation matrix"
