@@ -39,6 +39,21 @@ class _Contract:
         return h
 
     @staticmethod
+    def _read_new(h: Harness, n: int, key, what: str) -> list:
+        """n new readings (``key`` tells one from the last), over up to 50 advances each: a
+        source with its own thread may take a few periods to publish its first one."""
+        out = []
+        for _ in range(n * 50):
+            h.advance()
+            r = h.driver.read()
+            if r is not None and (not out or key(r) != key(out[-1])):
+                out.append(r)
+                if len(out) == n:
+                    break
+        assert len(out) == n, f"read() gave {len(out)} new {what} in {n * 50} advances, not {n}"
+        return out
+
+    @staticmethod
     def _close(h: Harness) -> None:
         try:
             h.driver.close()
@@ -53,17 +68,7 @@ class TactileSensorContract(_Contract):
     max_abs_displacement_mm = 20.0
 
     def _read(self, h: Harness, n: int) -> list:
-        out, last = [], None
-        for _ in range(n * 50):
-            h.advance()
-            f = h.driver.read()
-            if f is not None and (last is None or f.frame_index != last):
-                out.append(f)
-                last = f.frame_index
-                if len(out) == n:
-                    break
-        assert len(out) == n, f"read() gave {len(out)} new frames in {n * 50} advances, not {n}"
-        return out
+        return self._read_new(h, n, lambda f: f.frame_index, "frames")
 
     def test_implements_the_interface(self):
         h = self.make()
@@ -358,19 +363,7 @@ class PoseSourceContract(_Contract):
             h.cleanup()
 
     def _read(self, h: Harness, n: int) -> list:
-        """n new samples, each from a later advance; a source with its own thread may need a few
-        periods to publish its first one."""
-        out, last = [], None
-        for _ in range(n * 50):
-            h.advance()
-            s = h.driver.read()
-            if s is not None and s is not last:
-                out.append(s)
-                last = s
-                if len(out) == n:
-                    break
-        assert len(out) == n, f"read() gave {len(out)} new samples in {n * 50} advances, not {n}"
-        return out
+        return self._read_new(h, n, id, "samples")      # a new sample is a new object
 
     def test_samples_are_rotations_in_order(self):
         h = self._opened()
