@@ -120,15 +120,9 @@ class MuJoCoWorld(SimWorld):
             self.size_m = np.array(spec.size_m)
             self.points_O = np.concatenate([_part_points(pt) for pt in sim_objects.parts(spec)])
             self.com_O = np.asarray(sim_objects.nominal_com_m(spec)) + self.com_shift_K
-        elif sim_objects.is_file_object(name):
+        else:                       # a URDF or a mesh (world.object's check, tacframe.sim.params)
             self._urdf_object(b, self.object_urdf(), obstacle_frictions)
             return
-        else:
-            from tacframe.params import did_you_mean
-            known = ", ".join(sorted(sim_objects.BUILTIN))
-            raise ConfigError(f"{name!r} is neither a built-in object nor a .urdf, .obj or .stl "
-                              f"path{did_you_mean(name, sim_objects.BUILTIN)}; built-ins: {known}",
-                              key="world.object")
         self.geometry = None
         W = self.size_m[1]
         if W * 1000.0 > self.p["max_opening_mm"] - 2.0:

@@ -35,7 +35,7 @@ import numpy as np
 import pybullet as pb
 import pybullet_data
 
-from tacframe.errors import ConfigError, DriverError, ObjectRefused
+from tacframe.errors import DriverError, ObjectRefused
 from tacframe.geometry import quaternion_xyzw
 from tacframe.sim import disturbances as sim_disturbances
 from tacframe.sim import objects as sim_objects
@@ -214,7 +214,7 @@ class PyBulletWorld(SimWorld):
             spec, self.com_shift_K = sim_objects.builtin(self.p, self.grasp_x_m)
             self.obj = objects.spawn_builtin(c, spec, [0, 0, 1.0], [0, 0, 0, 1], self.com_shift_K)
             self.R_KO = np.eye(3)   # object (base link) frame O -> canonical K (long x, small y)
-        elif sim_objects.is_file_object(name):
+        else:                       # a URDF or a mesh (world.object's check, tacframe.sim.params)
             sim_objects.check_file_object(self.p)
             self.com_shift_K = np.zeros(3)
             self.obj = objects.spawn_urdf(
@@ -222,12 +222,6 @@ class PyBulletWorld(SimWorld):
                 length_mm=self.p["object_length_mm"], mass_kg=self.p["object_mass_kg"],
                 inertia_from_file=self.p["object_inertia_from_file"])
             self.R_KO = self.obj.geometry.axes_B.T
-        else:
-            known = ", ".join(sorted(sim_objects.BUILTIN))
-            from tacframe.params import did_you_mean
-            raise ConfigError(f"{name!r} is neither a built-in object nor a .urdf, .obj or .stl "
-                              f"path{did_you_mean(name, sim_objects.BUILTIN)}; built-ins: {known}",
-                              key="world.object")
         L, W, H = self.obj.size_m
         # A URDF object's sections are tested by the grasp planner (a neck may fit where the
         # object's overall width does not).

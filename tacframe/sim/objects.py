@@ -12,6 +12,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 
@@ -190,3 +191,18 @@ def is_file_object(name: str) -> bool:
     """Whether ``world.object`` names a file: a URDF, or a bare mesh (tacframe.sim.mesh)."""
     from tacframe.sim.mesh import MESH_SUFFIXES
     return name.lower().endswith((".urdf",) + MESH_SUFFIXES)
+
+
+def check_object(name: str) -> None:
+    """``world.object``, checked before any engine opens (so ``tacframe check`` catches it): a
+    built-in object's name, or a URDF, OBJ or STL file that exists; else a ValueError."""
+    if name in BUILTIN:
+        return
+    if is_file_object(name):
+        if not Path(name).is_file():
+            kind = "URDF" if name.lower().endswith(".urdf") else "mesh"
+            raise ValueError(f"no {kind} file at {name}")
+        return
+    from tacframe.params import did_you_mean
+    raise ValueError(f"{name!r} is neither a built-in object nor a .urdf, .obj or .stl path"
+                     f"{did_you_mean(name, BUILTIN)}; built-ins: {', '.join(sorted(BUILTIN))}")

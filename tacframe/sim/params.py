@@ -15,13 +15,19 @@ def _check_obstacles(items):
     check(items)
 
 
+def _check_object(name):
+    from tacframe.sim.objects import check_object
+    check_object(name)
+
+
 def _check_disturbances(items):
     from tacframe.sim.disturbances import check
     check(items)
 
 
 OBJECT_PARAMS = (
-    Param("object", str, "glue_bottle", "a built-in object name or the path to a URDF file"),
+    Param("object", str, "glue_bottle", "a built-in object's name, or the path to a URDF file "
+          "or a bare mesh (.obj, .stl)", check=_check_object),
     Param("object_scale", float, 1.0, "a URDF object: a uniform scaling of it",
           min=1e-3, max=1e3),
     Param("object_length_mm", (float, type(None)), None, "a URDF object: scale it uniformly so "

@@ -217,6 +217,20 @@ def test_a_bare_mesh_file_is_an_object_grasped_across_its_width(rig, tmp_path, k
     assert not Path(folder).exists()
 
 
+@pytest.mark.parametrize("value, message", [
+    ("{tmp}/none.urdf", "no URDF file at {tmp}/none.urdf"),
+    ("{tmp}/none.stl", "no mesh file at {tmp}/none.stl"),
+    ("glue_botle", "'glue_botle' is neither a built-in object nor a .urdf, .obj or .stl path "
+                   "(did you mean 'glue_bottle'?)"),
+])
+def test_tacframe_check_catches_an_object_that_is_not_there(engine, tmp_path, value, message):
+    value, message = value.format(tmp=tmp_path), message.format(tmp=tmp_path)
+    r = subprocess.run([sys.executable, "-m", "tacframe", "check", example(engine, "air"),
+                        "--set", f"world.object={value}"], capture_output=True, text=True,
+                       timeout=60)
+    assert r.returncode == 2 and f"world.object: {message}" in r.stderr, r.stderr
+
+
 def test_gravity_torque_on_a_loosened_grasp_raises_S2_before_it_turns(rig):
     r = rig("air", "world.object=glue_bottle", *QUIET)
     g, w, pose = r.get("gripper"), r.world, r.get("pose")
