@@ -244,6 +244,8 @@ def _role(kind: str, role: str, section: Any, registry: Registry, extra: tuple[P
         raise ConfigError(exc.detail, key=f"{role}.driver") from None
     own = {k: v for k, v in section.items() if k not in {p.name for p in extra}}
     params = validate_params(spec.params, own, role, extra_known=("driver",))
+    if spec.check is not None:
+        spec.check(params)
     core = validate_params(extra, {k: v for k, v in section.items() if k in {p.name for p in extra}},
                            role)
     rc = RoleConfig(role, kind, name, params)

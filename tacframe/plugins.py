@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import importlib.util
 import traceback
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from importlib.metadata import EntryPoint, entry_points
 from types import ModuleType
 from typing import Any, Iterable
@@ -107,8 +107,7 @@ class PluginManager:
                 if not isinstance(spec, DriverSpec):
                     raise PluginError(f"plugin {info.name!r}: tacframe_drivers returned "
                                       f"{type(spec).__name__}, expected DriverSpec")
-                spec = DriverSpec(spec.kind, spec.name, spec.factory, tuple(spec.params),
-                                  spec.description, info.name)
+                spec = replace(spec, params=tuple(spec.params), plugin=info.name)
                 self.registry.add(spec)
                 added.append(spec)
             for cmd in commands:

@@ -29,6 +29,9 @@ class DriverSpec:
     params: Sequence[Param] = ()
     description: str = ""
     plugin: str = ""             # filled in by the plugin manager
+    # Checks of parameters that depend on each other, run with the config (so `tacframe check`
+    # catches them) on the validated parameters; raises ConfigError naming the dotted key.
+    check: Callable[[dict], None] | None = None
 
     def __post_init__(self):
         if self.kind not in KINDS:

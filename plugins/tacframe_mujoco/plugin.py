@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import tacframe
 from tacframe import DriverSpec, Param
+from tacframe.sim.objects import check_object_params
 from tacframe.sim.params import (ARM_LIMITS, GRIPPER_PARAMS, OBJECT_PARAMS, POSE_PARAMS,
                                  SCENE_PARAMS, TACTILE_PARAMS)
 
@@ -66,7 +67,8 @@ WORLD_PARAMS = OBJECT_PARAMS[:1] + SCENE_PARAMS[:1] + ENGINE_PARAMS + SCENE_PARA
 @tacframe.hookimpl
 def tacframe_drivers():
     return [
-        DriverSpec("world", "mujoco", _world, WORLD_PARAMS, "MuJoCo world: table, object, hand"),
+        DriverSpec("world", "mujoco", _world, WORLD_PARAMS, "MuJoCo world: table, object, hand",
+                   check=check_object_params),
         DriverSpec("gripper", "mujoco", _factory("SimGripper"), GRIPPER_PARAMS,
                    "two force-controlled pads"),
         DriverSpec("arm", "mujoco_floating", _factory("FloatingArm"), ARM_LIMITS,

@@ -142,7 +142,6 @@ class MuJoCoWorld(SimWorld):
     def _urdf_object(self, b: scene.Built, path: str, obstacle_frictions: list[float]) -> None:
         """A user's URDF object (urdf_object.py), scaled by ``object_scale`` or to a long side
         of ``object_length_mm`` (which wins), its total mass set to ``object_mass_kg``."""
-        sim_objects.check_file_object(self.p)
         scale = self.p["object_scale"]
         if self.p["object_length_mm"] is not None:
             natural = self._natural_length_m(path)

@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import tacframe
 from tacframe import DriverSpec, Param
+from tacframe.sim.objects import check_object_params
 from tacframe.sim.params import (ARM_LIMITS, GRIPPER_PARAMS, OBJECT_PARAMS, POSE_PARAMS,
                                  SCENE_PARAMS, TACTILE_PARAMS)
 
@@ -44,7 +45,8 @@ WORLD_PARAMS = OBJECT_PARAMS[:1] + SCENE_PARAMS[:1] + (
 @tacframe.hookimpl
 def tacframe_drivers():
     return [
-        DriverSpec("world", "pybullet", _world, WORLD_PARAMS, "PyBullet world: table, object, hand"),
+        DriverSpec("world", "pybullet", _world, WORLD_PARAMS, "PyBullet world: table, object, hand",
+                   check=check_object_params),
         DriverSpec("gripper", "pybullet", _factory("SimGripper"), GRIPPER_PARAMS,
                    "two force-controlled pads"),
         DriverSpec("arm", "pybullet_floating", _factory("FloatingArm", "arms"), ARM_LIMITS,

@@ -215,7 +215,6 @@ class PyBulletWorld(SimWorld):
             self.obj = objects.spawn_builtin(c, spec, [0, 0, 1.0], [0, 0, 0, 1], self.com_shift_K)
             self.R_KO = np.eye(3)   # object (base link) frame O -> canonical K (long x, small y)
         else:                       # a URDF or a mesh (world.object's check, tacframe.sim.params)
-            sim_objects.check_file_object(self.p)
             self.com_shift_K = np.zeros(3)
             self.obj = objects.spawn_urdf(
                 c, self.object_urdf(), [0, 0, 1.0], [0, 0, 0, 1], scale=self.p["object_scale"],

@@ -95,6 +95,13 @@ MESH_URDF = """<?xml version="1.0"?>
 """
 
 
+def require_mass(mesh_path: str, mass_kg: float | None) -> None:
+    """A bare mesh's mass must be given (``world.object_mass_kg``): a ConfigError if not."""
+    if mass_kg is None:
+        raise ConfigError(f"{mesh_path}: a mesh carries no mass; set world.object_mass_kg",
+                          key="world.object_mass_kg")
+
+
 def mesh_urdf(mesh_path: str, mass_kg: float | None, directory) -> str:
     """A bare mesh file (OBJ or STL, in metres) as a one-link URDF object written into
     ``directory``: the mesh as both its visual and its collision shape, ``mass_kg``
@@ -106,9 +113,7 @@ def mesh_urdf(mesh_path: str, mass_kg: float | None, directory) -> str:
     mesh = Path(mesh_path).expanduser().resolve()
     if not mesh.is_file():
         raise ConfigError(f"no mesh file at {mesh_path}", key="world.object")
-    if mass_kg is None:
-        raise ConfigError(f"{mesh_path}: a mesh carries no mass; set world.object_mass_kg",
-                          key="world.object_mass_kg")
+    require_mass(mesh_path, mass_kg)
     try:
         pieces = (_stl_pieces if mesh.suffix.lower() == ".stl" else _obj_pieces)(mesh)
     except (ValueError, IndexError) as exc:

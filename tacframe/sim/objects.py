@@ -175,12 +175,20 @@ BUILTIN_ONLY = ("object_size_scale", "object_mass_scale", "object_friction_scale
                 "object_stiffness_scale", "object_com_shift_fraction")
 
 
-def check_file_object(params: dict) -> None:
-    """A URDF object carries its own size, mass and friction: a ConfigError if ``params`` sets
-    one of the built-ins' model parameters for it."""
+def check_object_params(params: dict) -> None:
+    """The world's object keys that depend on each other, checked with the config (a world
+    driver's ``DriverSpec.check``): a URDF or mesh object carries its own size, mass and
+    friction, so setting one of the built-ins' model parameters for it is a ConfigError; a bare
+    mesh needs ``object_mass_kg``."""
     from tacframe.errors import ConfigError
     from tacframe.params import default_of
+    from tacframe.sim.mesh import MESH_SUFFIXES, require_mass
     from tacframe.sim.params import OBJECT_PARAMS
+    name = params["object"]
+    if not is_file_object(name):
+        return
+    if name.lower().endswith(MESH_SUFFIXES):
+        require_mass(name, params["object_mass_kg"])
     for key in BUILTIN_ONLY:
         if params[key] != default_of(OBJECT_PARAMS, key):
             raise ConfigError(f"{key} applies to the built-in objects only; a URDF object "

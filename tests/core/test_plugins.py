@@ -85,6 +85,36 @@ def test_two_plugins_claiming_one_driver(tmp_path, monkeypatch):
     assert twin.status == "broken" and "already provides" in twin.error
 
 
+CHECKED = """
+import tacframe
+from tacframe.errors import ConfigError
+TACFRAME_PLUGIN_API = 1
+class S:
+    def __init__(self, p, ctx): pass
+def _check(p):
+    if p["low_mm"] >= p["high_mm"]:
+        raise ConfigError("must lie below high_mm", key="tactile.left.low_mm")
+@tacframe.hookimpl
+def tacframe_drivers():
+    return [tacframe.DriverSpec("tactile", "ranged", S, (tacframe.Param("low_mm", float, 0.0),
+                                tacframe.Param("high_mm", float, 1.0)), check=_check)]
+"""
+
+
+def test_a_drivers_check_of_keys_together_runs_with_the_config(tmp_path, monkeypatch):
+    from tacframe import config
+    from tacframe.errors import ConfigError
+    m = _manager(tmp_path, monkeypatch, ("rangeplug", CHECKED, "ranged = rangeplug_mod"))
+    assert m.registry.get("tactile", "ranged").check is not None     # kept through loading
+    cfg = tmp_path / "c.yaml"
+    cfg.write_text("tactile:\n  left: {driver: ranged, low_mm: 0.5, high_mm: 2.0, "
+                   "R_HC: [[1, 0, 0], [0, 1, 0], [0, 0, 1]]}\n")
+    assert config.load(cfg, m.registry).of_kind("tactile")[0].params["low_mm"] == 0.5
+    with pytest.raises(ConfigError, match="must lie below high_mm") as e:
+        config.load(cfg, m.registry, ["tactile.left.high_mm=0.2"])
+    assert e.value.key == "tactile.left.low_mm"
+
+
 def test_unknown_driver_lists_known_names_and_suggests(tmp_path, monkeypatch):
     m = _manager(tmp_path, monkeypatch, ("goodplug", GOOD, "good = goodplug_mod"))
     with pytest.raises(UnknownDriver) as e:

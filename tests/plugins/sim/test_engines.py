@@ -217,18 +217,22 @@ def test_a_bare_mesh_file_is_an_object_grasped_across_its_width(rig, tmp_path, k
     assert not Path(folder).exists()
 
 
-@pytest.mark.parametrize("value, message", [
-    ("{tmp}/none.urdf", "no URDF file at {tmp}/none.urdf"),
-    ("{tmp}/none.stl", "no mesh file at {tmp}/none.stl"),
-    ("glue_botle", "'glue_botle' is neither a built-in object nor a .urdf, .obj or .stl path "
-                   "(did you mean 'glue_bottle'?)"),
+@pytest.mark.parametrize("overrides, message", [
+    (["object={tmp}/none.urdf"], "world.object: no URDF file at {tmp}/none.urdf"),
+    (["object={tmp}/none.stl"], "world.object: no mesh file at {tmp}/none.stl"),
+    (["object=glue_botle"], "world.object: 'glue_botle' is neither a built-in object nor a "
+                            ".urdf, .obj or .stl path (did you mean 'glue_bottle'?)"),
+    (["object={tmp}/box.obj"],
+     "world.object_mass_kg: {tmp}/box.obj: a mesh carries no mass; set world.object_mass_kg"),
+    (["object={tmp}/box.obj", "object_mass_kg=0.1", "object_mass_scale=2"],
+     "world.object_mass_scale: object_mass_scale applies to the built-in objects only"),
 ])
-def test_tacframe_check_catches_an_object_that_is_not_there(engine, tmp_path, value, message):
-    value, message = value.format(tmp=tmp_path), message.format(tmp=tmp_path)
-    r = subprocess.run([sys.executable, "-m", "tacframe", "check", example(engine, "air"),
-                        "--set", f"world.object={value}"], capture_output=True, text=True,
-                       timeout=60)
-    assert r.returncode == 2 and f"world.object: {message}" in r.stderr, r.stderr
+def test_tacframe_check_catches_an_object_it_cannot_build(engine, tmp_path, overrides, message):
+    write_obj(tmp_path / "box.obj", [((0.1, 0.03, 0.05), (0, 0, 0))])
+    sets = [a for o in overrides for a in ("--set", "world." + o.format(tmp=tmp_path))]
+    r = subprocess.run([sys.executable, "-m", "tacframe", "check", example(engine, "air"), *sets],
+                       capture_output=True, text=True, timeout=60)
+    assert r.returncode == 2 and message.format(tmp=tmp_path) in r.stderr, r.stderr
 
 
 def test_gravity_torque_on_a_loosened_grasp_raises_S2_before_it_turns(rig):
