@@ -43,10 +43,19 @@ class ConfigError(TacframeError):
             where += f": {self.key}"
         return f"{where}: {self.detail}"
 
+    def __reduce__(self):
+        """Pickled whole (a bench's worker process or Ray task raises it in another process):
+        by default only the rendered message would travel, and be located again."""
+        return (_rebuild_config_error, (type(self), self.detail, self.file, self.key, self.line))
+
     def located(self, *, file: str | None = None, line: int | None = None) -> "ConfigError":
         """A copy, of the same class, with the file and line filled in where they were unknown."""
         return type(self)(self.detail, file=self.file or file, key=self.key,
                            line=self.line if self.line is not None else line)
+
+
+def _rebuild_config_error(cls, message, file, key, line) -> ConfigError:
+    return cls(message, file=file, key=key, line=line)
 
 
 class ObjectRefused(ConfigError):

@@ -214,3 +214,15 @@ def test_usage_errors_exit_2(run_cli):
     assert run_cli("frobnicate").returncode == 2
     r = run_cli("--version")
     assert r.returncode == 0 and r.stdout.startswith("tacframe ")
+
+
+def test_a_config_error_crosses_a_process_whole():
+    """A bench's worker raises it in another process: its file, key and line travel with it."""
+    import pickle
+    from tacframe.errors import ObjectRefused
+    for exc in (ConfigError("a mesh carries no mass", file="c.yaml", key="world.object_mass_kg",
+                            line=4), ObjectRefused("refused, too wide", key="world.object")):
+        back = pickle.loads(pickle.dumps(exc))
+        assert type(back) is type(exc) and str(back) == str(exc)
+        assert (back.file, back.key, back.line, back.detail) == (exc.file, exc.key, exc.line,
+                                                                exc.detail)
