@@ -272,6 +272,7 @@ def validate(data: dict, registry: Registry, *, source: str = "<config>",
         for name, section in _mapping(tactile, "tactile").items():
             role = f"tactile.{name}"
             cfg.roles[role] = _role("tactile", role, section, registry, TACTILE_CORE_PARAMS)
+    _check_worlds(cfg, registry)
     cfg.safety = validate_params(SAFETY_PARAMS, _mapping(data.get("safety") or {}, "safety"),
                                  "safety")
     _check_safety(cfg.safety)
@@ -287,6 +288,16 @@ def validate(data: dict, registry: Registry, *, source: str = "<config>",
         elif need not in cfg.roles:
             raise ConfigError(f"required for this command: a {need} driver", key=need)
     return cfg
+
+
+def _check_worlds(cfg: Config, registry: Registry) -> None:
+    """A driver that runs on one world (its ``DriverSpec.world``) needs that world driver."""
+    world = cfg.roles.get("world")
+    for rc in cfg.roles.values():
+        need = registry.get(rc.kind, rc.driver).world
+        if need is not None and (world is None or world.driver != need):
+            raise ConfigError(f"needs the {need} world: add `world: {{driver: {need}}}`",
+                              key=f"{rc.role}.driver")
 
 
 def _check_safety(safety: dict) -> None:

@@ -32,6 +32,8 @@ class DriverSpec:
     # Checks of parameters that depend on each other, run with the config (so `tacframe check`
     # catches them) on the validated parameters; raises ConfigError naming the dotted key.
     check: Callable[[dict], None] | None = None
+    # The world driver this one runs on (its ctx.world), if it needs one: checked with the config.
+    world: str | None = None
 
     def __post_init__(self):
         if self.kind not in KINDS:

@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from tacframe.bench_engines import ENGINES
 from tacframe.geometry import rotvec_from_matrix
 from tacframe.method.features import hand_features, sensor_features
 from tacframe.sim.disturbances import Disturbance
@@ -233,6 +234,15 @@ def test_tacframe_check_catches_an_object_it_cannot_build(engine, tmp_path, over
     r = subprocess.run([sys.executable, "-m", "tacframe", "check", example(engine, "air"), *sets],
                        capture_output=True, text=True, timeout=60)
     assert r.returncode == 2 and message.format(tmp=tmp_path) in r.stderr, r.stderr
+
+
+def test_tacframe_check_catches_a_driver_on_the_other_engines_world(engine):
+    other = next(e for e in ENGINES if e != engine)
+    pytest.importorskip(other, reason=f"needs the {other} extra")
+    r = subprocess.run([sys.executable, "-m", "tacframe", "check", example(engine, "air"), "--set",
+                        f"tactile.left.driver={other}"], capture_output=True, text=True, timeout=60)
+    assert r.returncode == 2 and (f"tactile.left.driver: needs the {other} world: add `world: "
+                                  f"{{driver: {other}}}`") in r.stderr, r.stderr
 
 
 def test_gravity_torque_on_a_loosened_grasp_raises_S2_before_it_turns(rig):
