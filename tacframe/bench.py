@@ -272,9 +272,17 @@ def _execute_ray(jobs, workers, address, progress) -> list[dict]:
     task = ray.remote(_ray_episode)
     pending = [task.remote(j) for j in jobs]
     records = []
+    from tacframe.errors import TacframeError
     while pending:
         done, pending = ray.wait(pending, num_returns=1)
-        records.extend(ray.get(done))
+        try:
+            records.extend(ray.get(done))
+        except ray.exceptions.RayTaskError as exc:
+            # tacframe's own error (a config error met in the task) as the process pool gives
+            # it, not wrapped in the task's remote traceback
+            if isinstance(exc.cause, TacframeError):
+                raise exc.cause from None
+            raise
         progress(len(records), sum(r["outcome"] == "success" for r in records))
     return records
 

@@ -176,6 +176,28 @@ def test_ray_backend_gives_the_same_records(tmp_path):
     assert bench() == bench("--ray")
 
 
+@pytest.mark.parametrize("backend", ["pool", "ray"])
+def test_a_config_error_in_an_episode_ends_the_bench_with_its_location(tmp_path, backend):
+    """A mesh without its mass is found as its episode's config loads, in a worker process or a
+    Ray task; the bench exits 2 with the error located as `tacframe check` gives it."""
+    pytest.importorskip("pybullet", reason="needs the sim extra")
+    if backend == "ray":
+        pytest.importorskip("ray", reason="Ray is the optional extra [cluster]; not installed here")
+    from tests.meshes import write_obj
+    mesh = tmp_path / "box.obj"
+    write_obj(mesh, [((0.1, 0.03, 0.05), (0, 0, 0))])
+    r = subprocess.run([sys.executable, "-m", "tacframe", "bench", "objects", str(mesh),
+                        "--scenarios", "air", "--workers", "1", "--out", str(tmp_path / "b"),
+                        *(["--ray"] if backend == "ray" else [])],
+                       capture_output=True, text=True, timeout=300)
+    assert r.returncode == 2, r.stderr
+    line = next(l for l in r.stderr.replace("\r", "\n").splitlines() if "error:" in l)
+    where, _, why = line.partition(": world.object_mass_kg: ")
+    assert where.startswith("tacframe: error: examples/sim-air.yaml:"), line   # with its line
+    assert why == f"{mesh}: a mesh carries no mass; set world.object_mass_kg", line
+    assert "Traceback" not in r.stderr and "ray::" not in r.stderr, r.stderr
+
+
 def test_each_episode_gets_its_plot_and_the_bar_counts(tmp_path):
     out = tmp_path / "p"
     r = subprocess.run([sys.executable, "-m", "tacframe", "bench", "ablation", "--workers", "2",
