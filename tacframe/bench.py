@@ -245,7 +245,8 @@ def _execute(jobs: list[dict], workers: int, ray_address: str | None) -> tuple[l
         interrupted = True
         bar.close()
         print("bench: interrupted; keeping the episodes that finished", file=sys.stderr)
-    bar.close()
+    finally:
+        bar.close()              # an error then prints on a line of its own
     key = lambda r: (SCENARIOS.index(r["scenario"]), r["object"], GROUPS.index(r["group"]), r["seed"])
     records.sort(key=key)
     return records, interrupted, time.perf_counter() - t0
