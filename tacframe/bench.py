@@ -259,7 +259,7 @@ def _ignore_sigint() -> None:
 
 
 def _execute_ray(jobs, workers, address, progress) -> list[dict]:
-    from tacframe.errors import UsageError
+    from tacframe.errors import TacframeError, UsageError
     try:
         import ray
     except ImportError:
@@ -273,7 +273,6 @@ def _execute_ray(jobs, workers, address, progress) -> list[dict]:
     task = ray.remote(_ray_episode)
     pending = [task.remote(j) for j in jobs]
     records = []
-    from tacframe.errors import TacframeError
     while pending:
         done, pending = ray.wait(pending, num_returns=1)
         try:

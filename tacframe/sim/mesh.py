@@ -139,9 +139,9 @@ def mesh_urdf(mesh_path: str, mass_kg: float | None, directory) -> str:
 def object_urdf(name: str, mass_kg: float | None):
     """The URDF file ``world.object`` loads from, and the folder to remove once the world closes
     (None): ``name`` itself, or for a bare mesh (.obj, .stl) the one-link URDF :func:`mesh_urdf`
-    writes into a temporary folder."""
+    writes into a temporary folder. A leading ``~`` is the user's home, as for a mesh."""
     if name.lower().endswith(".urdf"):
-        return name, None
+        return str(Path(name).expanduser()), None
     files = tempfile.TemporaryDirectory(prefix="tacframe-object-")
     try:
         return mesh_urdf(name, mass_kg, files.name), files

@@ -207,7 +207,7 @@ def check_object(name: str) -> None:
     if name in BUILTIN:
         return
     if is_file_object(name):
-        if not Path(name).is_file():
+        if not Path(name).expanduser().is_file():
             kind = "URDF" if name.lower().endswith(".urdf") else "mesh"
             raise ValueError(f"no {kind} file at {name}")
         return
