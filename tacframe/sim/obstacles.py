@@ -18,9 +18,10 @@ from tacframe.sim.spec import choice, mapping, number, only, vec3
 def _urdf_path(value, key: str) -> str:
     if not isinstance(value, str) or not value:
         raise ConfigError("missing: the URDF file's path", key=key)
-    if not Path(value).is_file():
+    path = Path(value).expanduser()            # ~ is the home folder, as for world.object
+    if not path.is_file():
         raise ConfigError(f"no URDF file at {value}", key=key)
-    return value
+    return str(path)
 
 
 _POSITIVE = lambda value, key: number(value, key, positive=True)          # noqa: E731

@@ -218,6 +218,20 @@ def test_a_bare_mesh_file_is_an_object_grasped_across_its_width(rig, tmp_path, k
     assert not Path(folder).exists()
 
 
+def test_a_file_object_and_an_obstacle_may_be_given_from_the_home_folder(rig, tmp_path,
+                                                                        monkeypatch):
+    monkeypatch.setenv("HOME", str(tmp_path))
+    write_obj(tmp_path / "box.obj", [((0.14, 0.03, 0.05), (0.0, 0.0, 0.0))])
+    (tmp_path / "block.urdf").write_text(
+        "<robot name='block'><link name='base'><collision><geometry><box size='0.05 0.05 0.05'/>"
+        "</geometry></collision></link></robot>")
+    r = rig("air", "world.object=~/box.obj", "world.object_mass_kg=0.1",
+            "world.obstacles=[{shape: urdf, path: ~/block.urdf, position_m: [0.3, 0.3, 0.0]}]")
+    r.world.advance(0.3)
+    assert [r.world.pad_normal_force(side) for side in (0, 1)] == pytest.approx([10.0, 10.0],
+                                                                               rel=0.05)
+
+
 @pytest.mark.parametrize("overrides, message", [
     (["object={tmp}/none.urdf"], "world.object: no URDF file at {tmp}/none.urdf"),
     (["object={tmp}/none.stl"], "world.object: no mesh file at {tmp}/none.stl"),
