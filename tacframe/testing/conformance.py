@@ -200,9 +200,12 @@ class GripperContract(_Contract):
             h.driver.set_force(self.force_n)
             self._settle(h)
             h.fault()
-            h.advance()
-            s = h.driver.state()
-            assert s.fault, "the device failed and state().fault is empty"
+            for _ in range(50):       # a device on a bus reports it within a few periods
+                h.advance()
+                s = h.driver.state()
+                if s.fault:
+                    break
+            assert s.fault, "the device failed and state().fault stayed empty for 50 periods"
             if h.held_force_n is not None:
                 assert h.held_force_n() >= (1 - self.tolerance) * self.force_n, \
                     "the grip was let go on a fault"

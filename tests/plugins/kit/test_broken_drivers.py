@@ -119,3 +119,37 @@ def test_a_gripper_without_a_clamp_fails():
             return Harness(g, lambda: None, held_force_n=lambda: g.force, max_force_n=20.0)
     with pytest.raises(AssertionError, match="the range is 20.0 N"):
         Suite().test_force_beyond_the_range_is_clamped()
+
+
+class _SlowToFault(_ReleasingGripper):
+    """Reports an injected fault a few periods late, as a device on a bus may."""
+
+    def __init__(self, late_by=0):
+        super().__init__()
+        self.late_by, self.countdown = late_by, None
+
+    def inject(self):
+        self.countdown = self.late_by
+
+    def state(self):
+        fault = None
+        if self.countdown is not None:
+            fault = "overcurrent" if self.countdown <= 0 else None
+            self.countdown -= 1
+        return GripperState(30.0, self.force, 0.0, fault)
+
+
+@pytest.mark.parametrize("late_by, passes", [(3, True), (10 ** 6, False)])
+def test_a_fault_reported_within_a_few_periods_passes_one_never_reported_fails(late_by, passes):
+    g = _SlowToFault(late_by)
+
+    class Suite(GripperContract):
+        settle_advances = 1
+
+        def make(self):
+            return Harness(g, lambda: None, fault=g.inject)
+    if passes:
+        Suite().test_a_device_fault_is_reported_and_the_grip_kept()
+    else:
+        with pytest.raises(AssertionError, match="stayed empty for 50 periods"):
+            Suite().test_a_device_fault_is_reported_and_the_grip_kept()
