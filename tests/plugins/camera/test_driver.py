@@ -143,7 +143,7 @@ def test_a_slow_consumer_drops_frames_and_counts_them(shear_folder):
     try:
         got = []
         for _ in range(5):
-            time.sleep(0.05)                          # much slower than 500 Hz
+            time.sleep(0.2)                           # much slower than 500 Hz, even loaded
             item = cap.latest(timeout_s=1.0, newer_than=got[-1] if got else -1)
             got.append(item[0])
         assert cap.stats["dropped"] > 0
