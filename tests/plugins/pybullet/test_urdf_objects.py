@@ -1,59 +1,29 @@
 """Objects as users bring them: URDFs measured from their own collision geometry over all links,
-grasped where ray tests find material, refused with the physics when a pivot cannot work, a
-failed grasp aborted, a dropped object reported as dropped, and success held at the target."""
+and grasped where ray tests find material (whole episodes on them: test_urdf_episodes.py)."""
 import json
-import subprocess
-import sys
-import textwrap
 
 import numpy as np
 import pybullet as pb
 import pybullet_data
 import pytest
 
-from tacframe.errors import ConfigError, ObjectRefused
+from tacframe.errors import ConfigError
 from tacframe.sim.grasp import MAP_PITCH_M
 from tacframe.sim.hand import PAD_FRICTION, PAD_SPIN_M
 
+from .urdfs import HELPER_LINK, box_obj, link, urdf
+
 DATA = pybullet_data.getDataPath()
-
-
-def _box_obj(path, size_m):
-    """A box mesh as an OBJ file: eight vertices, twelve triangles."""
-    hx, hy, hz = (s / 2 for s in size_m)
-    v = [(sx * hx, sy * hy, sz * hz) for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)]
-    faces = [(1, 2, 4), (1, 4, 3), (5, 7, 8), (5, 8, 6), (1, 5, 6), (1, 6, 2), (3, 4, 8),
-             (3, 8, 7), (1, 3, 7), (1, 7, 5), (2, 6, 8), (2, 8, 4)]
-    path.write_text("".join(f"v {a} {b} {c}\n" for a, b, c in v)
-                    + "".join(f"f {a} {b} {c}\n" for a, b, c in faces))
-    return path
-
-
-def _urdf(path, body: str):
-    path.write_text(f"<robot name='t'>{textwrap.dedent(body)}</robot>")
-    return str(path)
-
-
-def _link(name, geometry, xyz="0 0 0", rpy="0 0 0", mass=0.1, inertial_xyz="0 0 0",
-          friction=None, inertia="0.001"):
-    contact = (f"<contact><lateral_friction value='{friction}'/></contact>"
-               if friction is not None else "")
-    return f"""<link name='{name}'>{contact}
-      <inertial><origin xyz='{inertial_xyz}'/><mass value='{mass}'/>
-        <inertia ixx='{inertia}' ixy='0' ixz='0' iyy='{inertia}' iyz='0' izz='{inertia}'/>
-      </inertial>
-      <collision><origin xyz='{xyz}' rpy='{rpy}'/><geometry>{geometry}</geometry></collision>
-    </link>"""
 
 
 @pytest.fixture
 def hammer(tmp_path):
     """Two links on a fixed joint: a 100 x 30 x 30 mm handle (60 g) and a 30 x 30 x 70 mm
     head (200 g) at its end, the head's mesh in a collision origin off its link's frame."""
-    head = _box_obj(tmp_path / "head.obj", (0.030, 0.030, 0.070))
-    return _urdf(tmp_path / "hammer.urdf", _link("handle", "<box size='0.1 0.03 0.03'/>",
+    head = box_obj(tmp_path / "head.obj", (0.030, 0.030, 0.070))
+    return urdf(tmp_path / "hammer.urdf", link("handle", "<box size='0.1 0.03 0.03'/>",
                                                    mass=0.06)
-                 + _link("head", f"<mesh filename='{head}'/>", xyz="0.01 0 0", mass=0.2,
+                 + link("head", f"<mesh filename='{head}'/>", xyz="0.01 0 0", mass=0.2,
                          inertial_xyz="0.01 0 0")
                  + """<joint name='j' type='fixed'><parent link='handle'/><child link='head'/>
                       <origin xyz='0.055 0 0'/></joint>""")
@@ -73,8 +43,8 @@ def test_size_centre_of_mass_and_axes_come_from_all_links(rig, hammer):
 
 
 def test_a_rotated_mesh_is_measured_from_its_vertices_not_its_aabb(rig, tmp_path):
-    mesh = _box_obj(tmp_path / "box.obj", (0.087, 0.069, 0.073))
-    path = _urdf(tmp_path / "box.urdf", _link("b", f"<mesh filename='{mesh}'/>", rpy="0.5 0.7 0.3"))
+    mesh = box_obj(tmp_path / "box.obj", (0.087, 0.069, 0.073))
+    path = urdf(tmp_path / "box.urdf", link("b", f"<mesh filename='{mesh}'/>", rpy="0.5 0.7 0.3"))
     w = rig("contact", f"world.object={path}").world
     assert w.obj.size_m * 1000 == pytest.approx([87.0, 69.0, 73.0], abs=0.5)
     lo, hi = pb.getAABB(w.obj.body, -1, physicsClientId=w.client)
@@ -82,7 +52,7 @@ def test_a_rotated_mesh_is_measured_from_its_vertices_not_its_aabb(rig, tmp_path
 
 
 def test_placeholder_inertia_is_recomputed_unless_asked_and_mass_can_be_overridden(rig, tmp_path):
-    path = _urdf(tmp_path / "p.urdf", _link("b", "<box size='0.12 0.03 0.05'/>", inertia="1"))
+    path = urdf(tmp_path / "p.urdf", link("b", "<box size='0.12 0.03 0.05'/>", inertia="1"))
     w = rig("contact", f"world.object={path}").world
     mass, _, inertia = pb.getDynamicsInfo(w.obj.body, -1, physicsClientId=w.client)[:3]
     # From the box and its 100 g: m (b² + c²) / 12 about the long axis, not the file's 1 kg m².
@@ -98,15 +68,16 @@ def test_placeholder_inertia_is_recomputed_unless_asked_and_mass_can_be_overridd
 def test_pybullets_inertia_scaling_is_taken_out(rig, tmp_path):
     """random_urdfs' files ask PyBullet to triple each link's inertia, a stability aid for its
     solver: the object turns with its shape's inertia instead, as in MuJoCo."""
-    plain = _link("b", "<box size='0.12 0.03 0.05'/>")
+    plain = link("b", "<box size='0.12 0.03 0.05'/>")
     scaled = plain.replace("<inertial>", "<contact><inertia_scaling value='3.0'/></contact>"
                                          "<inertial>")
     inertia = []
-    for name, link in (("plain", plain), ("scaled", scaled)):
-        w = rig("air", f"world.object={_urdf(tmp_path / f'{name}.urdf', link)}").world
+    for name, body in (("plain", plain), ("scaled", scaled)):
+        w = rig("air", f"world.object={urdf(tmp_path / f'{name}.urdf', body)}").world
         inertia.append(pb.getDynamicsInfo(w.obj.body, -1, physicsClientId=w.client)[2])
     assert inertia[1] == pytest.approx(inertia[0], rel=1e-12)
     assert inertia[0][0] == pytest.approx(0.1 * (0.03 ** 2 + 0.05 ** 2) / 12, rel=1e-3)
+
 
 def test_length_scales_the_object_to_its_long_side(rig):
     w = rig("contact", f"world.object={DATA}/duck_vhacd.urdf", "world.object_length_mm=150").world
@@ -114,8 +85,8 @@ def test_length_scales_the_object_to_its_long_side(rig):
 
 
 def test_a_movable_joint_is_refused_with_its_name(rig, tmp_path):
-    path = _urdf(tmp_path / "hinge.urdf", _link("a", "<box size='0.1 0.03 0.03'/>")
-                 + _link("b", "<box size='0.1 0.03 0.03'/>")
+    path = urdf(tmp_path / "hinge.urdf", link("a", "<box size='0.1 0.03 0.03'/>")
+                 + link("b", "<box size='0.1 0.03 0.03'/>")
                  + """<joint name='hinge' type='revolute'><parent link='a'/><child link='b'/>
                       <origin xyz='0.1 0 0'/><axis xyz='0 1 0'/>
                       <limit lower='-1' upper='1' effort='1' velocity='1'/></joint>""")
@@ -145,8 +116,8 @@ def test_where_the_requested_section_is_empty_the_nearest_good_one_is_taken(rig,
     cube = "<box size='0.03 0.03 0.03'/>"
     joint = ("<joint name='{0}' type='fixed'><parent link='{1}'/><child link='{2}'/>"
              "<origin xyz='0.065 0 0'/></joint>")
-    path = _urdf(tmp_path / "db.urdf", _link("a", cube)
-                 + _link("wire", "<box size='0.1 0.0015 0.0015'/>", mass=0.001) + _link("b", cube)
+    path = urdf(tmp_path / "db.urdf", link("a", cube)
+                 + link("wire", "<box size='0.1 0.0015 0.0015'/>", mass=0.001) + link("b", cube)
                  + joint.format("j1", "a", "wire") + joint.format("j2", "wire", "b"))
     plan = rig("air", f"world.object={path}",          # air: the pads square with K's axes
                "world.grasp_offset_fraction=0.05").world.grasp_plan
@@ -191,16 +162,11 @@ def test_a_mesh_object_starts_the_documented_gap_above_the_table(rig):
         assert sum(cp[9] for cp in pad_contacts(w, side)) > 5.0
 
 
-HELPER_LINK = """<link name='mount'/>
-    <joint name='m' type='fixed'><parent link='s'/><child link='mount'/>
-      <origin xyz='0.3 0 0'/></joint>"""
-
-
 def test_a_link_without_an_inertial_has_no_mass(rig, tmp_path):
     """By the URDF's rule; PyBullet's importer would give the helper link 1 kg 0.3 m away."""
-    stick = _link("s", "<box size='0.12 0.03 0.03'/>", mass=0.1)
-    plain = rig("air", f"world.object={_urdf(tmp_path / 'a.urdf', stick)}").world.obj.geometry
-    mounted = rig("air", f"world.object={_urdf(tmp_path / 'b.urdf', stick + HELPER_LINK)}"
+    stick = link("s", "<box size='0.12 0.03 0.03'/>", mass=0.1)
+    plain = rig("air", f"world.object={urdf(tmp_path / 'a.urdf', stick)}").world.obj.geometry
+    mounted = rig("air", f"world.object={urdf(tmp_path / 'b.urdf', stick + HELPER_LINK)}"
                   ).world.obj.geometry
     assert mounted.mass_kg == pytest.approx(0.1, rel=1e-6)
     assert mounted.com_B == pytest.approx(plain.com_B, abs=1e-6)
@@ -208,20 +174,11 @@ def test_a_link_without_an_inertial_has_no_mass(rig, tmp_path):
 
 
 def test_an_object_without_any_inertial_is_a_config_error(rig, tmp_path):
-    path = _urdf(tmp_path / "c.urdf", "<link name='s'><collision><geometry>"
+    path = urdf(tmp_path / "c.urdf", "<link name='s'><collision><geometry>"
                                       "<box size='0.12 0.03 0.03'/></geometry></collision></link>")
     with pytest.raises(ConfigError) as e:
         rig("air", f"world.object={path}")
     assert e.value.key == "world.object" and "no link has an <inertial>" in str(e.value)
-
-
-@pytest.mark.slow
-def test_stdout_carries_one_json_object_while_pybullet_warns(tmp_path):
-    """PyBullet's importer prints its warning about the helper link on stdout, from C."""
-    path = _urdf(tmp_path / "d.urdf", _link("s", "<box size='0.12 0.03 0.03'/>") + HELPER_LINK)
-    code, res, err = _run(tmp_path, "air", f"world.object={path}")
-    assert res["outcome"] == "success" and code == 0, res
-    assert "No inertial data" in err
 
 
 
@@ -244,133 +201,6 @@ def test_the_documented_mesh_urdf_is_measured_as_written(rig, tmp_path):
     assert g.size_m == pytest.approx([0.12, 0.03, 0.04], abs=1e-6)
     centre = g.points_B.min(axis=0) + np.ptp(g.points_B, axis=0) / 2
     assert centre == pytest.approx(g.com_B, abs=1e-6)    # the inertial origin at the box's centre
-
-def _run(tmp_path, scenario, *sets):
-    args = [sys.executable, "-m", "tacframe", "run", f"examples/sim-{scenario}.yaml", "--json"]
-    for s in sets:
-        args += ["--set", s]
-    proc = subprocess.run(args, capture_output=True, text=True, timeout=300)
-    def strict(constant):                      # NaN and Infinity are not JSON
-        raise ValueError(f"{constant} in the JSON output")
-    return proc.returncode, json.loads(proc.stdout, parse_constant=strict), proc.stderr
-
-
-@pytest.mark.slow
-@pytest.mark.parametrize("sets, why", [
-    (("world.object={DATA}/jenga/jenga.urdf", "world.object_scale=5"), "too wide"),
-    (("world.object={DATA}/jenga/jenga.urdf", "world.object_mass_kg=3.0"), "too heavy"),
-    (("world.object={DATA}/lego/lego.urdf",), "a lever too short: gravity's torque"),
-    # Pinched at the pads' rims, 53 mm from its centre of mass: 207 N·mm of gravity against
-    # 2 F_max s = 120 N·mm of torsion, so it turns as soon as it is let go; no section across
-    # the long axis holds it either (at 318 g one does: test_the_air_moves_across_...).
-    (("world.object={DATA}/duck_vhacd.urdf", "world.object_length_mm=210.56",
-      "world.object_mass_kg=0.4"), "too heavy for its lever"),
-])
-def test_an_object_outside_a_pivot_is_refused_with_the_physics(tmp_path, sets, why):
-    code, res, err = _run(tmp_path, "air", *(s.format(DATA=DATA) for s in sets))
-    assert code == 2 and res["outcome"] == "refused", res
-    assert why in res["reason"] and "world.object" in res["reason"]
-    assert res["held"] is False
-    assert res["grasp"]["width_mm"] > 0.0          # the section the refusal was judged on
-    m = res["grasp"]["margins"]                    # and the record shows the limit it crosses
-    crossed = {"too wide": True, "too heavy": m["weight_n"] > m["friction_hold_n"],
-               "a lever too short: gravity's torque":
-                   m["gravity_torque_nmm"] <= m["torsion_at_min_nmm"],
-               "too heavy for its lever": m["gravity_torque_nmm"] > m["torsion_at_max_nmm"]}
-    assert crossed[why], m
-
-
-def test_the_air_moves_across_the_long_axis_to_a_section_the_check_passes(rig):
-    """The duck at 210 mm and 318 g: on the middle of the material the pads meet it at their
-    rims, 53 mm from its centre of mass, where gravity's 164 N·mm exceeds their 120 N·mm of
-    torsion at the grip's maximum. Across the long axis, at the same place along it (gravity's
-    lever), lies a section whose pivot axis is on the closing axis and that the check passes."""
-    from tacframe.sim.grasp import MAX_AXIS_TILT_DEG, SECTION_SHIFT_M
-    w = rig("air", f"world.object={DATA}/duck_vhacd.urdf", "world.object_length_mm=210.56",
-            "world.object_mass_kg=0.318").world
-    plan = w.grasp_plan
-    assert plan.antipodal and plan.axis_tilt_deg <= MAX_AXIS_TILT_DEG
-    assert plan.patch_radius_m * 1000 == pytest.approx(1.5, abs=0.1)   # off the rims' points
-    assert plan.moved_m < 1e-4 and 0.01 < -plan.centre_K[2] <= SECTION_SHIFT_M + 0.005
-    assert w.grasp_levers_m["gravity"] * 1000 == pytest.approx(52.7, abs=0.1)
-
-
-SLIPPERY_GRASP = "world.grasp_offset_fraction=0.08"
-
-
-@pytest.fixture
-def slippery(tmp_path):
-    """A 100 g stick with μ = 0.05 on the pads: held above F = m g / (2 μ) = 9.8 N only. Its
-    torsional friction is as small (24 N·mm at 20 N): it is pinched 10 mm from its centre of
-    mass (``SLIPPERY_GRASP``) so that 20 N still holds gravity's torque, 9.6 N·mm."""
-    return _urdf(tmp_path / "slip.urdf", _link("s", "<box size='0.12 0.025 0.025'/>",
-                                               friction=0.05))
-
-
-@pytest.mark.slow
-def test_an_object_the_grip_cannot_hold_aborts_as_grasp_failed(tmp_path, slippery):
-    code, res, err = _run(tmp_path, "air", f"world.object={slippery}", SLIPPERY_GRASP,
-                          "task.grip_force_n=5")
-    assert code == 3 and res["outcome"] == "aborted", res
-    assert res["reason"].startswith("grasp failed:") and "carries" in res["reason"]
-    # and the simulation says why: m g = 0.98 N against 2 μ F = 2 × 0.05 × 5 N
-    assert "its weight, 0.98 N, exceeds what two pads hold by friction at 5 N" in res["reason"]
-    assert res["cycles"] == 0                  # the method never ran
-    assert res["final_error_deg"] is None      # nor measured an error
-
-
-@pytest.fixture
-def lever(tmp_path):
-    """A 150 g stick, 140 mm long, pinched 50 mm from its centre of mass (``LEVER_GRASP``):
-    gravity's torque about the grasp, 74 N·mm, exceeds the pads' torsion (12 N·mm per N of
-    grip, by the feasibility check) below about 6 N."""
-    return _urdf(tmp_path / "lever.urdf", _link("s", "<box size='0.14 0.025 0.025'/>",
-                                                mass=0.15, inertia="0.0002"))
-
-
-LEVER_GRASP = "world.grasp_offset_fraction=0.35"
-
-
-@pytest.mark.slow
-def test_an_object_turning_as_it_is_let_go_is_gripped_until_it_stops(tmp_path, lever):
-    """At the phase's 3 N the stick swings in the pads as the grasp settles; the host raises the
-    grip until it stops and the method starts from that force. Without it, it swings down."""
-    code, res, err = _run(tmp_path, "air", f"world.object={lever}", LEVER_GRASP,
-                          "task.grip_force_n=3")
-    free_code, free, free_err = _run(tmp_path, "air", f"world.object={lever}", LEVER_GRASP,
-                              "task.grip_force_n=3", "host.settle_max_rate_deg_s=null")
-    assert free["settle"]["force_n"] == 3.0 and free["settle"]["max_rate_deg_s"] > 100.0
-    assert 3.0 < res["settle"]["force_n"] <= 20.0, res["settle"]
-    assert res["settle"]["turned_deg"] < 0.5 * free["settle"]["turned_deg"], (res, free)
-    assert code == 0 and res["outcome"] == "success", res
-    assert free_code == 1 and free["outcome"] != "success", free
-    assert "the grip rose from 3.00 to" in err and "settling:" not in free_err
-
-
-@pytest.mark.slow
-def test_a_dropped_object_is_reported_as_dropped(tmp_path, slippery):
-    """Held at 15 N, the air task-oriented action lowers the grip until it slides out, well
-    before it could turn to a 90° target."""
-    code, res, err = _run(tmp_path, "air", f"world.object={slippery}", SLIPPERY_GRASP,
-                          "task.grip_force_n=15", "task.target_deg=90",
-                          "world.grasp_force_n=15")
-    assert code == 1 and res["outcome"] == "slipped", res
-    assert res["reason"].startswith("dropped:"), res["reason"]
-    assert "SL" in res["failure_modes"] and res["held"] is False
-
-
-@pytest.mark.slow
-def test_success_is_held_at_the_target_or_reported_as_not_held(tmp_path):
-    code, res, _ = _run(tmp_path, "air", "world.object=stapler")
-    assert code == 0 and res["held"] is True and res["phases"][0]["held"] is True
-    assert res["phases"][0]["hold_max_error_deg"] < 5.0
-    assert res["phases"][0]["hold_max_rate_deg_s"] < 5.0
-    # Held at the grip's minimum after the stop, the stapler keeps turning out of the window.
-    code, res, _ = _run(tmp_path, "air", "world.object=stapler", "task.hold_force_n=0.5")
-    assert code == 0 and res["outcome"] == "success" and res["held"] is False
-    assert "left the target" in res["phases"][0]["held_reason"] or \
-        "still turning" in res["phases"][0]["held_reason"]
-
 
 def test_the_narrow_phase_map_agrees_with_the_ray_map(rig, hammer):
     """Where PyBullet's rays miss a compound mesh the planner maps the faces with a column in
@@ -400,7 +230,7 @@ def test_a_degenerate_mesh_is_a_clear_error(rig, tmp_path):
     """As random_urdfs/168 ships: PyBullet keeps no usable vertex of a mesh of NaNs."""
     mesh = tmp_path / "nan.obj"
     mesh.write_text("v nan nan nan\nv nan nan nan\nv nan nan nan\nf 1 2 3\n")
-    path = _urdf(tmp_path / "nan.urdf", _link("b", f"<mesh filename='{mesh}'/>"))
+    path = urdf(tmp_path / "nan.urdf", link("b", f"<mesh filename='{mesh}'/>"))
     with pytest.raises(ConfigError, match="no extent to grasp .* a degenerate mesh"):
         rig("air", f"world.object={path}")
 
@@ -410,7 +240,7 @@ def test_in_contact_the_grasp_moves_until_the_table_pushes_far_enough_from_it(ri
     lowest corner would lie 10.6 mm from the grasp, inside r + s / μ = 8.6 + 3 mm, where the
     table's push slides it through the pads; the planner takes the nearest section beyond it.
     A slender 150 mm jenga block is pushed far from the grasp where asked."""
-    path = _urdf(tmp_path / "squat.urdf", _link("b", "<box size='0.06 0.05 0.058'/>"))
+    path = urdf(tmp_path / "squat.urdf", link("b", "<box size='0.06 0.05 0.058'/>"))
     w = rig("contact", f"world.object={path}").world
     lever = -w.grasp_levers_m["table_x"]
     assert w.grasp_plan.moved_m > 0.0
