@@ -5,22 +5,38 @@ from tacframe.method.params import PHASE_PARAMS, TASK_PARAMS
 from tacframe.rig import Rig
 
 
-def rig_factory(manager, path_of):
+def open_rig(manager, path, overrides=(), roles=None) -> Rig:
+    """A rig from the config at ``path`` with overrides, built, its world open and ``roles``
+    (None: every driver)."""
+    cfg = config.load(path, manager.registry, list(overrides), task_params=TASK_PARAMS,
+                      phase_params=PHASE_PARAMS)
+    r = Rig(cfg, manager.registry)
+    r.build()
+    if roles is None:
+        r.open()
+    else:
+        r.world.open()
+        for role in roles:
+            r.drivers[role].open()
+    return r
+
+
+def rig_factory(manager, path_of, roles=None):
     """A generator for a fixture: yields make(scenario, *overrides), which opens a rig from
-    ``path_of(scenario)`` with the overrides; every rig it opened is closed afterwards."""
+    ``path_of(scenario)`` with the overrides (:func:`open_rig`); every rig it opened is closed
+    afterwards."""
     opened = []
 
     def make(scenario="air", *overrides):
-        cfg = config.load(path_of(scenario), manager.registry, list(overrides),
-                          task_params=TASK_PARAMS, phase_params=PHASE_PARAMS)
-        r = Rig(cfg, manager.registry)
-        r.build()
-        r.open()
+        r = open_rig(manager, path_of(scenario), overrides, roles)
         opened.append(r)
         return r
     yield make
     for r in opened:
-        r.close()
+        if roles is None:
+            r.close()
+        else:
+            r.world.close()
 
 
 def host_of(manager, example: str, *sets: str, observers=(), seed: int = 0) -> Host:

@@ -4,46 +4,28 @@ from pathlib import Path
 
 import pytest
 
-from tacframe import config
-from tacframe.method.params import PHASE_PARAMS, TASK_PARAMS
-from tacframe.rig import Rig
+from ..rigs import open_rig as _open_rig
+from ..rigs import rig_factory
 
 
-def open_rig(manager, scenario="air", *overrides, open_roles=("gripper",), examples="mujoco"):
-    """A rig of ``examples/{examples}-{scenario}.yaml`` with its world and ``open_roles`` open."""
-    cfg = config.load(f"examples/{examples}-{scenario}.yaml", manager.registry, list(overrides),
-                      task_params=TASK_PARAMS, phase_params=PHASE_PARAMS)
-    r = Rig(cfg, manager.registry)
-    r.build()
-    r.world.open()
-    for role in open_roles:
-        r.drivers[role].open()
-    return r
-
-
-def _factory(manager, examples):
-    opened = []
-
-    def make(scenario="air", *overrides):
-        r = open_rig(manager, scenario, *overrides, open_roles=(), examples=examples)
-        opened.append(r)
-        return r
-    yield make
-    for r in opened:
-        r.world.close()
+def open_rig(manager, scenario="air", *overrides, open_roles=("gripper",)):
+    """A rig of examples/mujoco-{scenario}.yaml with its world and ``open_roles`` open."""
+    return _open_rig(manager, f"examples/mujoco-{scenario}.yaml", overrides, open_roles)
 
 
 @pytest.fixture
 def rig(tacframe_manager):
     """make(scenario, *overrides): a MuJoCo rig, its world open; closed after the test."""
-    yield from _factory(tacframe_manager, "mujoco")
+    yield from rig_factory(tacframe_manager, lambda scenario: f"examples/mujoco-{scenario}.yaml",
+                           roles=())
 
 
 @pytest.fixture
 def pybullet_rig(tacframe_manager):
     """The same from PyBullet's examples, to compare with."""
     pytest.importorskip("pybullet", reason="needs the sim extra, to compare with PyBullet")
-    yield from _factory(tacframe_manager, "sim")
+    yield from rig_factory(tacframe_manager, lambda scenario: f"examples/sim-{scenario}.yaml",
+                           roles=())
 
 
 def data_file(name):

@@ -1,26 +1,18 @@
 """The built-in PyBullet drivers pass their kinds' conformance suites (tacframe.testing)."""
 import math
 
-from tacframe import config
-from tacframe.method.params import PHASE_PARAMS, TASK_PARAMS
 from tacframe.plugins import default_manager
-from tacframe.rig import Rig
 from tacframe.testing import (ArmContract, GripperContract, Harness, PoseSourceContract,
                               TactileSensorContract)
 from tacframe_pybullet.drivers import pad_normal_force
 
+from ..rigs import open_rig
 
-def _rig(*roles_to_open):
+
+def _rig(*roles_to_open, arm="pybullet_floating"):
     """A rig from the example with the world (and the named roles) open; the rest unopened."""
-    m = default_manager()
-    cfg = config.load("examples/sim-air.yaml", m.registry, ["world.object=board_eraser"],
-                      task_params=TASK_PARAMS, phase_params=PHASE_PARAMS)
-    r = Rig(cfg, m.registry)
-    r.build()
-    r.world.open()
-    for role in roles_to_open:
-        r.drivers[role].open()
-    return r
+    return open_rig(default_manager(), "examples/sim-air.yaml",
+                    ["world.object=board_eraser", f"arm.driver={arm}"], roles_to_open)
 
 
 class TestPyBulletTactile(TactileSensorContract):
@@ -53,21 +45,9 @@ class TestPyBulletPose(PoseSourceContract):
         return Harness(r.drivers["pose"], lambda: r.world.advance(1 / 30), r.world.close)
 
 
-def _panda_rig():
-    m = default_manager()
-    cfg = config.load("examples/sim-air.yaml", m.registry,
-                      ["world.object=board_eraser", "arm.driver=pybullet_panda"],
-                      task_params=TASK_PARAMS, phase_params=PHASE_PARAMS)
-    r = Rig(cfg, m.registry)
-    r.build()
-    r.world.open()
-    r.drivers["gripper"].open()
-    return r
-
-
 class TestPyBulletPandaArm(ArmContract):
     def make(self):
-        r = _panda_rig()
+        r = _rig("gripper", arm="pybullet_panda")
         arm = r.drivers["arm"]
         return Harness(arm, lambda: r.world.advance(1 / 30), r.world.close,
                        extras={"period_s": 1 / 30, "max_speed_m_s": arm.max_speed_m_s,
