@@ -87,5 +87,8 @@ def plot(path: str, out: str) -> dict:
     series = {"error": len(err), "force": len(cmd), "S1": len(feats), "S2": len(feats),
               "probes": len(probes), "updates": len(updates), "early_stops": len(stops),
               "d_lim": len(limits)}
-    return {"cycles": len(cmd), "complete": complete, "out": out, "series": series,
+    # Every cycle carries the pose; a command only where the method acted, not where it waited
+    # (an early stop, a safe hold).
+    return {"cycles": len(pose), "commanded": len(cmd), "complete": complete, "out": out,
+            "series": series,
             "d_lim_mm": d_lim, "tolerance_deg": tol}

@@ -34,8 +34,10 @@ def _plot_args(p):
 def _plot(args) -> int:
     from tacframe_record.plot import plot
     info = plot(args.recording, args.out)
-    print(f"{args.out}: {info['cycles']} cycles{'' if info['complete'] else ' (recording cut short)'}",
-          file=sys.stderr)
+    waited = info["cycles"] - info["commanded"]
+    print(f"{args.out}: {info['cycles']} cycles"
+          + (f", the method waiting in {waited} of them" if waited else "")
+          + ("" if info["complete"] else " (recording cut short)"), file=sys.stderr)
     return 0
 
 

@@ -80,9 +80,11 @@ def test_replay_reports_where_a_changed_controller_diverges(recorded):
 
 def test_plot_draws_the_episode(recorded, tmp_path):
     from tacframe_record.plot import plot
-    path, _, _ = recorded
+    path, _, result = recorded
     out = tmp_path / "fig.png"
     info = plot(path, str(out))
+    assert info["cycles"] == result["cycles"]         # every cycle, the waiting ones too
+    assert 0 < info["commanded"] < info["cycles"]      # the early stops' cycles have none
     assert out.stat().st_size > 20_000
     assert all(info["series"][k] > 10 for k in ("error", "force", "S1", "S2"))
     assert info["series"]["probes"] > 0
