@@ -9,7 +9,7 @@ world:
   # Grasped 40 % of its length off its centre of mass: the 50 g charger is short, and at the
   # default 25 % gravity's torque about the grasp beats the pads' torsional friction only at a
   # grip so light that the grasp lets it slide out at the same moment. The longer lever gives
-  # 1.6 times the torque per newton of weight. The swing reaches its target in 5 of 5 seeds
+  # 1.6 times the torque per newton of weight. The swing reaches its target in 4 of 5 seeds
   # at the converged physics step (1/960 s); the press in 1 of 5 (docs/findings.md).
   grasp_offset_fraction: 0.4
   obstacles:
