@@ -52,7 +52,17 @@ class SimWorld:
         self._sample_due = -math.inf      # the earliest time a sampler asked to be called at
         self.last_picture: str | None = None
         self.steps = 0
+        self._gel_roles: dict[str, str] = {}   # pad name -> the tactile role whose gel it is
         self.forget_readings()
+
+    def claim_pad(self, pad: str, role: str) -> None:
+        """A pad carries one gel: a second tactile sensor on it is a config error naming its
+        key (the two would read the same contacts, and the other pad's none)."""
+        other = self._gel_roles.setdefault(pad, role)
+        if other != role:
+            from tacframe.errors import ConfigError
+            raise ConfigError(f"the {pad} pad's gel is already {other}: give each tactile "
+                              "sensor its own pad", key=f"{role}.pad")
 
     # -- the object's file ------------------------------------------------------------------
     def object_urdf(self) -> str:

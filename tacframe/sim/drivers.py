@@ -166,6 +166,7 @@ class GelSensor:
 
     def __init__(self, params: dict, ctx, world: SimWorld):
         self.world = world
+        world.claim_pad(params["pad"], ctx.role)
         self.side = SIDES[params["pad"]]
         self.role = ctx.role
         g = gel.GelParams(rows=params["rows"], cols=params["cols"], pitch_mm=params["pitch_mm"],

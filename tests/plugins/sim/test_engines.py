@@ -259,6 +259,13 @@ def test_tacframe_check_catches_a_driver_on_the_other_engines_world(engine):
                                   f"{{driver: {other}}}`") in r.stderr, r.stderr
 
 
+def test_two_tactile_sensors_on_one_pad_are_a_config_error_naming_the_second(rig):
+    from tacframe.errors import ConfigError
+    with pytest.raises(ConfigError, match="the left pad's gel is already tactile.left") as e:
+        rig("air", "tactile.right.pad=left")
+    assert e.value.key == "tactile.right.pad"
+
+
 def test_gravity_torque_on_a_loosened_grasp_raises_S2_before_it_turns(rig):
     r = rig("air", "world.object=glue_bottle", *QUIET)
     g, w, pose = r.get("gripper"), r.world, r.get("pose")
