@@ -24,7 +24,7 @@ from typing import Any, Iterable
 import numpy as np
 import yaml
 
-from tacframe.errors import ConfigError
+from tacframe.errors import ConfigError, world_needed
 from tacframe.params import Param, did_you_mean, validate_params
 from tacframe.registry import Registry
 
@@ -296,8 +296,7 @@ def _check_worlds(cfg: Config, registry: Registry) -> None:
     for rc in cfg.roles.values():
         need = registry.get(rc.kind, rc.driver).world
         if need is not None and (world is None or world.driver != need):
-            raise ConfigError(f"needs the {need} world: add `world: {{driver: {need}}}`",
-                              key=f"{rc.role}.driver")
+            raise world_needed(need, f"{rc.role}.driver")
 
 
 def _check_safety(safety: dict) -> None:

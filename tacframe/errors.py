@@ -54,6 +54,11 @@ class ConfigError(TacframeError):
                            line=self.line if self.line is not None else line)
 
 
+def world_needed(world: str, key: str) -> ConfigError:
+    """A driver given another world than the one it runs on (``DriverSpec.world``)."""
+    return ConfigError(f"needs the {world} world: add `world: {{driver: {world}}}`", key=key)
+
+
 def _rebuild_config_error(cls, message, file, key, line) -> ConfigError:
     return cls(message, file=file, key=key, line=line)
 

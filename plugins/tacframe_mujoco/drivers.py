@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from tacframe.errors import ConfigError
+from tacframe.errors import world_needed
 from tacframe.sim.drivers import ForceGripper, GelSensor, PoseSource, TrackingArm
 from tacframe.sim.hand import LEFT, RIGHT
 from tacframe_mujoco.world import MuJoCoWorld
@@ -14,7 +14,7 @@ from tacframe_mujoco.world import MuJoCoWorld
 
 def _world(ctx, role: str) -> MuJoCoWorld:
     if not isinstance(ctx.world, MuJoCoWorld):
-        raise ConfigError("needs the mujoco world: add `world: {driver: mujoco}`", key=role)
+        raise world_needed("mujoco", role)
     return ctx.world
 
 

@@ -8,7 +8,7 @@ from __future__ import annotations
 import numpy as np
 import pybullet as pb
 
-from tacframe.errors import ConfigError
+from tacframe.errors import world_needed
 from tacframe.sim.drivers import ForceGripper, GelSensor, PoseSource
 from tacframe.sim.hand import PAD_TRAVEL_END_M
 from tacframe_pybullet.world import (LEFT, RIGHT, PyBulletWorld, friction_on_pad_sign,
@@ -17,7 +17,7 @@ from tacframe_pybullet.world import (LEFT, RIGHT, PyBulletWorld, friction_on_pad
 
 def _world(ctx, role: str) -> PyBulletWorld:
     if not isinstance(ctx.world, PyBulletWorld):
-        raise ConfigError("needs the pybullet world: add `world: {driver: pybullet}`", key=role)
+        raise world_needed("pybullet", role)
     return ctx.world
 
 
