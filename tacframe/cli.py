@@ -153,7 +153,7 @@ def cmd_run(args, manager) -> int:
                        f"{ph['went_on']['reason']}" for ph in phases if "went_on" in ph) + held
         error = result["final_error_deg"]
         print(f"{result['outcome']}: {result['reason']} (error "
-              f"{'not measured' if error is None else f'{error}°'}, "
+              f"{'not measured' if error is None else f'{error:.2f}°'}, "
               f"slip {result['max_slip_mm']} mm, {result['cycles']} cycles, "
               f"{result['duration_s']} s simulated/controller time, {result['wall_s']} s wall)"
               f"{held}")

@@ -283,11 +283,10 @@ class Host:
                 arm.stop()
                 self.event(now, "early_stop", {"error_deg": tracker.error_deg,
                                                "approach_deg_s": tracker.approach_deg_s})
-                self.say(f"early stop: {tracker.error_deg:.2f}° from the target, closing at "
-                         f"{tracker.approach_deg_s:.0f}°/s")
             elif step == "resume":
                 self.event(now, "resume", {"error_deg": tracker.error_deg})
-                self.say(f"resumed {tracker.error_deg:.2f}° from the target")
+            if step is not None and (line := early.message(step, tracker)):
+                self.say(line)
             c1 = perf()
             self.cycles += 1
             cycle_ns = c1 - c0

@@ -174,19 +174,30 @@ class OutcomeTracker:
                 return self._end("stopped", f"less than 1 mm of insertion in "
                                  f"{p['stall_window_s']} s (at {self.inserted_mm:.1f} mm)", ["ST"])
             return self._end("stopped", f"less than {p['stall_min_progress_deg']}° of progress "
-                             f"in {p['stall_window_s']} s{self._off_axis_note()}", ["ST"])
+                             f"in {p['stall_window_s']} s{self._stall_note()}", ["ST"])
         if t_s - self.t_start > p["budget_s"]:
-            return self._end("stopped", f"budget of {p['budget_s']} s exhausted", ["ST"])
+            return self._end("stopped", f"budget of {p['budget_s']} s exhausted"
+                             f"{self._stall_note()}", ["ST"])
         return None
 
-    def _off_axis_note(self) -> str:
-        """Where the turn about the pivot axis is within the tolerance and the rest of the error
-        is about the other axes, which a pivot cannot turn: says so."""
-        if abs(self.remaining_deg) >= self.p["success_tolerance_deg"]:
+    def _stall_note(self) -> str:
+        """Where a stalled object stands, where the error alone does not say it: turned to the
+        target about the pivot axis but off it about the other axes, which a pivot cannot turn;
+        or turned past the target, which the method, turning one way, does not undo."""
+        tol = self.p["success_tolerance_deg"]
+        if self.inserting:
+            return ""
+        off = (f"{self.off_axis_deg:.1f}° off it about the other axes, which a pivot does not "
+               f"turn")
+        if self.remaining_deg <= -tol:
+            turned = abs(self.p["target_deg"]) - self.remaining_deg
+            return (f": turned {-self.remaining_deg:.1f}° past the target about the pivot axis "
+                    f"({turned:.1f}° of {abs(self.p['target_deg']):.1f}°), which the method "
+                    f"does not turn back" + (f", and {off}" if self.off_axis_deg >= tol else ""))
+        if abs(self.remaining_deg) >= tol:
             return ""
         return (f": turned to the target about the pivot axis ({self.remaining_deg:.1f}° to go) "
-                f"but {self.off_axis_deg:.1f}° off it about the other axes, which a pivot does "
-                f"not turn")
+                f"but {off}")
 
     def dropped(self, why: str) -> str:
         """End the phase as slipped: the object has left the pads (``why``: what showed it)."""
@@ -268,6 +279,7 @@ class EarlyStop:
         self.max_rate = phase["hold_max_rate_deg_s"]
         self.max_wait_s = phase["hold_check_s"]
         self.since_s: float | None = None
+        self._past_said = False
 
     @property
     def waiting(self) -> bool:
@@ -287,6 +299,22 @@ class EarlyStop:
         if tr.scored is not None:     # going on after the success: toward stop_within_deg
             return rest <= tr.aim_deg
         return rest < 0.0 or math.hypot(rest, tr.off_axis_deg) < tr.p["success_tolerance_deg"]
+
+    def message(self, step: str, tr: OutcomeTracker) -> str | None:
+        """The console's line for a "stop" or "resume" of :meth:`update`. An object past the
+        target, which the method does not turn back, stops it and lets it go on each time it
+        turns on and comes to rest again: one line says so, and the repeats say nothing."""
+        if tr.remaining_deg < 0.0:
+            if self._past_said:
+                return None
+            self._past_said = True
+            return (f"early stop: {-tr.remaining_deg:.2f}° past the target about the pivot "
+                    f"axis (error {tr.error_deg:.2f}°); from here the method stops whenever the "
+                    f"object turns on and goes on once it rests, without a line each time")
+        if step == "stop":
+            return (f"early stop: {tr.error_deg:.2f}° from the target, closing at "
+                    f"{tr.approach_deg_s:.0f}°/s")
+        return f"resumed {tr.error_deg:.2f}° from the target"
 
     def update(self, t_s: float, tr: OutcomeTracker) -> str | None:
         """"stop" when the method should stop now, "resume" when it should go on, else None."""

@@ -181,6 +181,42 @@ def test_a_stall_says_when_its_error_lies_off_the_pivot_axis():
     assert outcome == "stopped" and "pivot" not in short.reason
 
 
+def test_a_stall_past_the_target_says_so():
+    """Turned 52° of a 30° target and at rest: the stall says it is 22° past, which the method
+    does not turn back; a budget that runs out there says the same."""
+    tr = OutcomeTracker(PHASE, np.eye(3), 0.0)
+    for k in range(12):
+        outcome = tr.update(float(k), PoseSample(turned(52.0), float(k)))
+    assert outcome == "stopped"
+    assert "turned 22.0° past the target about the pivot axis (52.0° of 30.0°)" in tr.reason
+    assert "off it" not in tr.reason
+    budget = OutcomeTracker(dict(PHASE, budget_s=2.0, stall_window_s=10.0), np.eye(3), 0.0)
+    for k in range(4):
+        outcome = budget.update(float(k), PoseSample(turned(20.0 + 16 * k), float(k)))
+    assert outcome == "stopped" and budget.reason.startswith("budget of 2.0 s exhausted: turned")
+
+
+def test_the_early_stop_past_the_target_says_so_once():
+    """An object past the target that turns on and rests, again and again: each stop and each
+    resume is an event, but the console has one line for them."""
+    from tacframe.method.outcome import EarlyStop
+    early = EarlyStop(dict(HOLD, stop_lead_s=0.067))
+    tr = OutcomeTracker(PHASE, np.eye(3), 0.0)
+    angles = [12.0, 22.0, 36.0]              # caught at 8° to go closing at 300°/s: 6° past
+    angles += [36.0] * 3 + [36.5, 37.0] + [37.0] * 3 + [37.5, 38.0] + [38.0] * 3
+    lines, steps = [], []
+    for k, a in enumerate(angles):
+        tr.update(k / 30, PoseSample(turned(a), k / 30))
+        step = early.update(k / 30, tr)
+        if step:
+            steps.append(step)
+            lines.append(early.message(step, tr))
+    assert steps.count("stop") >= 3 and steps.count("resume") >= 2, steps
+    said = [line for line in lines if line]
+    assert said[0].startswith("early stop: ") and "from the target, closing at" in said[0]
+    assert len(said) == 2 and "past the target about the pivot axis" in said[1], lines
+
+
 GOING_ON = dict(HOLD, stop_within_deg=2.5, stop_within_s=3.0)
 
 
