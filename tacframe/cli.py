@@ -152,11 +152,13 @@ def cmd_run(args, manager) -> int:
         held = "".join(f"; went on {ph['went_on']['s']:.2f} s toward the target: "
                        f"{ph['went_on']['reason']}" for ph in phases if "went_on" in ph) + held
         error = result["final_error_deg"]
-        print(f"{result['outcome']}: {result['reason']} (error "
-              f"{'not measured' if error is None else f'{error:.2f}°'}, "
-              f"slip {result['max_slip_mm']} mm, {result['cycles']} cycles, "
-              f"{result['duration_s']} s simulated/controller time, {result['wall_s']} s wall)"
-              f"{held}")
+        # An episode that ended before its first cycle (a config error found as the drivers
+        # were built, an object refused, a failed grasp) measured nothing to print.
+        measured = "" if not result["cycles"] else (
+            f" (error {'not measured' if error is None else f'{error:.2f}°'}, "
+            f"slip {result['max_slip_mm']} mm, {result['cycles']} cycles, "
+            f"{result['duration_s']} s simulated/controller time, {result['wall_s']} s wall)")
+        print(f"{result['outcome']}: {result['reason']}{measured}{held}")
         if result.get("grasp"):
             print(grasp_text(result["grasp"]))
     return result.get("exit_code", EXIT_BY_OUTCOME[result["outcome"]])

@@ -16,7 +16,8 @@ What MuJoCo needs told, and how it is told:
 - **Friction.** MuJoCo's importer ignores the ``<contact><lateral_friction>`` tag that PyBullet
   reads; it is read here, with PyBullet's default 0.5 where a file has none, so both engines
   hold the object with the same μ.
-- Movable joints are refused, as in PyBullet: an object to reorient must be rigid.
+- Movable joints are refused with the config, for both engines alike
+  (:func:`tacframe.sim.shape.check_urdf`): an object to reorient must be rigid.
 """
 from __future__ import annotations
 
@@ -28,8 +29,7 @@ import numpy as np
 
 from tacframe.errors import ConfigError
 from tacframe.sim.mesh import obj_faces
-from tacframe.sim.shape import (KEY, ObjectGeometry, composite, links_without_inertial,
-                                 mesh_path, primitive_points)
+from tacframe.sim.shape import KEY, ObjectGeometry, composite, mesh_path, primitive_points
 
 DEFAULT_FRICTION = 0.5              # PyBullet's lateral friction for a link that sets none
 PREFIX = "object_"
@@ -68,16 +68,10 @@ def load(path: str, scale: float, inertia_from_file: bool, mass_kg: float | None
     except ValueError as exc:
         raise ConfigError(f"MuJoCo could not load {path}: {' '.join(str(exc).split())}",
                           key=KEY) from None
-    links_without_inertial(str(p))      # massless, as MuJoCo takes them; none at all: an error
-    # Its importer drops geoms that collide with nothing as visual; here every geom collides
-    # through explicit pairs, with contype and conaffinity 0.
+    # The config's check (tacframe.sim.shape.check_urdf) has refused movable joints, missing
+    # meshes and a file without any inertial. Its importer drops geoms that collide with nothing
+    # as visual; here every geom collides through explicit pairs, with contype and conaffinity 0.
     child.compiler.discardvisual = False
-    for j in child.joints:
-        kind = {mujoco.mjtJoint.mjJNT_HINGE: "revolute",
-                mujoco.mjtJoint.mjJNT_SLIDE: "prismatic",
-                mujoco.mjtJoint.mjJNT_BALL: "spherical"}.get(j.type, "movable")
-        raise ConfigError(f"{path}: joint {j.name!r} is {kind}; an object to reorient must be "
-                          f"rigid (fixed joints only)", key=KEY)
     bodies = [b for b in child.bodies if b.name != "world"]
     file_inertials = {b.name: (b.mass, np.asarray(b.ipos, float) * scale,
                                np.array(b.fullinertia), np.array(b.inertia)) for b in bodies}

@@ -35,8 +35,7 @@ import pybullet as pb
 
 from tacframe.errors import ConfigError
 from tacframe.sim.shape import KEY as _KEY
-from tacframe.sim.shape import (ObjectGeometry, composite, links_without_inertial,
-                                 missing_meshes, primitive_points)
+from tacframe.sim.shape import ObjectGeometry, composite, links_without_inertial, primitive_points
 
 # A link without an <inertial>: no mass by the URDF's rule. Bullet needs some on a link that
 # moves; a microgram with its inertia moves no centre of mass a measurable distance.
@@ -92,22 +91,10 @@ def load(client: int, path: str, position, orientation, *, scale: float = 1.0,
         body = pb.loadURDF(str(p), position, orientation, globalScaling=float(scale), flags=flags,
                            physicsClientId=client)
     except pb.error as exc:
-        missing = missing_meshes(p)
-        why = (f"no mesh file at {', '.join(missing)}" if missing else str(exc))
-        raise ConfigError(f"PyBullet could not load {path}: {why}", key=_KEY) from None
-    for j in range(pb.getNumJoints(body, physicsClientId=client)):
-        info = pb.getJointInfo(body, j, physicsClientId=client)
-        if info[2] != pb.JOINT_FIXED:
-            kind = {pb.JOINT_REVOLUTE: "revolute", pb.JOINT_PRISMATIC: "prismatic",
-                    pb.JOINT_SPHERICAL: "spherical"}.get(info[2], "movable")
-            pb.removeBody(body, physicsClientId=client)
-            raise ConfigError(f"{path}: joint {info[1].decode()!r} is {kind}; an object to "
-                              f"reorient must be rigid (fixed joints only)", key=_KEY)
-    try:
-        massless = links_without_inertial(str(p))
-    except ConfigError:
-        pb.removeBody(body, physicsClientId=client)
-        raise
+        raise ConfigError(f"PyBullet could not load {path}: {exc}", key=_KEY) from None
+    # The config's check (tacframe.sim.shape.check_urdf) has refused movable joints and a file
+    # without any inertial.
+    massless = links_without_inertial(str(p))
     scaling = _inertia_scaling(p)
     for k in links(client, body):
         name = (pb.getBodyInfo(body, physicsClientId=client)[0] if k < 0 else

@@ -203,13 +203,18 @@ def is_file_object(name: str) -> bool:
 
 def check_object(name: str) -> None:
     """``world.object``, checked before any engine opens (so ``tacframe check`` catches it): a
-    built-in object's name, or a URDF, OBJ or STL file that exists; else a ValueError."""
+    built-in object's name, or a URDF, OBJ or STL file that exists, a URDF one that both engines
+    can build a rigid object from (:func:`tacframe.sim.shape.check_urdf`); else a ValueError."""
     if name in BUILTIN:
         return
     if is_file_object(name):
-        if not Path(name).expanduser().is_file():
+        path = Path(name).expanduser()
+        if not path.is_file():
             kind = "URDF" if name.lower().endswith(".urdf") else "mesh"
             raise ValueError(f"no {kind} file at {name}")
+        if name.lower().endswith(".urdf"):
+            from tacframe.sim.shape import check_urdf
+            check_urdf(path)
         return
     from tacframe.params import did_you_mean
     raise ValueError(f"{name!r} is neither a built-in object nor a .urdf, .obj or .stl path"

@@ -60,31 +60,58 @@ def mesh_path(urdf: Path, filename: str) -> Path | None:
     return p if p.is_file() else None
 
 
-def missing_meshes(urdf: Path) -> list[str]:
-    """Each collision mesh of the URDF that :func:`mesh_path` cannot find, as "link 'L': F"."""
-    try:
-        root = ET.parse(urdf).getroot()
-    except ET.ParseError:
-        return []
+def missing_meshes(root: ET.Element, urdf: Path) -> list[str]:
+    """Each collision mesh of the parsed URDF (``root``, from ``urdf``) that :func:`mesh_path`
+    cannot find, as "link 'L': F"."""
     return [f"link {link.get('name', '')!r}: {mesh.get('filename', '')}"
             for link in root.findall("link")
             for mesh in link.findall("collision/geometry/mesh")
             if mesh_path(urdf, mesh.get("filename", "")) is None]
 
 
+def _massless(root: ET.Element) -> tuple[set[str], bool]:
+    """The links that carry no ``<inertial>``, and whether that is every link."""
+    links = root.findall("link")
+    missing = {link.get("name", "") for link in links if link.find("inertial") is None}
+    return missing, bool(links) and len(missing) == len(links)
+
+
+def check_urdf(path: Path) -> None:
+    """What both engines need of a URDF object, checked with the config (``world.object``'s
+    check), before either opens the file: it parses as a URDF; its joints are fixed, since an
+    object to reorient must be rigid; it has collision geometry, every collision mesh is found
+    (:func:`mesh_path`), and some link carries an ``<inertial>`` (:func:`links_without_inertial`).
+    Raises ValueError with the reason."""
+    try:
+        root = ET.parse(path).getroot()
+    except ET.ParseError as exc:
+        raise ValueError(f"{path}: not a URDF file: {exc}") from None
+    if root.tag != "robot":
+        raise ValueError(f"{path}: not a URDF file: its root element is <{root.tag}>, not "
+                         f"<robot>")
+    for joint in root.findall("joint"):
+        if joint.get("type") != "fixed":
+            raise ValueError(f"{path}: joint {joint.get('name', '')!r} is "
+                             f"{joint.get('type', 'of no type')}; an object to reorient must be "
+                             f"rigid (fixed joints only)")
+    if root.find("link/collision/geometry/*") is None:
+        raise ValueError(f"{path}: the object has no collision geometry to grasp (only "
+                         f"<collision> elements collide; <visual> ones are drawn)")
+    missing = missing_meshes(root, path)
+    if missing:
+        raise ValueError(f"{path}: no mesh file at {', '.join(missing)}")
+    if _massless(root)[1]:
+        raise ValueError(f"{path}: no link has an <inertial>, and by the URDF's rule a link "
+                         f"without one has no mass, so the object has no mass or centre of "
+                         f"mass; give its links <inertial> elements")
+
+
 def links_without_inertial(path: str) -> set[str]:
     """The URDF's links that carry no ``<inertial>``: by the URDF's rule such a link has no mass
     (a frame, a sensor mount, a visual part). PyBullet's importer gives it 1 kg at the link's
     origin instead, which moves a small object's centre of mass onto the helper link. A file
-    whose every link lacks one has no mass or centre of mass to simulate: a config error.
-    (Called once the engine has loaded the file, so it parses.)"""
-    links = ET.parse(path).getroot().findall("link")
-    missing = {link.get("name", "") for link in links if link.find("inertial") is None}
-    if links and len(missing) == len(links):
-        raise ConfigError(f"{path}: no link has an <inertial>, and by the URDF's rule a link "
-                          f"without one has no mass, so the object has no mass or centre of "
-                          f"mass; give its links <inertial> elements", key=KEY)
-    return missing
+    whose every link lacks one was refused with the config (:func:`check_urdf`)."""
+    return _massless(ET.parse(path).getroot())[0]
 
 
 def primitive_points(kind: str, dims) -> np.ndarray:

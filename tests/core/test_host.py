@@ -84,6 +84,18 @@ def test_run_cli_json_contract_and_exit_codes(run_cli, rig_config):
     assert r.returncode == 3 and json.loads(r.stdout)["outcome"] == "aborted"
 
 
+def test_run_prints_measurements_only_for_an_episode_that_ran(run_cli, rig_config):
+    """An episode aborted before its first cycle measured nothing: its line is the outcome and
+    the reason alone; one that ran gives the error, the slip, the cycles and the times."""
+    r = run_cli("run", rig_config(), "--set", "world.raise_at_s=0")
+    assert r.returncode == 3
+    assert r.stdout.splitlines()[0] == ("aborted: RuntimeError: injected exception in "
+                                        "world.advance"), r.stdout
+    r = run_cli("run", rig_config(), "--set", "gripper.fault_at_s=0.2")
+    assert r.returncode == 3 and r.stdout.startswith("aborted: ")
+    assert " cycles, " in r.stdout.splitlines()[0] and "(error " in r.stdout
+
+
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
 def test_a_signal_interrupts_with_a_clean_shutdown(testrig_path, rig_config, tmp_path, sig):
     jpath = tmp_path / "journal.txt"

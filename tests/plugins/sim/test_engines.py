@@ -241,9 +241,32 @@ def test_a_file_object_and_an_obstacle_may_be_given_from_the_home_folder(rig, tm
      "world.object_mass_kg: {tmp}/box.obj: a mesh carries no mass; set world.object_mass_kg"),
     (["object={tmp}/box.obj", "object_mass_kg=0.1", "object_mass_scale=2"],
      "world.object_mass_scale: object_mass_scale applies to the built-in objects only"),
+    (["object={tmp}/hinge.urdf"], "world.object: {tmp}/hinge.urdf: joint 'j' is revolute; an "
+                                  "object to reorient must be rigid (fixed joints only)"),
+    (["object={tmp}/ghost.urdf"], "world.object: {tmp}/ghost.urdf: the object has no collision "
+                                  "geometry to grasp"),
+    (["object={tmp}/gone.urdf"], "world.object: {tmp}/gone.urdf: no mesh file at link 'a': "
+                                 "gone.obj"),
+    (["object={tmp}/cut.urdf"], "world.object: {tmp}/cut.urdf: not a URDF file: "),
+    (["object={tmp}/massless.urdf"], "world.object: {tmp}/massless.urdf: no link has an "
+                                     "<inertial>"),
 ])
 def test_tacframe_check_catches_an_object_it_cannot_build(engine, tmp_path, overrides, message):
     write_obj(tmp_path / "box.obj", [((0.1, 0.03, 0.05), (0, 0, 0))])
+    inertial = ("<inertial><mass value='0.1'/><inertia ixx='1e-4' iyy='1e-4' izz='1e-4' ixy='0' "
+                "ixz='0' iyz='0'/></inertial>")
+    box = "<collision><geometry><box size='0.1 0.03 0.03'/></geometry></collision>"
+    for name, body in [
+            ("hinge", f"<link name='a'>{inertial}{box}</link><link name='b'>{inertial}{box}</link>"
+                      "<joint name='j' type='revolute'><parent link='a'/><child link='b'/>"
+                      "<limit lower='-1' upper='1' effort='1' velocity='1'/></joint>"),
+            ("ghost", f"<link name='a'>{inertial}<visual><geometry><box size='0.1 0.03 0.03'/>"
+                      "</geometry></visual></link>"),
+            ("gone", f"<link name='a'>{inertial}<collision><geometry><mesh filename='gone.obj'/>"
+                     "</geometry></collision></link>"),
+            ("massless", f"<link name='a'>{box}</link>")]:
+        (tmp_path / f"{name}.urdf").write_text(f"<robot name='{name}'>{body}</robot>")
+    (tmp_path / "cut.urdf").write_text("<robot name='cut'><link name='a'")
     sets = [a for o in overrides for a in ("--set", "world." + o.format(tmp=tmp_path))]
     r = subprocess.run([sys.executable, "-m", "tacframe", "check", example(engine, "air"), *sets],
                        capture_output=True, text=True, timeout=60)
