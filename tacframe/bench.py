@@ -135,19 +135,37 @@ def sweep_overrides(i: int, seed: int, ranges: dict) -> tuple[str, dict, list[st
 def run_episode(job: dict) -> dict:
     """One episode in a worker process."""
     from tacframe import config
+    from tacframe.errors import ConfigError
     from tacframe.host import Host
     from tacframe.method.params import PHASE_PARAMS, TASK_PARAMS
     from tacframe.plugins import default_manager
     m = default_manager()
     overrides = [f"world.object={job['object']}", f"task.ablation={job['group']}",
                  *job.get("draw_set", []), *job["set"]]
-    cfg = config.load(job["config"], m.registry, overrides, require=("tactile", "gripper", "arm",
-                      "pose", "task"), task_params=TASK_PARAMS, phase_params=PHASE_PARAMS)
+    try:
+        cfg = config.load(job["config"], m.registry, overrides, require=(
+            "tactile", "gripper", "arm", "pose", "task"), task_params=TASK_PARAMS,
+            phase_params=PHASE_PARAMS)
+    except ConfigError as exc:
+        # The object bench: an object whose file no engine can build a rigid object from is
+        # that object's record (not loaded), not the end of the bench; any other config error
+        # is the bench's own and stops it.
+        if "label" not in job or exc.key != "world.object":
+            raise
+        return _with_job({"outcome": "aborted", "reason": str(exc), "final_error_deg": None,
+                          "max_slip_mm": 0.0, "failure_modes": [], "exit_code": 2,
+                          "held": False, "cycles": 0, "duration_s": 0.0, "wall_s": 0.0}, job)
     observers = m.observers_for({"plot": job["plot"]}) if job.get("plot") else []
     result = Host(cfg, m, seed=job["seed"], quiet=True, handle_signals=False,
                   observers=observers).run()
     if job.get("plot") and Path(job["plot"]).exists():
         result["plot"] = job["plot"]
+    return _with_job(result, job)
+
+
+def _with_job(result: dict, job: dict) -> dict:
+    """An episode's result with what the job was: object, group, scenario, seed, the config and
+    the bench's own overrides (to reproduce it), and the object bench's library and draw."""
     result.update({k: job[k] for k in ("object", "group", "scenario", "seed")})
     result["config"] = job["config"]
     result["set"] = list(job["set"])      # the bench's own --set overrides, to reproduce it

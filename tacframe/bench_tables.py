@@ -153,11 +153,24 @@ def sweep_summary(records: list[dict]) -> str:
     return "\n".join(lines + by_obj) + "\n"
 
 
+def aborted_kind(record: dict) -> str | None:
+    """An aborted episode of the object bench: "grasp failed" (the pads did not hold the object
+    after settling), "not loaded" (a config error: the object's file builds no rigid object),
+    or "aborted" (a fault); None for any other outcome."""
+    if record["outcome"] != "aborted":
+        return None
+    if "grasp failed" in record.get("reason", ""):
+        return "grasp failed"
+    return "not loaded" if record.get("exit_code") == 2 else "aborted"
+
+
 def objects_summary(records: list[dict]) -> str:
     """The object bench: per library and scenario, success, held success and the refused share,
-    each with its Wilson interval; then every object's counts."""
+    each with its Wilson interval, and every other outcome counted, so that a row's counts sum
+    to its episodes; then every object's counts."""
     lines = ["| library | scenario | episodes | success [95 % Wilson] | held [95 % Wilson] | "
-             "refused | grasp failed | failures (ST / SL / ST&SL) |", "|---|---|---|---|---|---|---|---|"]
+             "refused | grasp failed | not loaded | aborted | failures (ST / SL / ST&SL) |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
     libraries = list(dict.fromkeys(r.get("library", "") for r in records))
     for lib in libraries:
         for s in SCENARIOS:
@@ -169,11 +182,11 @@ def objects_summary(records: list[dict]) -> str:
             ok = sum(r["outcome"] == "success" for r in rs)
             held = sum(bool(r.get("held")) for r in rs)
             refused = sum(r["outcome"] == "refused" for r in rs)
-            failed = sum(r["outcome"] == "aborted" and "grasp failed" in r.get("reason", "")
-                         for r in rs)
+            aborted = Counter(aborted_kind(r) for r in rs)
             lines.append(f"| {lib or '-'} | {s} | {n} | {rate(ok, n)} | {rate(held, n)} | "
-                         f"{rate(refused, n)} | {failed} | {labels['ST']} / {labels['SL']} / "
-                         f"{labels['ST&SL']} |")
+                         f"{rate(refused, n)} | {aborted['grasp failed']} | "
+                         f"{aborted['not loaded']} | {aborted['aborted']} | {labels['ST']} / "
+                         f"{labels['SL']} / {labels['ST&SL']} |")
     lines += ["", "Of the episodes not refused:", "",
               "| library | scenario | attempted | success [95 % Wilson] | held [95 % Wilson] |",
               "|---|---|---|---|---|"]

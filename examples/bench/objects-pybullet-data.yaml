@@ -21,7 +21,8 @@ libraries:
       - teddy_vhacd.urdf
   # PyBullet's 1000 random convex-decomposed blobs. The method is developed on 000-499 and
   # reported on 500-999, which no parameter is ever tuned on; run it with
-  # --library random_urdfs_heldout.
+  # --library random_urdfs_heldout. One file is broken: 168.obj's vertices are all "nan", so
+  # neither engine can build it, and the bench counts it as not loaded.
   random_urdfs_dev:
     range: {pattern: "random_urdfs/{:03d}/{:03d}.urdf", first: 0, last: 499}
   random_urdfs_heldout:

@@ -86,9 +86,41 @@ def test_the_tables_count_success_held_and_refused_per_library():
                   _record("dev", "o9", "air", "slipped", reason="dropped: it slid")])
     text = objects_summary(records)
     assert "| dev | air | 10 | 8/10 = 80.0 % [49.0, 94.3] | 6/10 = 60.0 % [31.3, 83.2] | " \
-           "1/10 = 10.0 % [1.8, 40.4] | 0 | 0 / 1 / 0 |" in text
+           "1/10 = 10.0 % [1.8, 40.4] | 0 | 0 | 0 | 0 / 1 / 0 |" in text
     assert "| dev | air | 9 | 8/9 = 88.9 %" in text                  # of those not refused
     assert "| o8 | air | 0/1 | 0/1 | refused 1 | refused, too heavy |" in text
+
+
+def test_the_tables_count_every_abort_by_its_kind():
+    """A row's counts sum to its episodes: a failed grasp, an object whose file does not load
+    (a config error, exit 2) and a fault (exit 3) each have a column."""
+    records = [_record("dev", "a", "air", "success", held=True),
+               dict(_record("dev", "b", "air", "aborted", reason="grasp failed: ..."),
+                    exit_code=3),
+               dict(_record("dev", "c", "air", "aborted", reason="c.obj: vertices that are not "
+                                                                 "numbers"), exit_code=2),
+               dict(_record("dev", "d", "air", "aborted", reason="DriverError: ..."),
+                    exit_code=3)]
+    assert "| 0/4 = 0.0 % [0.0, 49.0] | 1 | 1 | 1 | 0 / 0 / 0 |" in objects_summary(records)
+
+
+def test_an_object_whose_file_does_not_load_is_its_record(tmp_path):
+    """A URDF neither engine can build (a movable joint): the object bench records it, not
+    loaded, with the reason, where any other config error stops the bench."""
+    from tacframe.bench import run_episode
+    from tacframe.errors import ConfigError
+    path = tmp_path / "hinge.urdf"
+    path.write_text("<robot name='h'><link name='a'/><link name='b'/><joint name='j' "
+                    "type='continuous'><parent link='a'/><child link='b'/></joint></robot>")
+    job = {"config": "examples/sim-air.yaml", "object": str(path), "group": "CG",
+           "scenario": "air", "seed": 1, "set": [], "label": "hinge.urdf", "library": "lib"}
+    record = run_episode(job)
+    assert record["outcome"] == "aborted" and record["exit_code"] == 2
+    assert "joint 'j' is continuous; an object to reorient must be rigid" in record["reason"]
+    assert record["object"] == "hinge.urdf" and record["library"] == "lib"
+    with pytest.raises(ConfigError) as err:
+        run_episode(dict(job, object="glue_bottle", set=["task.budget_s=soon"]))
+    assert err.value.key == "task.budget_s"
 
 
 @pytest.mark.slow
