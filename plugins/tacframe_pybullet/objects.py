@@ -103,18 +103,20 @@ def spawn_builtin(client: int, spec: ObjectSpec, position, orientation,
 
 def spawn_urdf(client: int, path: str, position, orientation, *, scale: float = 1.0,
                length_mm: float | None = None, mass_kg: float | None = None,
-               inertia_from_file: bool = False) -> Body:
+               inertia_from_file: bool = False, name: str | None = None) -> Body:
     """A URDF object (urdf_object.py), scaled by ``scale`` or to a long side of ``length_mm``
-    (which wins), its total mass set to ``mass_kg`` where given."""
+    (which wins), its total mass set to ``mass_kg`` where given. ``name``: the object as the
+    user gave it, for its errors (a bare mesh's URDF is a temporary file)."""
+    name = name or path
     body = urdf_object.load(client, path, position, orientation, scale=scale,
                             inertia_from_file=inertia_from_file)
     if length_mm is not None:
-        natural = urdf_object.measure(client, body, path).size_m[0] / scale
+        natural = urdf_object.measure(client, body, name).size_m[0] / scale
         pb.removeBody(body, physicsClientId=client)
         scale = length_mm / 1000.0 / natural
         body = urdf_object.load(client, path, position, orientation, scale=scale,
                                 inertia_from_file=inertia_from_file)
     if mass_kg is not None:
         urdf_object.set_total_mass(client, body, mass_kg)
-    geometry = urdf_object.measure(client, body, path)
+    geometry = urdf_object.measure(client, body, name)
     return Body(body, geometry.size_m.copy(), None, geometry=geometry, com_B=geometry.com_B)

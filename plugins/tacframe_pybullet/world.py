@@ -219,7 +219,7 @@ class PyBulletWorld(SimWorld):
             self.obj = objects.spawn_urdf(
                 c, self.object_urdf(), [0, 0, 1.0], [0, 0, 0, 1], scale=self.p["object_scale"],
                 length_mm=self.p["object_length_mm"], mass_kg=self.p["object_mass_kg"],
-                inertia_from_file=self.p["object_inertia_from_file"])
+                inertia_from_file=self.p["object_inertia_from_file"], name=self.p["object"])
             self.R_KO = self.obj.geometry.axes_B.T
         L, W, H = self.obj.size_m
         # A URDF object's sections are tested by the grasp planner (a neck may fit where the

@@ -25,6 +25,11 @@ import numpy as np
 from tacframe.errors import ConfigError
 
 KEY = "world.object"
+# The longest object taken: far beyond what a two-finger gripper turns in its hand (the bench
+# draws 60-220 mm), and short enough that the grasp's ray map (tacframe.sim.grasp, a ray every
+# 2 mm) stays small. Its purpose is a mesh in the wrong unit: 120 mm drawn in millimetres is a
+# 120 m object in metres, whose map would take tens of GiB.
+MAX_LENGTH_M = 1.0
 
 
 @dataclass
@@ -177,6 +182,12 @@ def composite(points: list[np.ndarray], masses, coms, inertias, path: str,
         inertia += Ik + mk * (float(r @ r) * np.eye(3) - np.outer(r, r))
     axes = canonical_axes(pts, com)
     size = np.ptp(pts @ axes, axis=0)
+    if size[0] > MAX_LENGTH_M:
+        raise ConfigError(f"{path}: the object is {' x '.join(f'{s * 1000:.0f}' for s in size)} "
+                          f"mm, with a long side over {MAX_LENGTH_M * 1000:.0f} mm, which no "
+                          f"two-finger gripper turns in its hand; a mesh drawn in millimetres "
+                          f"reads as metres: world.object_scale=0.001 (or world.object_length_mm) "
+                          f"gives its size", key=KEY)
     if np.any(size <= 1e-4):
         raise ConfigError(f"{path}: the object has no extent to grasp "
                           f"({' x '.join(f'{s * 1000:.1f}' for s in size)} mm from the "
