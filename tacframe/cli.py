@@ -164,6 +164,13 @@ def cmd_run(args, manager) -> int:
     return result.get("exit_code", EXIT_BY_OUTCOME[result["outcome"]])
 
 
+# A collision mesh denser than this is said to slow the physics. A 120 mm ellipsoid of 179 402
+# vertices ran the air example at 0.07 times real time in PyBullet and 0.16 in MuJoCo, where a
+# 120 mm box ran at 3 and 4.7 (tacframe 0.2.0.dev0, the AMD EPYC); the PyBullet data folder's
+# objects hold 200-1200 points.
+DENSE_COLLISION_POINTS = 20000
+
+
 def grasp_text(grasp: dict) -> str:
     """A planned grasp as a run's record has it (a simulated world's ``grasp_report``): the
     section and the object as measured on a ``grasp:`` line, and how far inside each limit of
@@ -179,6 +186,11 @@ def grasp_text(grasp: dict) -> str:
     if obj := grasp.get("object"):
         size = " × ".join(f"{v:g}" for v in obj["size_mm"])
         text += f"; the object {size} mm, {obj['mass_kg'] * 1000:g} g"
+        if obj.get("collision_points", 0) > DENSE_COLLISION_POINTS:
+            text += (f"; its collision geometry holds {obj['collision_points']} points, which "
+                     f"each physics step's contacts test, so it simulates many times slower "
+                     f"than a simplified mesh or a convex decomposition (pybullet.vhacd) would")
+
     if m:
         text += (f"\nlimits: its weight {m['weight_n']:g} N of the {m['friction_hold_n']:g} N the "
                  f"pads hold at the grip's maximum")

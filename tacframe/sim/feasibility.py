@@ -220,13 +220,14 @@ def check(world, chosen: GraspPlan, points_K: np.ndarray, R_GK: np.ndarray, R_GH
     levers are kept as ``world.grasp_levers_m`` (gravity; table_x and table_depth, the lowest
     point's offset along the hand's x and depth below the grasp centre; table_offset, that
     offset in the world), for diagnostics and the contact's first push (PlansGrasp), and the
-    object as measured (``world.grasp_object``: its mass and its extents along K's axes, the
-    long one first) for the run's record."""
+    object as measured (``world.grasp_object``: its mass, its extents along K's axes, the long
+    one first, and how many collision points the engine holds) for the run's record."""
     why, world.grasp_levers_m, world.grasp_physics = _assess(world, chosen, points_K, R_GK, R_GH,
                                                              mass_kg, object_friction)
     world.grasp_object = {"mass_kg": round(float(mass_kg), 4),
                           "size_mm": [round(float(v) * 1000.0, 1)
-                                      for v in points_K.max(axis=0) - points_K.min(axis=0)]}
+                                      for v in points_K.max(axis=0) - points_K.min(axis=0)],
+                          "collision_points": int(len(points_K))}
     if why:
         raise ObjectRefused(f"{world.p['object']}: refused, {why}", key="world.object")
 

@@ -83,6 +83,12 @@ def test_the_record_says_how_far_inside_each_limit_of_the_check_an_object_lies()
     assert ("its pivot axis 0° off the closing axis, closed across a direction 30° about the "
             "long axis from the narrowest; the object") in grasp_text(
                 {**plan.summary(), "object": report["object"]})
+    # A collision mesh of many points says that it slows the physics; a few hundred do not.
+    dense = {**report["object"], "collision_points": 179402}
+    assert "; its collision geometry holds 179402 points, which each physics step's contacts " \
+           "test" in grasp_text({**plan.summary(), "object": dense})
+    assert "collision geometry" not in grasp_text(
+        {**plan.summary(), "object": {**dense, "collision_points": 250}})
 
 
 def test_feasible_is_the_checks_verdict():
