@@ -187,13 +187,13 @@ def objects_summary(records: list[dict]) -> str:
                          f"{rate(refused, n)} | {aborted['grasp failed']} | "
                          f"{aborted['not loaded']} | {aborted['aborted']} | {labels['ST']} / "
                          f"{labels['SL']} / {labels['ST&SL']} |")
-    lines += ["", "Of the episodes not refused:", "",
+    lines += ["", "Of the episodes attempted (loaded and not refused):", "",
               "| library | scenario | attempted | success [95 % Wilson] | held [95 % Wilson] |",
               "|---|---|---|---|---|"]
     for lib in libraries:
         for s in SCENARIOS:
             rs = [r for r in records if r.get("library", "") == lib and r["scenario"] == s
-                  and r["outcome"] != "refused"]
+                  and r["outcome"] != "refused" and aborted_kind(r) != "not loaded"]
             if rs:
                 ok = sum(r["outcome"] == "success" for r in rs)
                 held = sum(bool(r.get("held")) for r in rs)

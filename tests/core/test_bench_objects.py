@@ -101,7 +101,9 @@ def test_the_tables_count_every_abort_by_its_kind():
                                                                  "numbers"), exit_code=2),
                dict(_record("dev", "d", "air", "aborted", reason="DriverError: ..."),
                     exit_code=3)]
-    assert "| 0/4 = 0.0 % [0.0, 49.0] | 1 | 1 | 1 | 0 / 0 / 0 |" in objects_summary(records)
+    text = objects_summary(records)
+    assert "| 0/4 = 0.0 % [0.0, 49.0] | 1 | 1 | 1 | 0 / 0 / 0 |" in text
+    assert "| dev | air | 3 | 1/3 = 33.3 %" in text     # attempted: not the one not loaded
 
 
 def test_an_object_whose_file_does_not_load_is_its_record(tmp_path):
