@@ -190,7 +190,6 @@ def grasp_text(grasp: dict) -> str:
             text += (f"; its collision geometry holds {obj['collision_points']} points, which "
                      f"each physics step's contacts test, so it simulates many times slower "
                      f"than a simplified mesh or a convex decomposition (pybullet.vhacd) would")
-
     if m:
         text += (f"\nlimits: its weight {m['weight_n']:g} N of the {m['friction_hold_n']:g} N the "
                  f"pads hold at the grip's maximum")

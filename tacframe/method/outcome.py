@@ -184,9 +184,9 @@ class OutcomeTracker:
         """Where a stalled object stands, where the error alone does not say it: turned to the
         target about the pivot axis but off it about the other axes, which a pivot cannot turn;
         or turned past the target, which the method, turning one way, does not undo."""
-        tol = self.p["success_tolerance_deg"]
         if self.inserting:
             return ""
+        tol = self.p["success_tolerance_deg"]
         off = (f"{self.off_axis_deg:.1f}° off it about the other axes, which a pivot does not "
                f"turn")
         if self.remaining_deg <= -tol:
