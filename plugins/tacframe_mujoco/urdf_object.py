@@ -29,7 +29,8 @@ import numpy as np
 
 from tacframe.errors import ConfigError
 from tacframe.sim.mesh import obj_faces
-from tacframe.sim.shape import KEY, ObjectGeometry, composite, mesh_path, primitive_points
+from tacframe.sim.shape import (KEY, MAX_LENGTH_M, ObjectGeometry, composite, mesh_path,
+                                 primitive_points)
 
 DEFAULT_FRICTION = 0.5              # PyBullet's lateral friction for a link that sets none
 PREFIX = "object_"
@@ -169,7 +170,8 @@ def compile_spec(spec: mujoco.MjSpec, path: str) -> mujoco.MjModel:
                           key=KEY) from None
 
 
-def measure(model: mujoco.MjModel, data: mujoco.MjData, root: int, path: str) -> ObjectGeometry:
+def measure(model: mujoco.MjModel, data: mujoco.MjData, root: int, path: str,
+            max_length_m: float | None = MAX_LENGTH_M) -> ObjectGeometry:
     """The object's geometry and composite inertials in its root body's frame B, from the
     compiled scene (after a forward pass)."""
     bodies = [b for b in range(model.nbody) if model.body_rootid[b] == root]
@@ -202,4 +204,4 @@ def measure(model: mujoco.MjModel, data: mujoco.MjData, root: int, path: str) ->
         masses.append(float(model.body_mass[b]))
         coms.append(to_B(data.xipos[b]))
         inertias.append(R_BI @ np.diag(model.body_inertia[b]) @ R_BI.T)
-    return composite(points, masses, coms, inertias, path, "MuJoCo")
+    return composite(points, masses, coms, inertias, path, "MuJoCo", max_length_m)

@@ -175,7 +175,8 @@ class MuJoCoWorld(SimWorld):
         m = urdf_object.compile_spec(child, path)
         d = mujoco.MjData(m)
         mujoco.mj_forward(m, d)
-        return float(urdf_object.measure(m, d, m.body(root.name).id, path).size_m[0])
+        return float(urdf_object.measure(m, d, m.body(root.name).id, path,
+                                         max_length_m=None).size_m[0])
 
     # -- the initial grasp -------------------------------------------------------------------
     def _set_object(self, com_G: np.ndarray, R_GO: np.ndarray) -> None:

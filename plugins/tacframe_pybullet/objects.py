@@ -111,7 +111,7 @@ def spawn_urdf(client: int, path: str, position, orientation, *, scale: float = 
     body = urdf_object.load(client, path, position, orientation, scale=scale,
                             inertia_from_file=inertia_from_file)
     if length_mm is not None:
-        natural = urdf_object.measure(client, body, name).size_m[0] / scale
+        natural = urdf_object.measure(client, body, name, max_length_m=None).size_m[0] / scale
         pb.removeBody(body, physicsClientId=client)
         scale = length_mm / 1000.0 / natural
         body = urdf_object.load(client, path, position, orientation, scale=scale,

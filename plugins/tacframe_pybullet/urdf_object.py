@@ -35,7 +35,8 @@ import pybullet as pb
 
 from tacframe.errors import ConfigError
 from tacframe.sim.shape import KEY as _KEY
-from tacframe.sim.shape import ObjectGeometry, composite, links_without_inertial, primitive_points
+from tacframe.sim.shape import (MAX_LENGTH_M, ObjectGeometry, composite, links_without_inertial,
+                                 primitive_points)
 
 # A link without an <inertial>: no mass by the URDF's rule. Bullet needs some on a link that
 # moves; a microgram with its inertia moves no centre of mass a measurable distance.
@@ -136,7 +137,8 @@ def set_total_mass(client: int, body: int, mass_kg: float) -> None:
                           localInertiaDiagonal=[x * f for x in info[2]], physicsClientId=client)
 
 
-def measure(client: int, body: int, path: str = "") -> ObjectGeometry:
+def measure(client: int, body: int, path: str = "",
+            max_length_m: float | None = MAX_LENGTH_M) -> ObjectGeometry:
     """The object's geometry and composite inertials in the base frame B, from a body whose
     joints are all fixed (see :func:`load`)."""
     base_pos, R_GB = _link_frame(client, body, -1)
@@ -154,4 +156,4 @@ def measure(client: int, body: int, path: str = "") -> ObjectGeometry:
         R_BI = R_BL @ R_LI
         with np.errstate(invalid="ignore"):   # a broken mesh's NaN inertia: composite names it
             inertias.append(R_BI @ np.diag(info[2]) @ R_BI.T)
-    return composite(points, masses, coms, inertias, path, "PyBullet")
+    return composite(points, masses, coms, inertias, path, "PyBullet", max_length_m)

@@ -163,9 +163,11 @@ def canonical_axes(pts: np.ndarray, com: np.ndarray) -> np.ndarray:
 
 
 def composite(points: list[np.ndarray], masses, coms, inertias, path: str,
-              engine: str) -> ObjectGeometry:
+              engine: str, max_length_m: float | None = MAX_LENGTH_M) -> ObjectGeometry:
     """The object from its links, each in B: collision points, mass, centre of mass and inertia
-    tensor about it. A file with no geometry, no mass or no extent is a config error."""
+    tensor about it. A file with no geometry, no mass or no extent is a config error, and so is
+    one longer than ``max_length_m`` (None: not checked, for the length measured at scale 1 that
+    ``world.object_length_mm`` scales from)."""
     points = [p for p in points if len(p)]
     if not points:
         raise ConfigError(f"{path}: the object has no collision geometry to grasp", key=KEY)
@@ -182,9 +184,9 @@ def composite(points: list[np.ndarray], masses, coms, inertias, path: str,
         inertia += Ik + mk * (float(r @ r) * np.eye(3) - np.outer(r, r))
     axes = canonical_axes(pts, com)
     size = np.ptp(pts @ axes, axis=0)
-    if size[0] > MAX_LENGTH_M:
+    if max_length_m is not None and size[0] > max_length_m:
         raise ConfigError(f"{path}: the object is {' x '.join(f'{s * 1000:.0f}' for s in size)} "
-                          f"mm, with a long side over {MAX_LENGTH_M * 1000:.0f} mm, which no "
+                          f"mm, with a long side over {max_length_m * 1000:.0f} mm, which no "
                           f"two-finger gripper turns in its hand; a mesh drawn in millimetres "
                           f"reads as metres: world.object_scale=0.001 (or world.object_length_mm) "
                           f"gives its size", key=KEY)

@@ -221,7 +221,7 @@ def test_a_bare_mesh_file_is_an_object_grasped_across_its_width(rig, tmp_path, k
 def test_a_mesh_drawn_in_millimetres_is_an_error_that_names_the_scale(rig, tmp_path):
     """A 120 mm part whose mesh is in millimetres reads as 120 m: an error naming world.object
     and the scale that reads it right, raised before the grasp's ray map (which for 120 m would
-    take tens of GiB); with the scale it is grasped."""
+    take tens of GiB); with the scale, or a long side asked for, it is grasped."""
     from tacframe.errors import ConfigError
     write_obj(tmp_path / "part.obj", [((120.0, 35.0, 50.0), (0.0, 0.0, 0.0))])
     with pytest.raises(ConfigError) as err:
@@ -229,9 +229,9 @@ def test_a_mesh_drawn_in_millimetres_is_an_error_that_names_the_scale(rig, tmp_p
     assert err.value.key == "world.object"
     assert f"world.object: {tmp_path}/part.obj: the object is 120000 x " in str(err.value)
     assert "world.object_scale=0.001" in str(err.value)
-    r = rig("air", f"world.object={tmp_path}/part.obj", "world.object_mass_kg=0.1",
-            "world.object_scale=0.001")
-    assert r.world.grasp_object["size_mm"][0] == pytest.approx(120.0, abs=0.5)
+    for size in ("world.object_scale=0.001", "world.object_length_mm=120"):
+        r = rig("air", f"world.object={tmp_path}/part.obj", "world.object_mass_kg=0.1", size)
+        assert r.world.grasp_object["size_mm"][0] == pytest.approx(120.0, abs=0.5)
 
 
 def test_a_file_object_and_an_obstacle_may_be_given_from_the_home_folder(rig, tmp_path,
