@@ -130,8 +130,9 @@ def test_a_bad_object_is_a_clear_error(rig, tmp_path):
         rig("air", f"world.object={tmp_path}/missing.urdf")
     bad = tmp_path / "bad.urdf"
     bad.write_text("<robot name='x'><link name='a'></robot>")
-    with pytest.raises(ConfigError, match="could not load"):
+    with pytest.raises(ConfigError, match="bad.urdf: not a URDF file: mismatched tag") as err:
         rig("air", f"world.object={bad}")
+    assert err.value.key == "world.object"
 
 
 @pytest.mark.parametrize("spec, half_extents_m", [
