@@ -211,7 +211,8 @@ def test_a_bare_mesh_file_is_an_object_grasped_across_its_width(rig, tmp_path, k
     assert [w.pad_normal_force(side) for side in (0, 1)] == pytest.approx([10.0, 10.0], rel=0.05)
     assert 28.0 < r.get("gripper").state().opening_mm < 33.0
     report = w.grasp_report()
-    assert report["object"] == {"mass_kg": 0.1, "size_mm": [140.0, 30.0, 50.0]}
+    assert report["object"] == {"mass_kg": 0.1, "size_mm": [140.0, 30.0, 50.0],
+                                "collision_points": 8}       # the box's corners
     assert report["margins"]["weight_n"] == pytest.approx(0.981)
     folder = w._files.name
     r.close()
