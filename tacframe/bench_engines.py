@@ -62,8 +62,8 @@ def configure(sub) -> None:
 
 
 def run(args) -> int:
-    from tacframe.bench import (SWEEP_RANGES, _check, _execute, _report, ablation_jobs,
-                                ablation_text, sweep_jobs)
+    from tacframe.bench import _check, _execute, _report, ablation_jobs, ablation_text, sweep_jobs
+    from tacframe.bench_sweep import SWEEP_RANGES
     from tacframe.bench_tables import sweep_summary
     from tacframe.errors import UsageError
     engines = [e for e in args.engines.split(",") if e]

@@ -50,7 +50,7 @@ def main():
     ap.add_argument("--sweep-seed", type=int, default=1)
     args = ap.parse_args()
     if args.sweep_episode is not None:
-        from tacframe.bench import SWEEP_RANGES, sweep_overrides
+        from tacframe.bench_sweep import SWEEP_RANGES, sweep_overrides
         obj, draw, sets = sweep_overrides(args.sweep_episode, args.sweep_seed, SWEEP_RANGES)
         args.overrides = [f"world.object={obj}", *sets, *args.overrides]
         args.seed = args.sweep_episode

@@ -78,7 +78,7 @@ def test_wilson_intervals_against_known_values():
 
 
 def test_sweep_draws_are_reproducible_and_within_range():
-    from tacframe.bench import SWEEP_RANGES, sweep_overrides
+    from tacframe.bench_sweep import SWEEP_RANGES, sweep_overrides
     a = [sweep_overrides(i, 7, SWEEP_RANGES) for i in range(20)]
     assert a == [sweep_overrides(i, 7, SWEEP_RANGES) for i in range(20)]
     for obj, draw, sets in a:
@@ -91,7 +91,7 @@ def test_sweep_draws_are_reproducible_and_within_range():
 
 
 def test_adding_a_range_keeps_the_earlier_draws():
-    from tacframe.bench import SWEEP_RANGES, sweep_draw
+    from tacframe.bench_sweep import SWEEP_RANGES, sweep_draw
     fewer = dict(list(SWEEP_RANGES.items())[:7])      # before the centre of mass and stiffness
     for i in range(5):
         o_all, d_all = sweep_draw(i, 3, SWEEP_RANGES)
@@ -100,7 +100,7 @@ def test_adding_a_range_keeps_the_earlier_draws():
 
 
 def test_the_example_ranges_file_holds_the_defaults():
-    from tacframe.bench import SWEEP_RANGES, read_ranges
+    from tacframe.bench_sweep import SWEEP_RANGES, read_ranges
     path = ROOT / "examples" / "bench" / "sweep-ranges.yaml"
     assert read_ranges(str(path), SWEEP_RANGES) == SWEEP_RANGES
 
@@ -125,7 +125,7 @@ def test_a_bad_ranges_file_exits_2_naming_the_file_line_and_key(tmp_path, body, 
 
 
 def test_a_ranges_file_sets_what_it_names_and_keeps_the_rest(tmp_path):
-    from tacframe.bench import SWEEP_RANGES, read_ranges
+    from tacframe.bench_sweep import SWEEP_RANGES, read_ranges
     f = tmp_path / "r.yaml"
     f.write_text("ranges:\n  target_deg: [30, 30]\n")
     got = read_ranges(str(f), SWEEP_RANGES)

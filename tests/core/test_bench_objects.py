@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from tacframe.bench import SWEEP_RANGES, sweep_overrides, tilted
+from tacframe.bench_sweep import SWEEP_RANGES, sweep_overrides, tilted
 from tacframe.bench_objects import episode_draw, read_manifest
 from tacframe.bench_tables import objects_summary
 from tacframe.errors import ConfigError
