@@ -74,11 +74,10 @@ def missing_meshes(root: ET.Element, urdf: Path) -> list[str]:
             if mesh_path(urdf, mesh.get("filename", "")) is None]
 
 
-def _massless(root: ET.Element) -> tuple[set[str], bool]:
-    """The links that carry no ``<inertial>``, and whether that is every link."""
-    links = root.findall("link")
-    missing = {link.get("name", "") for link in links if link.find("inertial") is None}
-    return missing, bool(links) and len(missing) == len(links)
+def _massless(root: ET.Element) -> set[str]:
+    """The names of the links that carry no ``<inertial>``."""
+    return {link.get("name", "") for link in root.findall("link")
+            if link.find("inertial") is None}
 
 
 def check_urdf(path: Path) -> None:
@@ -105,7 +104,7 @@ def check_urdf(path: Path) -> None:
     missing = missing_meshes(root, path)
     if missing:
         raise ValueError(f"{path}: no mesh file at {', '.join(missing)}")
-    if _massless(root)[1]:
+    if root.find("link/inertial") is None:
         raise ValueError(f"{path}: no link has an <inertial>, and by the URDF's rule a link "
                          f"without one has no mass, so the object has no mass or centre of "
                          f"mass; give its links <inertial> elements")
@@ -116,7 +115,7 @@ def links_without_inertial(path: str) -> set[str]:
     (a frame, a sensor mount, a visual part). PyBullet's importer gives it 1 kg at the link's
     origin instead, which moves a small object's centre of mass onto the helper link. A file
     whose every link lacks one was refused with the config (:func:`check_urdf`)."""
-    return _massless(ET.parse(path).getroot())[0]
+    return _massless(ET.parse(path).getroot())
 
 
 def primitive_points(kind: str, dims) -> np.ndarray:
