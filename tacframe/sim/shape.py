@@ -84,8 +84,8 @@ def check_urdf(path: Path) -> None:
     """What both engines need of a URDF object, checked with the config (``world.object``'s
     check), before either opens the file: it parses as a URDF; its joints are fixed, since an
     object to reorient must be rigid; it has collision geometry, every collision mesh is found
-    (:func:`mesh_path`), and some link carries an ``<inertial>`` (:func:`links_without_inertial`).
-    Raises ValueError with the reason."""
+    (:func:`mesh_path`), some link carries an ``<inertial>`` (:func:`links_without_inertial`),
+    and the masses are numbers, none negative, not all 0. Raises ValueError with the reason."""
     try:
         root = ET.parse(path).getroot()
     except ET.ParseError as exc:
@@ -108,6 +108,22 @@ def check_urdf(path: Path) -> None:
         raise ValueError(f"{path}: no link has an <inertial>, and by the URDF's rule a link "
                          f"without one has no mass, so the object has no mass or centre of "
                          f"mass; give its links <inertial> elements")
+    masses = {}
+    for link in root.findall("link"):
+        node = link.find("inertial/mass")
+        if node is not None:
+            try:
+                masses[link.get("name", "")] = float(node.get("value", ""))
+            except ValueError:
+                raise ValueError(f"{path}: link {link.get('name', '')!r}: mass "
+                                 f"{node.get('value')!r} is not a number") from None
+    negative = [name for name, m in masses.items() if m < 0]
+    if negative:
+        raise ValueError(f"{path}: link {negative[0]!r} has a negative mass")
+    if masses and not any(masses.values()) and len(masses) == len(root.findall("link/inertial")):
+        raise ValueError(f"{path}: every link's mass is 0, which marks a static body (a floor, a "
+                         f"scene), not an object to reorient; give its links their masses "
+                         f"(world.object_mass_kg scales them to a total, it cannot make them)")
 
 
 def links_without_inertial(path: str) -> set[str]:
@@ -174,8 +190,7 @@ def composite(points: list[np.ndarray], masses, coms, inertias, path: str,
     m = np.array(masses, dtype=float)
     mass = float(m.sum())
     if mass <= 0:
-        raise ConfigError(f"{path}: the object has no mass (a static body); set "
-                          f"world.object_mass_kg", key=KEY)
+        raise ConfigError(f"{path}: the object has no mass (a static body)", key=KEY)
     com = (m[:, None] * np.array(coms)).sum(axis=0) / mass
     inertia = np.zeros((3, 3))
     for mk, ck, Ik in zip(m, coms, inertias):        # parallel-axis theorem

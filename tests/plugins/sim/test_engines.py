@@ -267,6 +267,8 @@ def test_a_file_object_and_an_obstacle_may_be_given_from_the_home_folder(rig, tm
     (["object={tmp}/cut.urdf"], "world.object: {tmp}/cut.urdf: not a URDF file: "),
     (["object={tmp}/massless.urdf"], "world.object: {tmp}/massless.urdf: no link has an "
                                      "<inertial>"),
+    (["object={tmp}/static.urdf", "object_mass_kg=0.1"],
+     "world.object: {tmp}/static.urdf: every link's mass is 0, which marks a static body"),
 ])
 def test_tacframe_check_catches_an_object_it_cannot_build(engine, tmp_path, overrides, message):
     write_obj(tmp_path / "box.obj", [((0.1, 0.03, 0.05), (0, 0, 0))])
@@ -281,7 +283,8 @@ def test_tacframe_check_catches_an_object_it_cannot_build(engine, tmp_path, over
                       "</geometry></visual></link>"),
             ("gone", f"<link name='a'>{inertial}<collision><geometry><mesh filename='gone.obj'/>"
                      "</geometry></collision></link>"),
-            ("massless", f"<link name='a'>{box}</link>")]:
+            ("massless", f"<link name='a'>{box}</link>"),
+            ("static", f"<link name='a'>{inertial.replace('0.1', '0')}{box}</link>")]:
         (tmp_path / f"{name}.urdf").write_text(f"<robot name='{name}'>{body}</robot>")
     (tmp_path / "cut.urdf").write_text("<robot name='cut'><link name='a'")
     sets = [a for o in overrides for a in ("--set", "world." + o.format(tmp=tmp_path))]
