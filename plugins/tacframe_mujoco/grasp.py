@@ -21,19 +21,19 @@ def face_map(model, data, com_G: np.ndarray, R_GK: np.ndarray, lo_K: np.ndarray,
     xs = np.arange(lo_K[0] - MAP_PITCH_M, hi_K[0] + MAP_PITCH_M, MAP_PITCH_M)
     zs = np.arange(lo_K[2] - MAP_PITCH_M, hi_K[2] + MAP_PITCH_M, MAP_PITCH_M)
     ey = R_GK[:, 1]
+    X, Z = np.meshgrid(xs, zs, indexing="ij")
+    cells = np.stack([X.ravel(), np.zeros(X.size), Z.ravel()], axis=1)
+    # R_GK times each cell, one matrix-vector product a cell as R_GK @ cell would be.
+    on_plane = com_G + np.matmul(R_GK, cells[:, :, None])[:, :, 0]
     faces = []
     geom = np.zeros(1, dtype=np.int32)
     for sign in (1.0, -1.0):
-        y = np.full((len(xs), len(zs)), np.nan)
         direction = -sign * ey
-        for i, x in enumerate(xs):
-            for k, z in enumerate(zs):
-                start = com_G + R_GK @ np.array([x, 0.0, z]) + sign * reach * ey
-                dist = mujoco.mj_ray(model, data, start, direction, scene.OBJECT_GROUP_MASK, 1,
-                                     -1, geom)
-                if dist >= 0:
-                    y[i, k] = sign * (reach - dist)
-        faces.append(y)
+        dist = np.array([mujoco.mj_ray(model, data, start, direction, scene.OBJECT_GROUP_MASK,
+                                       1, -1, geom)
+                         for start in on_plane + sign * reach * ey])
+        y = np.where(dist >= 0, sign * (reach - dist), np.nan)
+        faces.append(y.reshape(X.shape))
     hit = ~np.isnan(faces[0]) & ~np.isnan(faces[1])
     return xs, zs, faces[0], faces[1], hit
 

@@ -35,10 +35,11 @@ def _ray_map(client: int, body: int, com_G: np.ndarray, R_GK: np.ndarray, lo_K: 
         for k in range(0, len(base), 8000):        # rayTestBatch's limit per call
             hits += pb.rayTestBatch(start[k:k + 8000].tolist(), end[k:k + 8000].tolist(),
                                     physicsClientId=client)
+        on = np.array([h[0] == body for h in hits])
         y = np.full(len(base), np.nan)
-        for i, h in enumerate(hits):
-            if h[0] == body:
-                y[i] = float((np.asarray(h[3]) - com_G) @ ey)
+        if on.any():
+            at = np.array([h[3] for h, o in zip(hits, on) if o]) - com_G
+            y[on] = np.matmul(at[:, None, :], ey)[:, 0]   # each hit's (p - c) . ey, as one dot
         faces.append(y.reshape(X.shape))
     hit = ~np.isnan(faces[0]) & ~np.isnan(faces[1])
     return xs, zs, faces[0], faces[1], hit

@@ -150,6 +150,19 @@ def axis_tilt_deg(X, Z, y_plus, y_minus, touching, top: float, bottom: float) ->
     return math.degrees(math.atan2(across, top - bottom))
 
 
+def _pad_reach(R_HK: np.ndarray, pad_half_m: float) -> tuple[float, float]:
+    """How far from the centre along K's x and z a map cell under the pad can lie (m), with two
+    cells' margin: the pad's square |u|, |v| <= ``pad_half_m`` in its axes (u, v) = A (dx, dz),
+    A the hand's x and z rows of ``R_HK`` over K's x and z, so |dx| <= h (|A_zz| + |A_xz|) / |det A|
+    and |dz| <= h (|A_zx| + |A_xx|) / |det A|."""
+    a, b, c, d = R_HK[0, 0], R_HK[0, 2], R_HK[2, 0], R_HK[2, 2]
+    det = abs(a * d - b * c)
+    if det < 1e-9:
+        return math.inf, math.inf
+    return (pad_half_m * (abs(d) + abs(b)) / det + 2 * MAP_PITCH_M,
+            pad_half_m * (abs(c) + abs(a)) / det + 2 * MAP_PITCH_M)
+
+
 def _centres(xs, zs, hit, x_request_m: float, shift_m: float):
     """The candidate grasp centres, nearest first: by the distance along the long axis from
     ``x_request_m``, then by the distance across it, up to ``shift_m``, from the middle of the
@@ -197,17 +210,24 @@ def choose(xs, zs, y_plus, y_minus, hit, x_request_m: float, R_HK: np.ndarray,
     squeezed = None
     thin = None                                   # the thickest section too thin to squeeze
     column = None                                 # the holdable section's, along the long axis
+    reach_x, reach_z = _pad_reach(R_HK, pad_half_m)
     for i, middle, shift in _centres(xs, zs, hit, x_request_m, SECTION_SHIFT_M):
         if table_K is None and holdable is not None and i != column:
             break                         # the air keeps the nearest holdable place's lever,
         if table_K is None and shift and holdable is None:
             continue                      # and moves across only there
         zc = middle + shift
-        dx, dz = X - xs[i], Z - zc
+        # Only the cells around the centre can lie under the pad: every array below is the
+        # map's window there, whose cells keep their order, so that each sum comes out the same.
+        win = (slice(np.searchsorted(xs, xs[i] - reach_x),
+                     np.searchsorted(xs, xs[i] + reach_x, "right")),
+               slice(np.searchsorted(zs, zc - reach_z), np.searchsorted(zs, zc + reach_z, "right")))
+        Xw, Zw, yp, ym = X[win], Z[win], y_plus[win], y_minus[win]
+        dx, dz = Xw - xs[i], Zw - zc
         u = R_HK[0, 0] * dx + R_HK[0, 2] * dz              # in the pad's axes (hand x, z)
         v = R_HK[2, 0] * dx + R_HK[2, 2] * dz
         under = (np.abs(u) <= pad_half_m) & (np.abs(v) <= pad_half_m)
-        touching = under & hit
+        touching = under & hit[win]
         if not shift:
             mapped = under.sum()          # the map's cells under the pad on the material's middle
         # The share of the mapped area under the pad; a pad moved across is measured against
@@ -215,13 +235,14 @@ def choose(xs, zs, y_plus, y_minus, hit, x_request_m: float, R_HK: np.ndarray,
         coverage = touching.sum() / max(under.sum(), mapped, 1)
         if not touching.any():
             continue
-        top, bottom = float(np.nanmax(y_plus[touching])), float(np.nanmin(y_minus[touching]))
+        top, bottom = float(np.nanmax(yp[touching])), float(np.nanmin(ym[touching]))
         width = top - bottom
         best_width = min(best_width, width)
-        on_plus = touching & (y_plus >= top - RIGID_CONTACT_M)
-        on_minus = touching & (y_minus <= bottom + RIGID_CONTACT_M)
+        on_plus = touching & (yp >= top - RIGID_CONTACT_M)
+        on_minus = touching & (ym <= bottom + RIGID_CONTACT_M)
         # The torsional lever: each pad turns the object about its contacts' centroid.
-        radius = float(np.mean([np.mean(np.hypot(X[on] - X[on].mean(), Z[on] - Z[on].mean()))
+        radius = float(np.mean([np.mean(np.hypot(Xw[on] - Xw[on].mean(),
+                                                 Zw[on] - Zw[on].mean()))
                                 for on in (on_plus, on_minus)]))
         candidate = GraspPlan(np.array([xs[i], (top + bottom) / 2.0, zc]), width, float(coverage),
                               radius, abs(xs[i] - x_request_m), True,
@@ -233,11 +254,12 @@ def choose(xs, zs, y_plus, y_minus, hit, x_request_m: float, R_HK: np.ndarray,
                 thin = candidate
         elif opens:
             candidate.pinch_deg = pinch_angle_deg(
-                np.stack([X[on_plus], y_plus[on_plus], Z[on_plus]], axis=1), normals_plus[on_plus],
-                np.stack([X[on_minus], y_minus[on_minus], Z[on_minus]], axis=1),
-                normals_minus[on_minus])
+                np.stack([Xw[on_plus], yp[on_plus], Zw[on_plus]], axis=1),
+                normals_plus[win][on_plus],
+                np.stack([Xw[on_minus], ym[on_minus], Zw[on_minus]], axis=1),
+                normals_minus[win][on_minus])
             if candidate.pinch_deg <= cone_deg:
-                candidate.axis_tilt_deg = axis_tilt_deg(X, Z, y_plus, y_minus, touching, top,
+                candidate.axis_tilt_deg = axis_tilt_deg(Xw, Zw, yp, ym, touching, top,
                                                         bottom)
                 if table_K is None or (table_lever_m(R_HK, table_K, candidate.centre_K)
                                        > radius + PAD_SPIN_M / PAD_FRICTION):
