@@ -5,9 +5,14 @@ mean the same thing; the world adds MuJoCo's own physics settings.
 """
 from __future__ import annotations
 
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
 import tacframe
 from tacframe import DriverSpec, Param
+from tacframe.errors import ConfigError
 from tacframe.sim.objects import check_object_params
+from tacframe.sim.shape import collision_meshes
 from tacframe.sim.params import (ARM_LIMITS, GRIPPER_PARAMS, OBJECT_PARAMS, POSE_PARAMS,
                                  SCENE_PARAMS, TACTILE_PARAMS)
 
@@ -64,11 +69,26 @@ WORLD_PARAMS = OBJECT_PARAMS[:1] + SCENE_PARAMS[:1] + ENGINE_PARAMS + SCENE_PARA
     + OBJECT_PARAMS[1:]
 
 
+def _check_world(params: dict) -> None:
+    """The object's keys (tacframe.sim.objects.check_object_params), and a URDF's collision
+    meshes in the formats MuJoCo reads: OBJ and STL, not the Collada that PyBullet reads too."""
+    check_object_params(params)
+    name = params["object"]
+    if not name.lower().endswith(".urdf"):
+        return
+    path = Path(name).expanduser()
+    for where, found in collision_meshes(ET.parse(path).getroot(), path):
+        if found is not None and found.suffix.lower() == ".dae":
+            raise ConfigError(f"{path}: {where} is a Collada mesh, which MuJoCo does not read "
+                              f"(PyBullet does); convert it to an OBJ or a binary STL",
+                              key="world.object")
+
+
 @tacframe.hookimpl
 def tacframe_drivers():
     return [
         DriverSpec("world", "mujoco", _world, WORLD_PARAMS, "MuJoCo world: table, object, hand",
-                   check=check_object_params),
+                   check=_check_world),
         DriverSpec("gripper", "mujoco", _factory("SimGripper"), GRIPPER_PARAMS,
                    "two force-controlled pads", world="mujoco"),
         DriverSpec("arm", "mujoco_floating", _factory("FloatingArm"), ARM_LIMITS,

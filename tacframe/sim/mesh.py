@@ -14,17 +14,46 @@ from tacframe.errors import ConfigError
 MESH_SUFFIXES = (".obj", ".stl")
 
 
+# A binary STL: an 80-byte header, the triangle count, then each triangle's normal, vertices and
+# attribute word. The engines read STL in this form only; an ASCII STL ("solid ... facet
+# normal ...") is read here and, for a bare mesh, written out in it.
+_STL_RECORD = np.dtype([("n", "<f4", 3), ("v", "<f4", (3, 3)), ("attr", "<u2")])
+
+
+def _stl_count(data: bytes) -> int | None:
+    """A binary STL's triangle count, or None for a file that is not one (its size is not the
+    84 bytes and 50 a triangle its count says)."""
+    if len(data) < 84:
+        return None
+    count = int(np.frombuffer(data, "<u4", 1, 80)[0])
+    return count if 84 + 50 * count == len(data) else None
+
+
+def stl_is_binary(path) -> bool:
+    """Whether an STL file is binary, the only STL the engines read."""
+    return _stl_count(Path(path).read_bytes()) is not None
+
+
 def _stl_pieces(path) -> list[np.ndarray]:
     """An STL file's triangles, binary or ASCII, as one piece: [(T, 3, 3)] (m, as written)."""
     data = path.read_bytes()
-    if len(data) >= 84:
-        count = int(np.frombuffer(data, "<u4", 1, 80)[0])
-        if 84 + 50 * count == len(data):
-            rec = np.dtype([("n", "<f4", 3), ("v", "<f4", (3, 3)), ("attr", "<u2")])
-            return [np.frombuffer(data, rec, count, 84)["v"].astype(float)]
+    count = _stl_count(data)
+    if count is not None:
+        return [np.frombuffer(data, _STL_RECORD, count, 84)["v"].astype(float)]
     verts = [line.split()[1:4] for line in data.decode(errors="replace").splitlines()
              if line.strip().startswith("vertex")]
     return [np.array(verts, dtype=float).reshape(-1, 3, 3)]
+
+
+def write_binary_stl(triangles: np.ndarray, path) -> None:
+    """(T, 3, 3) triangles as a binary STL file, each with its unit normal (right-handed)."""
+    rec = np.zeros(len(triangles), _STL_RECORD)
+    rec["v"] = triangles
+    n = np.cross(triangles[:, 1] - triangles[:, 0], triangles[:, 2] - triangles[:, 0])
+    length = np.linalg.norm(n, axis=1, keepdims=True)
+    rec["n"] = np.divide(n, length, out=np.zeros_like(n), where=length > 0)
+    Path(path).write_bytes(b"tacframe binary STL".ljust(80, b" ")
+                           + np.uint32(len(rec)).tobytes() + rec.tobytes())
 
 
 def obj_faces(path) -> tuple[np.ndarray, list[list[list[int]]]]:
@@ -109,6 +138,7 @@ def mesh_urdf(mesh_path: str, mass_kg: float | None, directory) -> str:
     solid it bounds (uniform density, :func:`mesh_centroid_m`), and a placeholder inertia that
     the engines replace with their own from the collision shape (``object_inertia_from_file``
     false, the default). The URDF's friction is the engines' default for a file that sets none.
+    An ASCII STL is written beside the URDF as a binary one, which is what the engines read.
     Errors name ``world.object`` or ``world.object_mass_kg``."""
     mesh = Path(mesh_path).expanduser().resolve()
     if not mesh.is_file():
@@ -130,6 +160,9 @@ def mesh_urdf(mesh_path: str, mass_kg: float | None, directory) -> str:
                           f"mesh, or write a URDF with its inertial", key="world.object")
     com = sum(c * vol for c, vol in solids) / volume      # the pieces' union, at one density
     name = "".join(ch if ch.isalnum() else "_" for ch in mesh.stem) or "mesh"
+    if mesh.suffix.lower() == ".stl" and not stl_is_binary(mesh):
+        mesh = Path(directory) / f"{name}.stl"            # the engines read binary STL only
+        write_binary_stl(pieces[0], mesh)
     out = Path(directory) / f"{name}.urdf"
     out.write_text(MESH_URDF.format(name=name, x=float(com[0]), y=float(com[1]),
                                     z=float(com[2]), mass=float(mass_kg), mesh=mesh.as_posix()))

@@ -65,13 +65,36 @@ def mesh_path(urdf: Path, filename: str) -> Path | None:
     return p if p.is_file() else None
 
 
-def missing_meshes(root: ET.Element, urdf: Path) -> list[str]:
-    """Each collision mesh of the parsed URDF (``root``, from ``urdf``) that :func:`mesh_path`
-    cannot find, as "link 'L': F"."""
-    return [f"link {link.get('name', '')!r}: {mesh.get('filename', '')}"
+def collision_meshes(root: ET.Element, urdf: Path) -> list[tuple[str, Path | None]]:
+    """Each collision mesh of the parsed URDF (``root``, from ``urdf``): ("link 'L': F", where
+    :func:`mesh_path` finds it or None)."""
+    return [(f"link {link.get('name', '')!r}: {mesh.get('filename', '')}",
+             mesh_path(urdf, mesh.get("filename", "")))
             for link in root.findall("link")
-            for mesh in link.findall("collision/geometry/mesh")
-            if mesh_path(urdf, mesh.get("filename", "")) is None]
+            for mesh in link.findall("collision/geometry/mesh")]
+
+
+# The collision mesh formats the engines read: both OBJ and binary STL, PyBullet Collada too
+# (MuJoCo's world refuses it with its config).
+READ_MESH_SUFFIXES = (".obj", ".stl", ".dae")
+
+
+def unread_meshes(root: ET.Element, urdf: Path) -> list[str]:
+    """The collision meshes of the parsed URDF that neither engine reads, each with why: an
+    ASCII STL, or a format other than READ_MESH_SUFFIXES."""
+    from tacframe.sim.mesh import stl_is_binary
+    out = []
+    for where, path in collision_meshes(root, urdf):
+        if path is None:
+            continue
+        suffix = path.suffix.lower()
+        if suffix == ".stl" and not stl_is_binary(path):
+            out.append(f"{where} is an ASCII STL, which neither engine reads; save it as a "
+                       f"binary STL or an OBJ")
+        elif suffix not in READ_MESH_SUFFIXES:
+            out.append(f"{where} is a {suffix or 'suffix-less'} file, a mesh format neither "
+                       f"engine reads; convert it to an OBJ or a binary STL")
+    return out
 
 
 def _massless(root: ET.Element) -> set[str]:
@@ -84,8 +107,9 @@ def check_urdf(path: Path) -> None:
     """What both engines need of a URDF object, checked with the config (``world.object``'s
     check), before either opens the file: it parses as a URDF; its joints are fixed, since an
     object to reorient must be rigid; it has collision geometry, every collision mesh is found
-    (:func:`mesh_path`), some link carries an ``<inertial>`` (:func:`links_without_inertial`),
-    and the masses are numbers, none negative, not all 0. Raises ValueError with the reason."""
+    (:func:`mesh_path`) in a format the engines read (:func:`unread_meshes`), some link carries
+    an ``<inertial>`` (:func:`links_without_inertial`), and the masses are numbers, none
+    negative, not all 0. Raises ValueError with the reason."""
     try:
         root = ET.parse(path).getroot()
     except ET.ParseError as exc:
@@ -101,9 +125,12 @@ def check_urdf(path: Path) -> None:
     if root.find("link/collision/geometry/*") is None:
         raise ValueError(f"{path}: the object has no collision geometry to grasp (only "
                          f"<collision> elements collide; <visual> ones are drawn)")
-    missing = missing_meshes(root, path)
+    missing = [where for where, found in collision_meshes(root, path) if found is None]
     if missing:
         raise ValueError(f"{path}: no mesh file at {', '.join(missing)}")
+    unread = unread_meshes(root, path)
+    if unread:
+        raise ValueError(f"{path}: {unread[0]}")
     if root.find("link/inertial") is None:
         raise ValueError(f"{path}: no link has an <inertial>, and by the URDF's rule a link "
                          f"without one has no mass, so the object has no mass or centre of "

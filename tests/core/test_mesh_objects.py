@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from tacframe.errors import ConfigError
-from tacframe.sim.mesh import mesh_urdf
+from tacframe.sim.mesh import _stl_pieces, mesh_urdf, stl_is_binary
 
 from ..meshes import write_obj, write_stl
 
@@ -30,8 +30,13 @@ def test_a_mesh_is_wrapped_at_the_centre_of_mass_of_its_solid(tmp_path, kind):
     urdf = mesh_urdf(str(mesh), 0.12, out)
     com, mass, link = _inertial(urdf)
     assert com == pytest.approx(centre, abs=1e-7) and mass == 0.12
+    # The engines read binary STL only: an ASCII one is written beside the URDF as binary.
+    loaded = out / "box_ascii.stl" if kind == "ascii.stl" else mesh.resolve()
     for part in ("visual", "collision"):
-        assert link.find(f"{part}/geometry/mesh").get("filename") == str(mesh.resolve())
+        assert link.find(f"{part}/geometry/mesh").get("filename") == str(loaded)
+    if kind == "ascii.stl":
+        assert stl_is_binary(loaded) and not stl_is_binary(mesh)
+        assert _stl_pieces(loaded)[0] == pytest.approx(_stl_pieces(mesh)[0], abs=1e-8)
 
 
 def test_the_pieces_of_a_decomposed_mesh_weigh_by_their_volumes(tmp_path):

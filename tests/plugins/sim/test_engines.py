@@ -195,16 +195,16 @@ def test_the_forces_the_gels_are_fed_balance_the_push_on_a_held_object(rig, obj)
         assert np.abs(R_GH.T @ total_G - push_H).max() < 0.05, (push_H, R_GH.T @ total_G)
 
 
-@pytest.mark.parametrize("kind", ["obj", "stl"])
+@pytest.mark.parametrize("kind", ["obj", "stl", "ascii.stl"])
 def test_a_bare_mesh_file_is_an_object_grasped_across_its_width(rig, tmp_path, kind):
     """A box 140 x 30 x 50 mm as a mesh file alone, with its mass: both pads hold it across its
     30 mm, and the run's record has it as measured; the URDF written for it is gone once the
-    world closes."""
+    world closes. An ASCII STL, which neither engine reads, too."""
     mesh = tmp_path / f"box.{kind}"
     if kind == "obj":
         write_obj(mesh, [((0.14, 0.03, 0.05), (0.01, 0.0, 0.0))])
     else:
-        write_stl(mesh, (0.14, 0.03, 0.05), (0.01, 0.0, 0.0))
+        write_stl(mesh, (0.14, 0.03, 0.05), (0.01, 0.0, 0.0), binary=kind == "stl")
     r = rig("air", f"world.object={mesh}", "world.object_mass_kg=0.1")
     w = r.world
     w.advance(0.5)
@@ -269,12 +269,19 @@ def test_a_file_object_and_an_obstacle_may_be_given_from_the_home_folder(rig, tm
                                      "<inertial>"),
     (["object={tmp}/static.urdf", "object_mass_kg=0.1"],
      "world.object: {tmp}/static.urdf: every link's mass is 0, which marks a static body"),
+    (["object={tmp}/ascii.urdf"], "world.object: {tmp}/ascii.urdf: link 'a': box.stl is an "
+                                  "ASCII STL, which neither engine reads"),
+    (["object={tmp}/ply.urdf"], "world.object: {tmp}/ply.urdf: link 'a': box.ply is a .ply "
+                                "file, a mesh format neither engine reads"),
 ])
 def test_tacframe_check_catches_an_object_it_cannot_build(engine, tmp_path, overrides, message):
     write_obj(tmp_path / "box.obj", [((0.1, 0.03, 0.05), (0, 0, 0))])
     inertial = ("<inertial><mass value='0.1'/><inertia ixx='1e-4' iyy='1e-4' izz='1e-4' ixy='0' "
                 "ixz='0' iyz='0'/></inertial>")
     box = "<collision><geometry><box size='0.1 0.03 0.03'/></geometry></collision>"
+
+    def mesh(file):
+        return f"<collision><geometry><mesh filename='{file}'/></geometry></collision>"
     for name, body in [
             ("hinge", f"<link name='a'>{inertial}{box}</link><link name='b'>{inertial}{box}</link>"
                       "<joint name='j' type='revolute'><parent link='a'/><child link='b'/>"
@@ -284,13 +291,37 @@ def test_tacframe_check_catches_an_object_it_cannot_build(engine, tmp_path, over
             ("gone", f"<link name='a'>{inertial}<collision><geometry><mesh filename='gone.obj'/>"
                      "</geometry></collision></link>"),
             ("massless", f"<link name='a'>{box}</link>"),
-            ("static", f"<link name='a'>{inertial.replace('0.1', '0')}{box}</link>")]:
+            ("static", f"<link name='a'>{inertial.replace('0.1', '0')}{box}</link>"),
+            ("ascii", f"<link name='a'>{inertial}{mesh('box.stl')}</link>"),
+            ("ply", f"<link name='a'>{inertial}{mesh('box.ply')}</link>")]:
         (tmp_path / f"{name}.urdf").write_text(f"<robot name='{name}'>{body}</robot>")
+    write_stl(tmp_path / "box.stl", (0.1, 0.03, 0.05), (0, 0, 0), binary=False)
+    (tmp_path / "box.ply").write_text("ply\nformat ascii 1.0\nend_header\n")
     (tmp_path / "cut.urdf").write_text("<robot name='cut'><link name='a'")
     sets = [a for o in overrides for a in ("--set", "world." + o.format(tmp=tmp_path))]
     r = subprocess.run([sys.executable, "-m", "tacframe", "check", example(engine, "air"), *sets],
                        capture_output=True, text=True, timeout=60)
     assert r.returncode == 2 and message.format(tmp=tmp_path) in r.stderr, r.stderr
+
+
+def test_a_collada_mesh_is_read_by_pybullet_and_refused_by_mujocos_check(engine, tmp_path):
+    """PyBullet reads a Collada (.dae) collision mesh, MuJoCo does not: its world's check says
+    so with the config, naming the link and the file."""
+    duck = Path(pytest.importorskip("pybullet_data", reason="needs the sim extra").getDataPath(),
+                "duck.dae")
+    (tmp_path / "duck.urdf").write_text(
+        f"<robot name='duck'><link name='a'><inertial><mass value='0.1'/><inertia ixx='1e-4' "
+        f"iyy='1e-4' izz='1e-4' ixy='0' ixz='0' iyz='0'/></inertial><collision><geometry>"
+        f"<mesh filename='{duck}'/></geometry></collision></link></robot>")
+    r = subprocess.run([sys.executable, "-m", "tacframe", "check", example(engine, "air"), "--set",
+                        f"world.object={tmp_path}/duck.urdf"], capture_output=True, text=True,
+                       timeout=60)
+    if engine == "pybullet":
+        assert r.returncode == 0, r.stderr
+    else:
+        assert r.returncode == 2 and (f"world.object: {tmp_path}/duck.urdf: link 'a': {duck} is "
+                                      f"a Collada mesh, which MuJoCo does not read") in r.stderr, \
+            r.stderr
 
 
 def test_tacframe_check_catches_a_driver_on_the_other_engines_world(engine):
