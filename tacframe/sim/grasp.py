@@ -100,6 +100,12 @@ def rays_agree(xs, zs, hit: np.ndarray, points_K: np.ndarray) -> float:
     return float(near[ix, iz].mean())
 
 
+def _mean(a: np.ndarray) -> float:
+    """``a.mean()`` of a non-empty float array, the same sum and division without the method's
+    Python wrapper (a candidate section takes a dozen)."""
+    return float(np.add.reduce(a) / a.size)
+
+
 def face_normals_K(face: np.ndarray, sign: float) -> np.ndarray:
     """The outward unit normals (in K) of the face y = ``face``(x, z) seen from ``sign`` y, from
     the map's slopes (central differences, one-sided at the material's edge; NaN where a cell
@@ -146,7 +152,7 @@ def axis_tilt_deg(X, Z, y_plus, y_minus, touching, top: float, bottom: float) ->
     centroid of those within it of the +y pad's (``top``), in degrees."""
     bear_p = touching & (y_plus >= top - BEARING_DEPTH_M)
     bear_m = touching & (y_minus <= bottom + BEARING_DEPTH_M)
-    across = math.hypot(X[bear_p].mean() - X[bear_m].mean(), Z[bear_p].mean() - Z[bear_m].mean())
+    across = math.hypot(_mean(X[bear_p]) - _mean(X[bear_m]), _mean(Z[bear_p]) - _mean(Z[bear_m]))
     return math.degrees(math.atan2(across, top - bottom))
 
 
@@ -235,18 +241,19 @@ def choose(xs, zs, y_plus, y_minus, hit, x_request_m: float, R_HK: np.ndarray,
         coverage = touching.sum() / max(under.sum(), mapped, 1)
         if not touching.any():
             continue
-        top, bottom = float(np.nanmax(yp[touching])), float(np.nanmin(ym[touching]))
+        # Cells touching have material, so both faces: no NaN among them.
+        top, bottom = float(np.maximum.reduce(yp[touching])), float(np.minimum.reduce(ym[touching]))
         width = top - bottom
         best_width = min(best_width, width)
         on_plus = touching & (yp >= top - RIGID_CONTACT_M)
         on_minus = touching & (ym <= bottom + RIGID_CONTACT_M)
         # The torsional lever: each pad turns the object about its contacts' centroid.
-        radius = float(np.mean([np.mean(np.hypot(Xw[on] - Xw[on].mean(),
-                                                 Zw[on] - Zw[on].mean()))
-                                for on in (on_plus, on_minus)]))
+        r_plus, r_minus = (_mean(np.hypot(Xw[on] - _mean(Xw[on]), Zw[on] - _mean(Zw[on])))
+                           for on in (on_plus, on_minus))
+        radius = (r_plus + r_minus) / 2.0
         candidate = GraspPlan(np.array([xs[i], (top + bottom) / 2.0, zc]), width, float(coverage),
                               radius, abs(xs[i] - x_request_m), True,
-                              rim_m=min(pad_half_m - max(abs(u[on].mean()), abs(v[on].mean()))
+                              rim_m=min(pad_half_m - max(abs(_mean(u[on])), abs(_mean(v[on])))
                                         for on in (on_plus, on_minus)))
         opens = width + CLEARANCE_M <= max_opening_m and coverage >= MIN_COVERAGE
         if opens and width < THINNEST_SECTION_M:
