@@ -170,7 +170,7 @@ def run(args) -> int:
     if args.paths:
         for p in args.paths:
             if not Path(p).is_file():
-                raise UsageError(f"no URDF file at {p}")
+                raise UsageError(f"no object file at {p}")
         libraries["command line"] = {"held_out": False, "objects": [
             (p, str(Path(p).resolve()), {}) for p in args.paths]}
     if args.manifest:

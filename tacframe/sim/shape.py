@@ -49,12 +49,16 @@ class ObjectGeometry:
 
 
 PACKAGE = "package://"
+FILE_URI = "file://"
 
 
 def mesh_path(urdf: Path, filename: str) -> Path | None:
-    """Where a URDF's mesh file is, or None: an absolute path, one relative to the URDF's
-    folder, or a ROS ``package://NAME/...`` reference, looked for from the URDF's folder up
-    through its parents (a package's folder NAME holds its urdf/ and meshes/ folders)."""
+    """Where a URDF's mesh file is, or None: an absolute path (also as a ``file://`` URI, which
+    ROS tools write), one relative to the URDF's folder, or a ROS ``package://NAME/...``
+    reference, looked for from the URDF's folder up through its parents (a package's folder
+    NAME holds its urdf/ and meshes/ folders)."""
+    if filename.startswith(FILE_URI):
+        filename = filename[len(FILE_URI):]        # as PyBullet reads it: no %-escapes
     if filename.startswith(PACKAGE):
         rest = filename[len(PACKAGE):]
         for folder in [urdf.parent, *urdf.parent.parents]:

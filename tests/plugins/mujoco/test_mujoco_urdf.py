@@ -138,6 +138,18 @@ def test_a_package_mesh_is_found_and_a_missing_one_named_in_both_engines(rig, py
         assert "no mesh file at link 'body': package://part/meshes/gone.obj" in str(e.value)
 
 
+def test_a_file_uri_mesh_is_found_in_both_engines(rig, pybullet_rig, tmp_path):
+    """ROS tools write an absolute mesh path as a file:// URI."""
+    urdf = _ros_package(tmp_path)
+    mesh = urdf.parent.parent / "meshes" / "box.obj"
+    urdf.write_text(urdf.read_text().replace("package://part/meshes/box.obj", mesh.as_uri()))
+    assert "file:///" in urdf.read_text()
+    mj = rig("air", f"world.object={urdf}").world
+    pb_ = pybullet_rig("air", f"world.object={urdf}").world
+    assert mj.geometry.size_m == pytest.approx([0.12, 0.03, 0.04], abs=1e-6)
+    assert pb_.obj.geometry.size_m == pytest.approx(mj.geometry.size_m, abs=1e-6)
+
+
 def test_a_v_hacd_file_collides_as_its_convex_pieces(rig):
     """The duck's OBJ holds several convex pieces: each is a mesh geom of its own, as PyBullet's
     compound; one hull over all of them would fill the duck's concave parts."""
