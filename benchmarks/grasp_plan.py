@@ -68,10 +68,11 @@ def main():
                     refused += 1
                 opens.append(time.perf_counter() - t0)
                 plans.append(sum(spent))
-                rig.close(log=open(os.devnull, "w"))
+                with open(os.devnull, "w") as quiet:
+                    rig.close(log=quiet)
             o, p = np.array(opens) * 1e3, np.array(plans) * 1e3
-            print(f"{engine} {scenario}: {len(o)} objects ({refused} did not open: refused or not loaded), the world's open "
-                  f"p50 {np.median(o):.0f} ms (total {o.sum() / 1e3:.1f} s), the planner p50 "
+            print(f"{engine} {scenario}: {len(o)} objects ({refused} did not open: refused or "
+                  f"not loaded), the world's open p50 {np.median(o):.0f} ms (total {o.sum() / 1e3:.1f} s), the planner p50 "
                   f"{np.median(p):.0f} ms (total {p.sum() / 1e3:.1f} s, {p.sum() / o.sum():.0%} "
                   f"of the opens)")
 

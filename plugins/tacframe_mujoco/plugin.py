@@ -12,9 +12,9 @@ import tacframe
 from tacframe import DriverSpec, Param
 from tacframe.errors import ConfigError
 from tacframe.sim.objects import check_object_params
-from tacframe.sim.shape import collision_meshes
 from tacframe.sim.params import (ARM_LIMITS, GRIPPER_PARAMS, OBJECT_PARAMS, POSE_PARAMS,
                                  SCENE_PARAMS, TACTILE_PARAMS)
+from tacframe.sim.shape import collision_meshes
 
 TACFRAME_PLUGIN_API = 1
 # What the plugin needs beyond the core, and the extra that installs it.

@@ -23,6 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from tacframe.errors import ConfigError
+from tacframe.sim.mesh import stl_is_binary
 
 KEY = "world.object"
 # The longest object taken: far beyond what a two-finger gripper turns in its hand (the bench
@@ -86,7 +87,6 @@ READ_MESH_SUFFIXES = (".obj", ".stl", ".dae")
 def unread_meshes(root: ET.Element, urdf: Path) -> list[str]:
     """The collision meshes of the parsed URDF that neither engine reads, each with why: an
     ASCII STL, or a format other than READ_MESH_SUFFIXES."""
-    from tacframe.sim.mesh import stl_is_binary
     out = []
     for where, path in collision_meshes(root, urdf):
         if path is None:
