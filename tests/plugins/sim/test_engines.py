@@ -269,6 +269,10 @@ def test_a_file_object_and_an_obstacle_may_be_given_from_the_home_folder(rig, tm
                                      "<inertial>"),
     (["object={tmp}/static.urdf", "object_mass_kg=0.1"],
      "world.object: {tmp}/static.urdf: every link's mass is 0, which marks a static body"),
+    (["object={tmp}/negative.urdf"], "world.object: {tmp}/negative.urdf: link 'a' has a "
+                                      "negative mass"),
+    (["object={tmp}/typo.urdf"], "world.object: {tmp}/typo.urdf: link 'a': mass '0,1' is not a "
+                                 "number"),
     (["object={tmp}/ascii.urdf"], "world.object: {tmp}/ascii.urdf: link 'a': box.stl is an "
                                   "ASCII STL, which neither engine reads"),
     (["object={tmp}/ply.urdf"], "world.object: {tmp}/ply.urdf: link 'a': box.ply is a .ply "
@@ -292,6 +296,8 @@ def test_tacframe_check_catches_an_object_it_cannot_build(engine, tmp_path, over
                      "</geometry></collision></link>"),
             ("massless", f"<link name='a'>{box}</link>"),
             ("static", f"<link name='a'>{inertial.replace('0.1', '0')}{box}</link>"),
+            ("negative", f"<link name='a'>{inertial.replace('0.1', '-0.1')}{box}</link>"),
+            ("typo", f"<link name='a'>{inertial.replace('0.1', '0,1')}{box}</link>"),
             ("ascii", f"<link name='a'>{inertial}{mesh('box.stl')}</link>"),
             ("ply", f"<link name='a'>{inertial}{mesh('box.ply')}</link>")]:
         (tmp_path / f"{name}.urdf").write_text(f"<robot name='{name}'>{body}</robot>")
