@@ -260,14 +260,19 @@ def choose(xs, zs, y_plus, y_minus, hit, x_request_m: float, R_HK: np.ndarray,
             if thin is None or width > thin.width_m:
                 thin = candidate
         elif opens:
+            tilt = None
+            if tilted is not None:      # then only a straighter section can still be chosen
+                tilt = axis_tilt_deg(Xw, Zw, yp, ym, touching, top, bottom)
+                if tilt >= tilted.axis_tilt_deg:
+                    continue
             candidate.pinch_deg = pinch_angle_deg(
                 np.stack([Xw[on_plus], yp[on_plus], Zw[on_plus]], axis=1),
                 normals_plus[win][on_plus],
                 np.stack([Xw[on_minus], ym[on_minus], Zw[on_minus]], axis=1),
                 normals_minus[win][on_minus])
             if candidate.pinch_deg <= cone_deg:
-                candidate.axis_tilt_deg = axis_tilt_deg(Xw, Zw, yp, ym, touching, top,
-                                                        bottom)
+                candidate.axis_tilt_deg = (tilt if tilt is not None else
+                                           axis_tilt_deg(Xw, Zw, yp, ym, touching, top, bottom))
                 if table_K is None or (table_lever_m(R_HK, table_K, candidate.centre_K)
                                        > radius + PAD_SPIN_M / PAD_FRICTION):
                     if holdable is None:
