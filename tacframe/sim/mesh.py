@@ -20,24 +20,26 @@ MESH_SUFFIXES = (".obj", ".stl")
 _STL_RECORD = np.dtype([("n", "<f4", 3), ("v", "<f4", (3, 3)), ("attr", "<u2")])
 
 
-def _stl_count(data: bytes) -> int | None:
-    """A binary STL's triangle count, or None for a file that is not one (its size is not the
-    84 bytes and 50 a triangle its count says)."""
-    if len(data) < 84:
+def _stl_count(head: bytes, size: int) -> int | None:
+    """A binary STL's triangle count from its first 84 bytes and its size, or None for a file
+    that is not one (its size is not the 84 bytes and 50 a triangle its count says)."""
+    if len(head) < 84:
         return None
-    count = int(np.frombuffer(data, "<u4", 1, 80)[0])
-    return count if 84 + 50 * count == len(data) else None
+    count = int.from_bytes(head[80:84], "little")
+    return count if 84 + 50 * count == size else None
 
 
 def stl_is_binary(path) -> bool:
-    """Whether an STL file is binary, the only STL the engines read."""
-    return _stl_count(Path(path).read_bytes()) is not None
+    """Whether an STL file is binary, the only STL the engines read (its head and size read)."""
+    path = Path(path)
+    with path.open("rb") as f:
+        return _stl_count(f.read(84), path.stat().st_size) is not None
 
 
 def _stl_pieces(path) -> list[np.ndarray]:
     """An STL file's triangles, binary or ASCII, as one piece: [(T, 3, 3)] (m, as written)."""
     data = path.read_bytes()
-    count = _stl_count(data)
+    count = _stl_count(data[:84], len(data))
     if count is not None:
         return [np.frombuffer(data, _STL_RECORD, count, 84)["v"].astype(float)]
     verts = [line.split()[1:4] for line in data.decode(errors="replace").splitlines()

@@ -144,3 +144,18 @@ def test_a_collada_mesh_is_read_by_pybullet_and_refused_by_mujocos_check(engine,
         assert r.returncode == 2 and (f"world.object: {tmp_path}/duck.urdf: link 'a': {duck} is "
                                       f"a Collada mesh, which MuJoCo does not read") in r.stderr, \
             r.stderr
+
+
+def test_a_urdf_with_a_binary_stl_mesh_passes_check_and_is_grasped(rig, engine, tmp_path):
+    """The engines read a binary STL, so the check that refuses an ASCII one passes it."""
+    write_stl(tmp_path / "box.stl", (0.12, 0.03, 0.05), (0, 0, 0))
+    (tmp_path / "part.urdf").write_text(
+        "<robot name='part'><link name='a'><inertial><mass value='0.1'/><inertia ixx='1e-4' "
+        "iyy='1e-4' izz='1e-4' ixy='0' ixz='0' iyz='0'/></inertial><collision><geometry>"
+        "<mesh filename='box.stl'/></geometry></collision></link></robot>")
+    r = subprocess.run([sys.executable, "-m", "tacframe", "check", example(engine, "air"), "--set",
+                        f"world.object={tmp_path}/part.urdf"], capture_output=True, text=True,
+                       timeout=60)
+    assert r.returncode == 0, r.stderr
+    w = rig("air", f"world.object={tmp_path}/part.urdf").world
+    assert w.grasp_object["size_mm"] == pytest.approx([120.0, 30.0, 50.0], abs=0.5)
