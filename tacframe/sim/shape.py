@@ -139,19 +139,19 @@ def check_urdf(path: Path) -> None:
         raise ValueError(f"{path}: no link has an <inertial>, and by the URDF's rule a link "
                          f"without one has no mass, so the object has no mass or centre of "
                          f"mass; give its links <inertial> elements")
-    masses = {}
+    masses = []
     for link in root.findall("link"):
         node = link.find("inertial/mass")
-        if node is not None:
-            try:
-                masses[link.get("name", "")] = float(node.get("value", ""))
-            except ValueError:
-                raise ValueError(f"{path}: link {link.get('name', '')!r}: mass "
-                                 f"{node.get('value')!r} is not a number") from None
-    negative = [name for name, m in masses.items() if m < 0]
-    if negative:
-        raise ValueError(f"{path}: link {negative[0]!r} has a negative mass")
-    if masses and not any(masses.values()) and len(masses) == len(root.findall("link/inertial")):
+        if node is None:
+            continue
+        try:
+            masses.append(float(node.get("value", "")))
+        except ValueError:
+            raise ValueError(f"{path}: link {link.get('name', '')!r}: mass "
+                             f"{node.get('value')!r} is not a number") from None
+        if masses[-1] < 0:
+            raise ValueError(f"{path}: link {link.get('name', '')!r} has a negative mass")
+    if masses and not any(masses) and len(masses) == len(root.findall("link/inertial")):
         raise ValueError(f"{path}: every link's mass is 0, which marks a static body (a floor, a "
                          f"scene), not an object to reorient; give its links their masses "
                          f"(world.object_mass_kg scales them to a total, it cannot make them)")
