@@ -4,7 +4,6 @@ Usage: python benchmarks/bench_controller.py [--cycles N]
 Pins itself to one core where the OS allows, and prints p50/p99 in µs per scenario.
 """
 import argparse
-import os
 import time
 
 import numpy as np
@@ -13,6 +12,8 @@ from tacframe import ArmPose, GripperState, TactileFrame
 from tacframe.method.controller import Controller, Observation
 from tacframe.method.params import TASK_PARAMS
 from tacframe.params import validate_params
+
+import machine
 
 R_LEFT = np.array([[1.0, 0, 0], [0, 0, 1], [0, -1, 0]])
 R_RIGHT = np.array([[1.0, 0, 0], [0, 0, -1], [0, 1, 0]])
@@ -35,8 +36,7 @@ def main():
     ap.add_argument("--cycles", type=int, default=5000)
     ap.add_argument("--repeats", type=int, default=5)
     args = ap.parse_args()
-    if hasattr(os, "sched_setaffinity"):
-        os.sched_setaffinity(0, {0})
+    machine.start()
     rng = np.random.default_rng(0)
     pool = [frames(rng, k) for k in range(200)]
     grip = GripperState(40.0, 4.0, 0.0)

@@ -8,7 +8,6 @@ Usage: python benchmarks/bench_gel.py [--engines pybullet,mujoco] [--repeats 3] 
 """
 import argparse
 import functools
-import os
 import time
 
 import numpy as np
@@ -19,6 +18,8 @@ from tacframe.host import Host
 from tacframe.method.params import PHASE_PARAMS, TASK_PARAMS
 from tacframe.plugins import default_manager
 from tacframe.sim import gel
+
+import machine
 
 
 
@@ -80,8 +81,7 @@ def main():
     ap.add_argument("--passes", type=int, default=None,
                     help="stop each frame's partial-slip passes after N (the model's own: 8)")
     args = ap.parse_args()
-    if hasattr(os, "sched_setaffinity"):
-        os.sched_setaffinity(0, {0})
+    machine.start()
     calls = record(args.engines.split(","))
     for k in range(args.repeats):
         t, differ = replay(calls, args.passes)

@@ -4,7 +4,6 @@ Runs the real Host in lock-step on null drivers that return pre-built data at on
 controller stub that returns a fixed command, so what is timed is the host's own work: the
 watchdog, safety clamps, outcome tracking, timing and dispatch. Prints p50/p99 in µs.
 """
-import os
 import sys
 import types
 
@@ -16,6 +15,8 @@ from tacframe.host import Host
 from tacframe.method import controller as controller_mod
 from tacframe.method.params import PHASE_PARAMS, TASK_PARAMS
 from tacframe.plugins import PluginManager
+
+import machine
 
 FRAME = TactileFrame("s", 0, 0.0, np.zeros((400, 3)), np.zeros((400, 3)), np.ones(400, bool))
 
@@ -85,8 +86,7 @@ class FixedController(controller_mod.Controller):
 
 
 def main():
-    if hasattr(os, "sched_setaffinity"):
-        os.sched_setaffinity(0, {0})
+    machine.start()
     m = PluginManager()
     from tacframe.plugins import PluginInfo
     m.register_module(plugin, PluginInfo("null", "bench", "0"))

@@ -17,6 +17,8 @@ from tacframe.host import Host
 from tacframe.method.params import PHASE_PARAMS, TASK_PARAMS
 from tacframe.plugins import default_manager
 
+import machine
+
 
 def run(m, scenario, obj, record):
     cfg = config.load(f"examples/sim-{scenario}.yaml", m.registry, [f"world.object={obj}"],
@@ -34,8 +36,7 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--repeats", type=int, default=11)
     args = ap.parse_args()
-    if hasattr(os, "sched_setaffinity"):
-        os.sched_setaffinity(0, {0})
+    machine.start()
     m = default_manager()
     with tempfile.TemporaryDirectory() as d:
         for scenario, obj in (("air", "glue_bottle"), ("contact", "glue_bottle"), ("air", "stapler")):

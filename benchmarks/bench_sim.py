@@ -12,7 +12,6 @@ Usage: python benchmarks/bench_sim.py [--engines pybullet,mujoco] [--objects a,b
 """
 import argparse
 import importlib
-import os
 import time
 
 import numpy as np
@@ -23,6 +22,8 @@ from tacframe.host import Host
 from tacframe.method.params import PHASE_PARAMS, TASK_PARAMS
 from tacframe.plugins import default_manager
 from tacframe.rig import Rig
+
+import machine
 
 OBJECTS = "board_eraser,glue_bottle,glue_stick,mouse,stapler"
 # Per engine: the world class whose physics step is timed.
@@ -85,8 +86,7 @@ def main():
     ap.add_argument("--scenarios", default="air,contact")
     ap.add_argument("--set", dest="overrides", action="append", default=[], metavar="K=V")
     args = ap.parse_args()
-    if hasattr(os, "sched_setaffinity"):
-        os.sched_setaffinity(0, {0})
+    machine.start()
     m = default_manager()
     engines, objs = args.engines.split(","), args.objects.split(",")
     first: dict = {}

@@ -6,7 +6,6 @@ Usage: python benchmarks/bench_tac3d.py [--frames 5000] [--seconds 60]
   frame that did not arrive complete.
 """
 import argparse
-import os
 import socket
 import threading
 import time
@@ -15,7 +14,9 @@ import numpy as np
 
 from tacframe_tac3d import wire
 from tacframe_tac3d.receiver import Reassembler, Receiver
-from tacframe_tac3d.sender import Sender, pattern
+from tacframe_tac3d.sender import Sender
+
+import machine
 
 
 def throughput(n):
@@ -61,13 +62,11 @@ def main():
     ap.add_argument("--frames", type=int, default=5000)
     ap.add_argument("--seconds", type=float, default=60.0)
     args = ap.parse_args()
-    if hasattr(os, "sched_setaffinity"):
-        os.sched_setaffinity(0, {0})
+    machine.start()
     rate, grams = throughput(args.frames)
     print(f"decode + reassembly, 400 markers x 5 fields ({grams} datagrams a frame): "
           f"{rate:.0f} frames/s on one core")
-    if hasattr(os, "sched_setaffinity"):
-        os.sched_setaffinity(0, set(range(os.cpu_count() or 1)))
+    machine.release_cores()
     sent, stats = loss(args.seconds)
     total = sum(sent.values())
     lost = total - stats["frames_completed"]

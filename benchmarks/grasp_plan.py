@@ -21,6 +21,8 @@ from tacframe.method.params import PHASE_PARAMS, TASK_PARAMS
 from tacframe.plugins import default_manager
 from tacframe.rig import Rig
 
+import machine
+
 MANIFEST = os.path.join(os.path.dirname(__file__), "..", "examples", "bench",
                         "objects-pybullet-data.yaml")
 
@@ -44,8 +46,7 @@ def main():
     ap.add_argument("--count", type=int, default=20)
     ap.add_argument("--engines", default="pybullet,mujoco")
     args = ap.parse_args()
-    if hasattr(os, "sched_setaffinity"):
-        os.sched_setaffinity(0, {0})
+    machine.start()
     objects = read_manifest(MANIFEST)["random_urdfs_dev"]["objects"][:args.count]
     m = default_manager()
     for engine in args.engines.split(","):

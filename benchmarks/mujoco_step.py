@@ -11,7 +11,6 @@ call for each of MuJoCo's timed stages.
 """
 import argparse
 import copy
-import os
 import time
 
 import mujoco
@@ -22,6 +21,8 @@ from tacframe.host import Host
 from tacframe.method.params import PHASE_PARAMS, TASK_PARAMS
 from tacframe.plugins import default_manager
 from tacframe_mujoco.world import MuJoCoWorld
+
+import machine
 
 # (label, change to the model's options) against the plugin's own.
 SETTINGS = [
@@ -79,8 +80,7 @@ def main():
     ap.add_argument("--at", type=int, default=3000, help="the physics step to copy the state at")
     ap.add_argument("--steps", type=int, default=2000)
     args = ap.parse_args()
-    if hasattr(os, "sched_setaffinity"):
-        os.sched_setaffinity(0, {0})
+    machine.start()
     model, data = snapshot(args.scenario, args.object, args.at)
     print(f"MuJoCo {mujoco.__version__}, {args.scenario} {args.object} at step {args.at}: "
           f"{data.ncon} contacts, {data.nefc} constraint rows, time step "

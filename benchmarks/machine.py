@@ -1,0 +1,77 @@
+"""What a benchmark ran on, printed before its figures.
+
+A figure in docs/performance.md carries its version, date and machine. The 2-vCPU VMs these
+benchmarks run on differ from one machine to the next, and on one machine drift between phases
+of minutes, by up to five times for a small numpy call.
+So every benchmark starts with :func:`start`: it pins the process to one core and prints one
+line naming tacframe's version, the date, the CPU as /proc/cpuinfo gives it, and the phase
+marker the docs quote, the time of numpy's product on a 400 x 2 array (the size of a gel's
+marker field, whose model is some hundred such calls a frame).
+
+Usage, at the top of a benchmark's main(): ``machine.start()`` (``one_core=False`` to keep
+every core).
+"""
+from __future__ import annotations
+
+import datetime
+import os
+import platform
+import timeit
+
+import numpy as np
+
+import tacframe
+
+PROBE_SHAPE = (400, 2)
+
+
+def pin_one_core() -> None:
+    """Run on core 0 only, where the OS allows it."""
+    if hasattr(os, "sched_setaffinity"):
+        os.sched_setaffinity(0, {0})
+
+
+def release_cores() -> None:
+    """Run on every core again (a benchmark whose later part needs them)."""
+    if hasattr(os, "sched_setaffinity"):
+        os.sched_setaffinity(0, set(range(os.cpu_count() or 1)))
+
+
+def cpu() -> str:
+    """The CPU as /proc/cpuinfo names it (model name, family, model), else platform's."""
+    fields: dict[str, str] = {}
+    try:
+        with open("/proc/cpuinfo", encoding="utf-8") as f:
+            for line in f:
+                if not line.strip():
+                    break                       # the first processor's block is enough
+                key, _, value = line.partition(":")
+                fields[key.strip()] = value.strip()
+    except OSError:
+        pass
+    name = fields.get("model name") or platform.processor() or platform.machine()
+    if "cpu family" in fields:
+        name += f", family {fields['cpu family']} model {fields.get('model', '?')}"
+    return f"{name}, {os.cpu_count()} cores"
+
+
+def numpy_probe_us(repeats: int = 5, number: int = 2000) -> float:
+    """The fastest of ``repeats`` timings of numpy's elementwise product on a 400 x 2 array (µs
+    a call): the phase marker docs/performance.md quotes."""
+    a = np.random.default_rng(0).random(PROBE_SHAPE)
+    return min(timeit.repeat(lambda: a * a, number=number, repeat=repeats)) / number * 1e6
+
+
+def describe() -> str:
+    """One line: tacframe's version, the UTC date, Python, numpy, the CPU and the probe."""
+    today = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d")
+    return (f"tacframe {tacframe.__version__}, {today}, Python {platform.python_version()}, "
+            f"numpy {np.__version__}; {cpu()}; numpy's product on a 400 x 2 array "
+            f"{numpy_probe_us():.2f} us")
+
+
+def start(one_core: bool = True) -> None:
+    """Pin to one core (unless told not to) and print :func:`describe`'s line."""
+    if one_core:
+        pin_one_core()
+    print(f"machine: {describe()}", flush=True)
