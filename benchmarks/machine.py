@@ -21,6 +21,7 @@ import timeit
 import numpy as np
 
 import tacframe
+from tacframe.bench_tables import cpu
 
 PROBE_SHAPE = (400, 2)
 
@@ -35,24 +36,6 @@ def release_cores() -> None:
     """Run on every core again (a benchmark whose later part needs them)."""
     if hasattr(os, "sched_setaffinity"):
         os.sched_setaffinity(0, set(range(os.cpu_count() or 1)))
-
-
-def cpu() -> str:
-    """The CPU as /proc/cpuinfo names it (model name, family, model), else platform's."""
-    fields: dict[str, str] = {}
-    try:
-        with open("/proc/cpuinfo", encoding="utf-8") as f:
-            for line in f:
-                if not line.strip():
-                    break                       # the first processor's block is enough
-                key, _, value = line.partition(":")
-                fields[key.strip()] = value.strip()
-    except OSError:
-        pass
-    name = fields.get("model name") or platform.processor() or platform.machine()
-    if "cpu family" in fields:
-        name += f", family {fields['cpu family']} model {fields.get('model', '?')}"
-    return f"{name}, {os.cpu_count()} cores"
 
 
 def numpy_probe_us(repeats: int = 5, number: int = 2000) -> float:

@@ -164,6 +164,13 @@ def aborted_kind(record: dict) -> str | None:
     return "not loaded" if record.get("exit_code") == 2 else "aborted"
 
 
+def off_axis_miss(record: dict) -> bool:
+    """Whether the episode's last phase ended outside the success window about the axes other
+    than the pivot axis (the phase record's ``off_axis_miss``)."""
+    phases = record.get("phases") or [{}]
+    return bool(phases[-1].get("off_axis_miss"))
+
+
 def objects_summary(records: list[dict]) -> str:
     """The object bench: per library and scenario, success, held success and the refused share,
     each with its Wilson interval, and every other outcome counted, so that a row's counts sum
@@ -199,6 +206,23 @@ def objects_summary(records: list[dict]) -> str:
                 held = sum(bool(r.get("held")) for r in rs)
                 lines.append(f"| {lib or '-'} | {s} | {len(rs)} | {rate(ok, len(rs))} | "
                              f"{rate(held, len(rs))} |")
+    lines += ["", "Where the stalls end: a stall that ends the success tolerance or more off the "
+              "pivot axis, about the other axes, is outside the window whatever turns the object "
+              "about the pivot axis. The last column counts every episode but those, the refused "
+              "and the not loaded as a success: the most a change acting about the pivot axis "
+              "alone could reach.", "",
+              "| library | scenario | stalls | ending off the pivot axis | success at most "
+              "[95 % Wilson] |", "|---|---|---|---|---|"]
+    for lib in libraries:
+        for s in SCENARIOS:
+            rs = [r for r in records if r.get("library", "") == lib and r["scenario"] == s]
+            if not rs:
+                continue
+            stalls = [r for r in rs if r["outcome"] == "stopped"]
+            off = sum(off_axis_miss(r) for r in stalls)
+            out = sum(r["outcome"] == "refused" or aborted_kind(r) == "not loaded" for r in rs)
+            lines.append(f"| {lib or '-'} | {s} | {len(stalls)} | {off} | "
+                         f"{rate(len(rs) - off - out, len(rs))} |")
     lines += ["", "| object | scenario | success | held | outcomes | a failure's reason |",
               "|---|---|---|---|---|---|"]
     groups: dict = {}
@@ -214,6 +238,26 @@ def objects_summary(records: list[dict]) -> str:
     return "\n".join(lines) + "\n"
 
 
+def cpu() -> str:
+    """The CPU as /proc/cpuinfo names it, with its family and model where it gives them (a VM's
+    "AMD EPYC" says no more), else as platform does; and the core count."""
+    import platform
+    fields: dict[str, str] = {}
+    try:
+        with open("/proc/cpuinfo", encoding="utf-8") as f:
+            for line in f:
+                if not line.strip():
+                    break                       # the first processor's block
+                key, _, value = line.partition(":")
+                fields[key.strip()] = value.strip()
+    except OSError:
+        pass
+    name = fields.get("model name") or platform.processor() or platform.machine()
+    if "cpu family" in fields:
+        name += f" (family {fields['cpu family']}, model {fields.get('model', '?')})"
+    return f"{name}, {os.cpu_count()} cores"
+
+
 def provenance() -> str:
     """What a bench's figures carry: the version, the date, the command, and the machine and
     libraries. The machine belongs there: numpy's OpenBLAS picks its matrix kernels by CPU, which
@@ -223,13 +267,6 @@ def provenance() -> str:
     from importlib import metadata
 
     from tacframe import __version__
-    cpu = platform.processor() or platform.machine()
-    try:
-        with open("/proc/cpuinfo") as f:
-            cpu = next((line.split(":", 1)[1].strip() for line in f
-                        if line.startswith("model name")), cpu)
-    except OSError:
-        pass
     libs = []
     for name in ("numpy", "pybullet", "mujoco"):
         try:
@@ -238,5 +275,5 @@ def provenance() -> str:
             pass
     when = time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())
     command = " ".join(["tacframe", *sys.argv[1:]])
-    return (f"tacframe {__version__}, {when}, `{command}`; {cpu}, {os.cpu_count()} cores, "
+    return (f"tacframe {__version__}, {when}, `{command}`; {cpu()}, "
             f"Python {platform.python_version()}, {', '.join(libs)}\n\n")

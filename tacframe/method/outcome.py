@@ -229,6 +229,10 @@ class OutcomeTracker:
             "final_error_deg": self.error_deg, "end_s": end_s,
             "rotation_deg": round(self.rotation_deg(R_HO), 4),
             "final_off_axis_deg": round(self.off_axis_deg, 4),
+            # Outside the window whatever turns it about the pivot axis (the stalls a pivot's
+            # axis leaves off the target; the object bench counts them).
+            "off_axis_miss": (not self.inserting
+                              and self.off_axis_deg >= self.p["success_tolerance_deg"]),
             "final_rate_deg_s": round(self.rate_deg_s, 2),
             "held": bool(hold and hold.held),
             **({"held_reason": hold.reason, "hold_max_error_deg": round(hold.max_error_deg, 3),

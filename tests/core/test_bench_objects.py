@@ -91,6 +91,20 @@ def test_the_tables_count_success_held_and_refused_per_library():
     assert "| o8 | air | 0/1 | 0/1 | refused 1 | refused, too heavy |" in text
 
 
+def test_the_tables_say_how_many_stalls_end_off_the_pivot_axis_and_what_that_leaves():
+    """Of 10 episodes, 1 refused, 4 stalls of which 3 end off the pivot axis: whatever turned the
+    objects about the pivot axis, at most 6 of the 10 could succeed."""
+    def stall(obj, off):
+        return dict(_record("dev", obj, "contact", "stopped", reason="less than 1.0°"),
+                    failure_modes=["ST"], phases=[{"off_axis_miss": off}])
+    records = ([_record("dev", f"s{i}", "contact", "success", held=True) for i in range(4)]
+               + [stall(f"t{i}", off=i < 3) for i in range(4)]
+               + [_record("dev", "r", "contact", "refused", reason="refused, too wide"),
+                  _record("dev", "l", "contact", "slipped", reason="dropped: it slid")])
+    text = objects_summary(records)
+    assert "| dev | contact | 4 | 3 | 6/10 = 60.0 % [31.3, 83.2] |" in text
+
+
 def test_the_tables_count_every_abort_by_its_kind():
     """A row's counts sum to its episodes: a failed grasp, an object whose file does not load
     (a config error, exit 2) and a fault (exit 3) each have a column."""

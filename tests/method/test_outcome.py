@@ -175,10 +175,13 @@ def test_a_stall_says_when_its_error_lies_off_the_pivot_axis():
         outcome = tr.update(float(k), PoseSample(tilt @ turned(30.0), float(k)))
     assert outcome == "stopped" and tr.reason.startswith("less than 1.0° of progress in 10.0 s")
     assert "about the pivot axis (0.0° to go) but 10.0° off it" in tr.reason
+    # Its record says it ended outside the window whatever turns it about the pivot axis.
+    assert tr.record("0:air", 12.0, tilt @ turned(30.0), None)["off_axis_miss"] is True
     short = OutcomeTracker(PHASE, np.eye(3), 0.0)
     for k in range(12):
         outcome = short.update(float(k), PoseSample(turned(15.0), float(k)))
     assert outcome == "stopped" and "pivot" not in short.reason
+    assert short.record("0:air", 12.0, turned(15.0), None)["off_axis_miss"] is False
 
 
 def test_a_stall_past_the_target_says_so():
