@@ -171,58 +171,57 @@ def off_axis_miss(record: dict) -> bool:
     return bool(phases[-1].get("off_axis_miss"))
 
 
+def _cells(records: list[dict]):
+    """The object bench's rows: (library, scenario, its records) for each pair that has any."""
+    for lib in dict.fromkeys(r.get("library", "") for r in records):
+        for s in SCENARIOS:
+            rs = [r for r in records if r.get("library", "") == lib and r["scenario"] == s]
+            if rs:
+                yield lib or "-", s, rs
+
+
 def objects_summary(records: list[dict]) -> str:
     """The object bench: per library and scenario, success, held success and the refused share,
     each with its Wilson interval, and every other outcome counted, so that a row's counts sum
-    to its episodes; then every object's counts."""
+    to its episodes; the same of the episodes attempted; where the stalls end; then every
+    object's counts."""
     lines = ["| library | scenario | episodes | success [95 % Wilson] | held [95 % Wilson] | "
              "refused | grasp failed | not loaded | aborted | failures (ST / SL / ST&SL) |",
              "|---|---|---|---|---|---|---|---|---|---|"]
-    libraries = list(dict.fromkeys(r.get("library", "") for r in records))
-    for lib in libraries:
-        for s in SCENARIOS:
-            rs = [r for r in records if r.get("library", "") == lib and r["scenario"] == s]
-            if not rs:
-                continue
-            n = len(rs)
-            labels = Counter(cell_label(r) for r in rs if r["outcome"] in ("slipped", "stopped"))
-            ok = sum(r["outcome"] == "success" for r in rs)
-            held = sum(bool(r.get("held")) for r in rs)
-            refused = sum(r["outcome"] == "refused" for r in rs)
-            aborted = Counter(aborted_kind(r) for r in rs)
-            lines.append(f"| {lib or '-'} | {s} | {n} | {rate(ok, n)} | {rate(held, n)} | "
-                         f"{rate(refused, n)} | {aborted['grasp failed']} | "
-                         f"{aborted['not loaded']} | {aborted['aborted']} | {labels['ST']} / "
-                         f"{labels['SL']} / {labels['ST&SL']} |")
+    for lib, s, rs in _cells(records):
+        n = len(rs)
+        labels = Counter(cell_label(r) for r in rs if r["outcome"] in ("slipped", "stopped"))
+        ok = sum(r["outcome"] == "success" for r in rs)
+        held = sum(bool(r.get("held")) for r in rs)
+        refused = sum(r["outcome"] == "refused" for r in rs)
+        aborted = Counter(aborted_kind(r) for r in rs)
+        lines.append(f"| {lib} | {s} | {n} | {rate(ok, n)} | {rate(held, n)} | "
+                     f"{rate(refused, n)} | {aborted['grasp failed']} | "
+                     f"{aborted['not loaded']} | {aborted['aborted']} | {labels['ST']} / "
+                     f"{labels['SL']} / {labels['ST&SL']} |")
     lines += ["", "Of the episodes attempted (loaded and not refused):", "",
               "| library | scenario | attempted | success [95 % Wilson] | held [95 % Wilson] |",
               "|---|---|---|---|---|"]
-    for lib in libraries:
-        for s in SCENARIOS:
-            rs = [r for r in records if r.get("library", "") == lib and r["scenario"] == s
-                  and r["outcome"] != "refused" and aborted_kind(r) != "not loaded"]
-            if rs:
-                ok = sum(r["outcome"] == "success" for r in rs)
-                held = sum(bool(r.get("held")) for r in rs)
-                lines.append(f"| {lib or '-'} | {s} | {len(rs)} | {rate(ok, len(rs))} | "
-                             f"{rate(held, len(rs))} |")
+    for lib, s, rs in _cells(records):
+        rs = [r for r in rs if r["outcome"] != "refused" and aborted_kind(r) != "not loaded"]
+        if rs:
+            ok = sum(r["outcome"] == "success" for r in rs)
+            held = sum(bool(r.get("held")) for r in rs)
+            lines.append(f"| {lib} | {s} | {len(rs)} | {rate(ok, len(rs))} | "
+                         f"{rate(held, len(rs))} |")
     lines += ["", "Where the stalls end: a stall that ends the success tolerance or more off the "
               "pivot axis, about the other axes, is outside the window whatever turns the object "
-              "about the pivot axis. The last column counts every episode but those, the refused "
-              "and the not loaded as a success: the most a change acting about the pivot axis "
-              "alone could reach.", "",
+              "about the pivot axis. The last column is the success share were every other "
+              "episode loaded and not refused a success: the most a change acting about the "
+              "pivot axis alone could reach.", "",
               "| library | scenario | stalls | ending off the pivot axis | success at most "
               "[95 % Wilson] |", "|---|---|---|---|---|"]
-    for lib in libraries:
-        for s in SCENARIOS:
-            rs = [r for r in records if r.get("library", "") == lib and r["scenario"] == s]
-            if not rs:
-                continue
-            stalls = [r for r in rs if r["outcome"] == "stopped"]
-            off = sum(off_axis_miss(r) for r in stalls)
-            out = sum(r["outcome"] == "refused" or aborted_kind(r) == "not loaded" for r in rs)
-            lines.append(f"| {lib or '-'} | {s} | {len(stalls)} | {off} | "
-                         f"{rate(len(rs) - off - out, len(rs))} |")
+    for lib, s, rs in _cells(records):
+        stalls = [r for r in rs if r["outcome"] == "stopped"]
+        off = sum(off_axis_miss(r) for r in stalls)
+        out = sum(r["outcome"] == "refused" or aborted_kind(r) == "not loaded" for r in rs)
+        lines.append(f"| {lib} | {s} | {len(stalls)} | {off} | "
+                     f"{rate(len(rs) - off - out, len(rs))} |")
     lines += ["", "| object | scenario | success | held | outcomes | a failure's reason |",
               "|---|---|---|---|---|---|"]
     groups: dict = {}
