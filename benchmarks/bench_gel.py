@@ -22,7 +22,6 @@ from tacframe.sim import gel
 import machine
 
 
-
 def record(engines) -> list:
     """(pad index, arguments, frame) of every GelPad.measure call in the episodes."""
     calls, seen = [], []                 # the pads themselves, kept, so that none shares an index

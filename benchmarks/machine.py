@@ -8,8 +8,8 @@ line naming tacframe's version, the date, the CPU as /proc/cpuinfo gives it, and
 marker the docs quote, the time of numpy's product on a 400 x 2 array (the size of a gel's
 marker field, whose model is some hundred such calls a frame).
 
-Usage, at the top of a benchmark's main(): ``machine.start()`` (``one_core=False`` to keep
-every core).
+Usage, at the top of a benchmark's main(): ``machine.start()``; ``machine.release_cores()``
+before a part that needs every core.
 """
 from __future__ import annotations
 
@@ -53,8 +53,7 @@ def describe() -> str:
             f"{numpy_probe_us():.2f} us")
 
 
-def start(one_core: bool = True) -> None:
-    """Pin to one core (unless told not to) and print :func:`describe`'s line."""
-    if one_core:
-        pin_one_core()
+def start() -> None:
+    """Pin to one core and print :func:`describe`'s line."""
+    pin_one_core()
     print(f"machine: {describe()}", flush=True)
