@@ -27,7 +27,7 @@ def test_the_line_names_the_version_the_date_the_cpu_and_the_probe():
     assert probe and 0.0 < float(probe.group(1)) < 1000.0
 
 
-def test_start_pins_to_one_core_and_release_gives_every_core_back():
+def test_the_pin_holds_one_core_and_the_release_gives_every_core_back():
     machine = load()
     if not hasattr(os, "sched_getaffinity"):
         pytest.skip("this OS has no CPU affinity (os.sched_getaffinity)")
