@@ -164,6 +164,11 @@ def aborted_kind(record: dict) -> str | None:
     return "not loaded" if record.get("exit_code") == 2 else "aborted"
 
 
+def attempted(record: dict) -> bool:
+    """Whether the object bench attempted the episode: its object loaded and was not refused."""
+    return record["outcome"] != "refused" and aborted_kind(record) != "not loaded"
+
+
 def off_axis_miss(record: dict) -> bool:
     """Whether the episode's last phase ended outside the success window about the axes other
     than the pivot axis (the phase record's ``off_axis_miss``)."""
@@ -203,7 +208,7 @@ def objects_summary(records: list[dict]) -> str:
               "| library | scenario | attempted | success [95 % Wilson] | held [95 % Wilson] |",
               "|---|---|---|---|---|"]
     for lib, s, rs in _cells(records):
-        rs = [r for r in rs if r["outcome"] != "refused" and aborted_kind(r) != "not loaded"]
+        rs = [r for r in rs if attempted(r)]
         if rs:
             ok = sum(r["outcome"] == "success" for r in rs)
             held = sum(bool(r.get("held")) for r in rs)
@@ -219,9 +224,8 @@ def objects_summary(records: list[dict]) -> str:
     for lib, s, rs in _cells(records):
         stalls = [r for r in rs if r["outcome"] == "stopped"]
         off = sum(off_axis_miss(r) for r in stalls)
-        out = sum(r["outcome"] == "refused" or aborted_kind(r) == "not loaded" for r in rs)
         lines.append(f"| {lib} | {s} | {len(stalls)} | {off} | "
-                     f"{rate(len(rs) - off - out, len(rs))} |")
+                     f"{rate(sum(map(attempted, rs)) - off, len(rs))} |")
     lines += ["", "| object | scenario | success | held | outcomes | a failure's reason |",
               "|---|---|---|---|---|---|"]
     groups: dict = {}
