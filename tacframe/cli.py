@@ -155,7 +155,7 @@ def cmd_run(args, manager) -> int:
         # An episode that ended before its first cycle (a config error found as the drivers
         # were built, an object refused, a failed grasp) measured nothing to print.
         measured = "" if not result["cycles"] else (
-            f" (error {'not measured' if error is None else f'{error:.2f}°'}, "
+            f" (final error {'not measured' if error is None else f'{error:.2f}°'}, "
             f"slip {result['max_slip_mm']} mm, {result['cycles']} cycles, "
             f"{result['duration_s']} s simulated/controller time, {result['wall_s']} s wall)")
         print(f"{result['outcome']}: {result['reason']}{measured}{held}")

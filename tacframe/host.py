@@ -313,7 +313,7 @@ class Host:
             tracker.record(name, round(self._now(), 6), sample.rotation, hold))
         self.event(self._now(), "outcome", {"phase": index, "outcome": tracker.outcome,
                                             "reason": tracker.reason})
-        self.say(f"phase {name}: {tracker.outcome} ({tracker.reason}); error "
+        self.say(f"phase {name}: {tracker.outcome} ({tracker.reason}); final error "
                  f"{tracker.error_deg:.2f}°, slip {tracker.max_slip_mm:.1f} mm, t={self._now():.2f} s")
         return tracker
 

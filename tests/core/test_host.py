@@ -93,7 +93,7 @@ def test_run_prints_measurements_only_for_an_episode_that_ran(run_cli, rig_confi
                                         "world.advance"), r.stdout
     r = run_cli("run", rig_config(), "--set", "gripper.fault_at_s=0.2")
     assert r.returncode == 3 and r.stdout.startswith("aborted: ")
-    assert " cycles, " in r.stdout.splitlines()[0] and "(error " in r.stdout
+    assert " cycles, " in r.stdout.splitlines()[0] and "(final error " in r.stdout
 
 
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
