@@ -7,7 +7,10 @@ friction, μ_t times its push, acts back at depth h. Its torque, μ_t h, against
 below d / h = μ_t the friction wedges the object and the push slides it through the pads.
 
 For the contact episodes of an object bench's results.json, this opens each object's rig as the
-episode did (the planner's levers, ``world.grasp_levers_m``) and prints success by d / h. With
+episode did (the planner's levers, ``world.grasp_levers_m``) and prints success by d / h, then
+success and the stalls that end off the pivot axis by c, the distance along the pivot axis from
+the grasp centre to the point the object rests on: there the table's push has a moment about an
+axis in the pads' plane, which the pads carry by shifting their force centres. With
 ``--oracle`` it then runs each episode again with the push fixed perpendicular to the line from
 the grasp centre to the lowest point (task.n_task_initial from the levers, NOA, the paper's v2,
 ``task.table_lever_from_plan=false``): the shipped start without its updates or its constraint
@@ -24,7 +27,10 @@ from pathlib import Path
 
 import numpy as np
 
+from tacframe.bench_tables import off_axis_miss
+
 BINS = (0.0, 0.3, 0.5, 0.6, 0.7, 0.85, 1.0, math.inf)
+ALONG_BINS_MM = (0.0, 5.0, 10.0, 20.0, 30.0, math.inf)
 
 
 def _config(record: dict, extra=()):
@@ -87,6 +93,14 @@ def main():
             inside = [r for r, x in zip(records, ratio) if lo <= x < hi]
             ok = sum(r["outcome"] == "success" for r in inside)
             print(f"  d/h {lo:.2f}-{hi:.2f}: {ok}/{len(inside)}")
+        # The arm starts with the hand's axes along the world's: the pivot axis is the world's y.
+        along_mm = [1000.0 * abs(v["table_offset"][1]) for v in lv]
+        print("success, and stalls off the pivot axis, by |c| (the table point along it):")
+        for lo, hi in zip(ALONG_BINS_MM, ALONG_BINS_MM[1:]):
+            inside = [r for r, c in zip(records, along_mm) if lo <= c < hi]
+            ok = sum(r["outcome"] == "success" for r in inside)
+            off = sum(r["outcome"] == "stopped" and off_axis_miss(r) for r in inside)
+            print(f"  |c| {lo:.0f}-{hi:.0f} mm: {ok}/{len(inside)} succeed, {off} stall off the axis")
         if args.oracle:
             outcomes = pool.map(oracle, list(zip(records, lv)))
             print("as run:", dict(Counter(r["outcome"] for r in records)))
