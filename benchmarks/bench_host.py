@@ -1,8 +1,12 @@
-"""Host overhead per cycle, excluding drivers and controller (issue: p50 <= 20 µs).
+"""Host overhead per cycle, excluding drivers and controller (target: p50 <= 20 µs).
 
 Runs the real Host in lock-step on null drivers that return pre-built data at once, with a
 controller stub that returns a fixed command, so what is timed is the host's own work: the
-watchdog, safety clamps, outcome tracking, timing and dispatch. Prints p50/p99 in µs.
+watchdog, safety clamps, drop check, outcome tracking, early stop, timing and dispatch. The
+null sensors' frames carry no forces, so the drop check reads each pad's contact. Prints
+p50/p99 in µs; an episode that runs no cycle (a grasp the checks refuse) exits with its reason.
+
+Usage: python benchmarks/bench_host.py
 """
 import sys
 import types
@@ -18,7 +22,11 @@ from tacframe.plugins import PluginManager
 
 import machine
 
-FRAME = TactileFrame("s", 0, 0.0, np.zeros((400, 3)), np.zeros((400, 3)), np.ones(400, bool))
+# A pad pressed on a patch of 60 markers, 0.3 mm deep (+z toward the object), so that the host's
+# grasp check and drop check see an object held.
+_INDENT_MM = np.zeros((400, 3))
+_INDENT_MM[:60, 2] = -0.3
+FRAME = TactileFrame("s", 0, 0.0, np.zeros((400, 3)), _INDENT_MM, np.ones(400, bool))
 
 
 class World:
@@ -40,7 +48,7 @@ class Sensor:
 
 
 class Gripper:
-    def __init__(self, p, c): self.s = GripperState(30.0, 5.0, 0.0)
+    def __init__(self, p, c): self.s = GripperState(30.0, 10.0, 0.0)   # the grip commanded
     def open(self): pass
     def close(self): pass
     def set_force(self, f): pass
@@ -97,8 +105,8 @@ def main():
                     "stall_window_s": 1e6},
            "host": {"settle_s": 0.0}}
     cfg = config.validate(raw, m.registry, task_params=TASK_PARAMS, phase_params=PHASE_PARAMS)
-    import tacframe.host as host_mod
-    real = host_mod.Controller
+    import tacframe.phase as phase_mod
+    real = phase_mod.Controller
 
     def make(*a, **k):
         c = FixedController(*a, **k)
@@ -106,11 +114,13 @@ def main():
         c._fixed = controller_mod.Command(5.0, np.array([1e-4, 0, 0]), np.zeros(3), 0.003, feats,
                                           0.0, "nominal", {"q": c.opt.q})
         return c
-    host_mod.Controller = make
+    phase_mod.Controller = make
     try:
         result = Host(cfg, m, quiet=True).run()
     finally:
-        host_mod.Controller = real
+        phase_mod.Controller = real
+    if not result["cycles"]:
+        sys.exit(f"the episode ran no cycle: {result['outcome']}, {result['reason']}")
     t = result["timing"]
     print(f"host overhead per cycle (excluding drivers and controller), {result['cycles']} cycles: "
           f"p50 {t['host_us_p50']:.1f} us  p99 {t['host_us_p99']:.1f} us")

@@ -107,7 +107,10 @@ def run_phase(host, index: int, phase: dict, result: dict) -> OutcomeTracker:
         sample = read_pose(pose_src)
         outcome = tracker.update(now, sample)
         if outcome is None and bad is None:
-            lost = drops.update(frames, grip, force_cmd)
+            # The controller's features of this cycle have counted each pad's contacts already.
+            counts = (None if command is None
+                      else [f.contact_count for f in command.features.per_sensor])
+            lost = drops.update(frames, grip, force_cmd, counts)
             if lost:
                 floor = host.cfg.host["drop_force_fraction"] * force_cmd
                 held = (host.world.explain_drop(floor)

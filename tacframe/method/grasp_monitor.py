@@ -46,25 +46,30 @@ class PadLoad:
     contact_count: int
 
 
-def pad_load(frame: TactileFrame, contact_threshold_mm: float,
-             max_displacement_mm: float) -> PadLoad:
+def pad_load(frame: TactileFrame, contact_threshold_mm: float, max_displacement_mm: float,
+             contact_count: int | None = None) -> PadLoad:
     """The normal load one pad carries (N), from its markers' forces where measured; else the
-    count of its markers in contact (-1 when the load is known: not computed, on the hot path)."""
+    count of its markers in contact (-1 when the load is known: not computed, on the hot path).
+    ``contact_count``: that count where it is already known for this frame and these thresholds
+    (the controller's features of the same cycle), else it is counted here."""
     if frame.forces_n is not None:
         fz = frame.forces_n[:, 2]
         fz = np.where(frame.valid & (fz == fz), fz, 0.0)    # a NaN (fz != fz) counts as 0
         return PadLoad(abs(float(np.add.reduce(fz))), -1)
-    mask = contact_mask(frame, contact_threshold_mm, max_displacement_mm)
-    return PadLoad(None, int(mask.sum()))
+    if contact_count is None:
+        contact_count = int(contact_mask(frame, contact_threshold_mm, max_displacement_mm).sum())
+    return PadLoad(None, contact_count)
 
 
 def _short(frames: list[TactileFrame], grip: GripperState, force_n: float, fraction: float,
-           thresholds: tuple[float, float], grip_fraction: float | None = None) -> str | None:
+           thresholds: tuple[float, float], grip_fraction: float | None = None,
+           counts: list[int] | None = None) -> str | None:
     """Which pad carries less than ``fraction`` of ``force_n``, or whether the gripper measures
-    less than ``grip_fraction`` of it (default: ``fraction``), or None."""
+    less than ``grip_fraction`` of it (default: ``fraction``), or None. ``counts``: each pad's
+    markers in contact, where already counted (``pad_load``)."""
     floor = fraction * force_n
     for k, f in enumerate(frames):
-        pl = pad_load(f, *thresholds)
+        pl = pad_load(f, *thresholds, None if counts is None else counts[k])
         if pl.load_n is not None:
             if pl.load_n < floor:
                 return (f"tactile sensor {k} ({f.sensor_id}) carries {pl.load_n:.2f} N of "
@@ -159,8 +164,10 @@ class DropDetector:
         self.fraction, self.cycles, self.thresholds = fraction, int(cycles), thresholds
         self.count = 0
 
-    def update(self, frames: list[TactileFrame], grip: GripperState,
-               force_n: float) -> str | None:
-        why = _short(frames, grip, force_n, self.fraction, self.thresholds)
+    def update(self, frames: list[TactileFrame], grip: GripperState, force_n: float,
+               counts: list[int] | None = None) -> str | None:
+        """``counts``: each pad's markers in contact, where the controller's features of this
+        cycle have counted them with the same thresholds (``pad_load``)."""
+        why = _short(frames, grip, force_n, self.fraction, self.thresholds, counts=counts)
         self.count = self.count + 1 if why else 0
         return why if self.count >= self.cycles else None

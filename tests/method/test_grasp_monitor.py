@@ -46,6 +46,19 @@ def test_a_drop_is_declared_after_its_cycles_in_a_row_only():
     assert "carries 0.10 N" in d.update(lost, grip(1.0), 2.0)
 
 
+def test_the_drop_check_takes_the_controllers_contact_counts_as_its_own():
+    """Without forces a pad's load is its contact; counts the controller's features made of the
+    same frames give the drop check the same verdicts as counting them again."""
+    from tacframe.method.features import sensor_features
+    touched, untouched = frame(indent_mm=0.2), frame(indent_mm=0.0, sensor="right")
+    for frames in ([touched, touched], [touched, untouched]):
+        counts = [sensor_features(f, *TH).contact_count for f in frames]
+        mine, given = DropDetector(0.25, 1, TH), DropDetector(0.25, 1, TH)
+        assert mine.update(frames, grip(2.0), 2.0) == given.update(frames, grip(2.0), 2.0, counts)
+    assert "tactile sensor 1 (right) has no marker in contact" in given.update(
+        [touched, untouched], grip(2.0), 2.0, [400, 0])
+
+
 def test_settling_raises_the_grip_on_each_new_sample_that_turns_too_fast():
     def at(t_s, deg, reliable=True):
         return PoseSample(matrix_from_rotvec(np.radians([0.0, deg, 0.0])), t_s,
