@@ -9,7 +9,6 @@ episode is seeded by its own (object, group, scenario, seed) and runs alone in i
 from __future__ import annotations
 
 import json
-import os
 import sys
 import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
@@ -71,21 +70,15 @@ def configure(p) -> None:
     sub = p.add_subparsers(dest="bench", metavar="BENCH", required=True)
     a = sub.add_parser("ablation", help="5 objects x 5 groups x 2 scenarios, N seeds each")
     a.add_argument("--seeds", type=int, default=1, help="seeds per cell (default 1, as the paper)")
-    a.add_argument("--workers", type=int, default=os.cpu_count() or 1)
-    a.add_argument("--out", default="out/bench", help="directory for results.json and tables.md")
-    a.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE")
+    bench_engines.add_run_options(a, "out/bench")
     a.add_argument("--objects", default=",".join(OBJECTS), help="comma-separated subset")
     a.add_argument("--groups", default=",".join(GROUPS), help="comma-separated subset")
     bench_engines.add_engine_options(a)
-    a.add_argument("--ray", nargs="?", const="local", default=None, metavar="ADDRESS",
-                   help="run the episodes as Ray tasks (extra [cluster]); a local Ray by default")
     a.add_argument("--no-plots", dest="plots", action="store_false",
                    help="skip the per-episode plot (DIR/episodes/*.png, about 0.5 s each)")
     w = sub.add_parser("sweep", help="randomised robustness: success rates with 95%% Wilson intervals")
     w.add_argument("--episodes", type=int, default=200, help="episodes per scenario and group")
-    w.add_argument("--workers", type=int, default=os.cpu_count() or 1)
-    w.add_argument("--out", default="out/sweep")
-    w.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE")
+    bench_engines.add_run_options(w, "out/sweep")
     w.add_argument("--groups", default="CG", help="comma-separated ablation groups (default CG)")
     w.add_argument("--ranges", dest="ranges_file", default=None, metavar="FILE",
                    help="the ranges from a YAML file "
@@ -96,7 +89,6 @@ def configure(p) -> None:
     w.add_argument("--scenarios", default=",".join(SCENARIOS),
                    help="comma-separated (default contact,air)")
     bench_engines.add_engine_options(w)
-    w.add_argument("--ray", nargs="?", const="local", default=None, metavar="ADDRESS")
     w.add_argument("--no-plots", dest="plots", action="store_false",
                    help="skip the per-episode plot (DIR/episodes/*.png, about 0.5 s each)")
     from tacframe import bench_objects

@@ -35,6 +35,19 @@ def add_engine_options(p) -> None:
                    "over --engine)")
 
 
+def add_run_options(p, out: str, set_help: str = "override a config key in every episode, the "
+                    "value parsed as YAML (repeatable)") -> None:
+    """``--workers``, ``--out`` (default ``out``), ``--set`` and ``--ray``, for every bench."""
+    p.add_argument("--workers", type=int, default=os.cpu_count() or 1,
+                   help="episodes run at once (default: the machine's cores)")
+    p.add_argument("--out", default=out, help=f"the directory the bench writes its results to "
+                   f"(default {out})")
+    p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
+                   help=set_help)
+    p.add_argument("--ray", nargs="?", const="local", default=None, metavar="ADDRESS",
+                   help="run the episodes as Ray tasks (extra [cluster]); a local Ray by default")
+
+
 def scenario_configs(args) -> dict:
     """The config each scenario runs: --config-air/--config-contact, else --engine's."""
     base = ENGINES[args.engine]
@@ -54,11 +67,8 @@ def configure(sub) -> None:
     e.add_argument("--groups", default=",".join(GROUPS), help="comma-separated subset")
     e.add_argument("--episodes", type=int, default=200,
                    help="sweep episodes per scenario (default 200; 0 skips the sweep)")
-    e.add_argument("--workers", type=int, default=os.cpu_count() or 1)
-    e.add_argument("--out", default="out/engines")
-    e.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
-                   help="applied in every engine (a key both engines' drivers take)")
-    e.add_argument("--ray", nargs="?", const="local", default=None, metavar="ADDRESS")
+    add_run_options(e, "out/engines", "override a config key in every episode of every engine "
+                    "(a key both engines' drivers take; repeatable)")
 
 
 def run(args) -> int:

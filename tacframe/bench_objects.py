@@ -27,14 +27,13 @@ worker count.
 """
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 DRAW_KEYS = {"length_mm": "world.object_length_mm", "mass_kg": "world.object_mass_kg"}
 
 
 def configure(sub) -> None:
-    from tacframe.bench_engines import add_engine_options
+    from tacframe.bench_engines import add_engine_options, add_run_options
     o = sub.add_parser("objects", help="every object of a manifest or the command line, in "
                                        "each scenario and seed: success, held success, refusals")
     o.add_argument("paths", nargs="*", metavar="PATH.urdf", help="URDF objects, as they are, "
@@ -46,12 +45,8 @@ def configure(sub) -> None:
                    help="the manifest's libraries to run (default: all but the held-out ones)")
     o.add_argument("--scenarios", default="air,contact", help="comma-separated (default air,contact)")
     o.add_argument("--seeds", type=int, default=1, help="seeds per object and scenario (default 1)")
-    o.add_argument("--workers", type=int, default=os.cpu_count() or 1)
-    o.add_argument("--out", default="out/objects")
-    o.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE")
+    add_run_options(o, "out/objects")
     add_engine_options(o)
-    o.add_argument("--ray", nargs="?", const="local", default=None, metavar="ADDRESS",
-                   help="run the episodes as Ray tasks (extra [cluster]); a local Ray by default")
     o.add_argument("--plots", action="store_true", help="a plot per episode (DIR/episodes/*.png)")
 
 
