@@ -51,13 +51,13 @@ def build_parser(manager) -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_check)
 
     p = sub.add_parser("plugins", help="list plugins, their status and drivers")
-    p.add_argument("--json", action="store_true")
+    p.add_argument("--json", action="store_true", help="print exactly one JSON object on stdout")
     p.set_defaults(func=cmd_plugins)
 
     p = sub.add_parser("probe", help="open each configured driver, read a few samples, close it")
     _config_args(p)
     p.add_argument("--frames", type=int, default=5, help="samples per driver (default 5)")
-    p.add_argument("--json", action="store_true")
+    p.add_argument("--json", action="store_true", help="print exactly one JSON object on stdout")
     p.add_argument("--timeout", type=float, default=2.0, help="seconds to wait for each sample")
     p.set_defaults(func=cmd_probe)
 

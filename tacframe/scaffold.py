@@ -125,7 +125,9 @@ Fill in `{pkg}/driver.py`, then run `pytest`: the conformance suite says what is
 
 def configure(p) -> None:
     p.add_argument("name", help="the distribution's name, e.g. tacframe-mysensor")
-    p.add_argument("--kind", default="tactile", choices=sorted(CONTRACTS))
+    p.add_argument("--kind", default="tactile", choices=sorted(CONTRACTS),
+                   help="the kind of driver it provides, with that kind's conformance suite "
+                        "(default tactile)")
     p.add_argument("--dir", default=None, help="where to create it (default: ./NAME)")
 
 

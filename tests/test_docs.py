@@ -85,3 +85,19 @@ def test_no_text_in_the_tree_tells_the_development_by_numbered_session():
             if pattern.search(line):
                 hits.append(f"{name}:{n}")
     assert not hits, hits
+
+
+def test_every_command_line_option_says_what_it_does():
+    """`--help` is the first doc a user reads: every argument of every command and subcommand,
+    the plugins' included, carries a help text."""
+    import argparse
+
+    def bare(parser, path):
+        for action in parser._actions:
+            if isinstance(action, argparse._SubParsersAction):
+                for name, sub in action.choices.items():
+                    yield from bare(sub, [*path, name])
+            elif action.help is None and not isinstance(action, argparse._HelpAction):
+                yield f"{' '.join(path)} {'/'.join(action.option_strings) or action.dest}"
+
+    assert list(bare(build_parser(default_manager()), ["tacframe"])) == []

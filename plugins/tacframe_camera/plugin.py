@@ -93,16 +93,19 @@ def _configure_camera(p):
     s.add_argument("--scene", choices=("gel", "fiducials"), default="gel",
                    help="a marker gel, or hand and object fiducial boards (the object turning "
                         "by --amplitude-px degrees; camera: calibration/camera-synthetic.yaml)")
-    s.add_argument("--pattern", choices=("shear", "twist", "bulge", "still"), default="shear")
-    s.add_argument("--frames", type=int, default=60)
+    s.add_argument("--pattern", choices=("shear", "twist", "bulge", "still"), default="shear",
+                   help="the markers' motion: a uniform shear, a twist about the contact, a "
+                        "bulge outward, or none (default shear)")
+    s.add_argument("--frames", type=int, default=60, help="frames after the still ones "
+                   "(default 60)")
     s.add_argument("--still-frames", type=int, default=15,
                    help="no-contact frames first (the driver's reference)")
-    s.add_argument("--rows", type=int, default=20)
-    s.add_argument("--cols", type=int, default=20)
+    s.add_argument("--rows", type=int, default=20, help="marker rows (default 20)")
+    s.add_argument("--cols", type=int, default=20, help="marker columns (default 20)")
     s.add_argument("--amplitude-px", type=float, default=6.0, help="the pattern's largest "
                    "displacement (shear, bulge) or angle in degrees (twist)")
     s.add_argument("--noise", type=float, default=2.0, help="sensor noise, grey levels")
-    s.add_argument("--seed", type=int, default=0)
+    s.add_argument("--seed", type=int, default=0, help="the noise's seed (default 0)")
 
 
 def _run_camera(args) -> int:
@@ -117,8 +120,10 @@ def _configure_calibrate(p):
     c.add_argument("--squares", default="7x5", help="chessboard squares, COLUMNSxROWS")
     c.add_argument("--square-mm", type=float, default=30.0, help="a square's printed side")
     c.add_argument("--marker-mm", type=float, default=22.0, help="a marker's printed side")
-    c.add_argument("--dictionary", default="DICT_5X5_100")
-    c.add_argument("--out", default="calibration/camera-intrinsics.yaml")
+    c.add_argument("--dictionary", default="DICT_5X5_100",
+                   help="the board's ArUco dictionary, as OpenCV names it (default DICT_5X5_100)")
+    c.add_argument("--out", default="calibration/camera-intrinsics.yaml",
+                   help="the intrinsics file to write (default calibration/camera-intrinsics.yaml)")
     c.add_argument("--write-board", metavar="PNG", help="write the board to print, and stop")
 
 

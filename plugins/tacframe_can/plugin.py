@@ -57,11 +57,15 @@ def tacframe_drivers():
 def _configure(p):
     sub = p.add_subparsers(dest="can", metavar="ACTION", required=True)
     s = sub.add_parser("sim-gripper", help="run a simulated CiA 402 gripper node")
-    s.add_argument("--interface", default="udp_multicast")
-    s.add_argument("--channel", default="239.74.163.2")
-    s.add_argument("--node-id", type=int, default=1)
-    s.add_argument("--object-width-mm", type=float, default=40.0)
-    s.add_argument("--seconds", type=float, default=3600.0)
+    s.add_argument("--interface", default="udp_multicast",
+                   help="the python-can interface (default udp_multicast; socketcan for a real bus)")
+    s.add_argument("--channel", default="239.74.163.2",
+                   help="the interface's channel (default 239.74.163.2; can0 for socketcan)")
+    s.add_argument("--node-id", type=int, default=1, help="the CANopen node id (default 1)")
+    s.add_argument("--object-width-mm", type=float, default=40.0,
+                   help="the width of the object between the jaws, where they stop (default 40)")
+    s.add_argument("--seconds", type=float, default=3600.0,
+                   help="how long the node runs before it stops (default 3600; Ctrl-C stops it)")
 
 
 def _run(args) -> int:

@@ -45,7 +45,7 @@ def _replay_args(p):
     p.add_argument("recording", help="a tacframe .mcap recording")
     p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
                    help="change the recorded config before replaying (dotted key)")
-    p.add_argument("--json", action="store_true")
+    p.add_argument("--json", action="store_true", help="print exactly one JSON object on stdout")
 
 
 def _replay(args) -> int:

@@ -37,9 +37,11 @@ def _configure(p):
                        "recording or a simulated episode")
     s.add_argument("--to", default="127.0.0.1:9988", help="HOST:PORT (default 127.0.0.1:9988)")
     s.add_argument("--sn", default="AD2-0065L", help="the serial number to send as")
-    s.add_argument("--pattern", default="shear", choices=("shear", "twist", "press", "still"))
+    s.add_argument("--pattern", default="shear", choices=("shear", "twist", "press", "still"),
+                   help="a contact 8 mm in radius sheared or twisted back and forth at 0.5 Hz, "
+                        "a press sliding back and forth, or no contact (default shear)")
     s.add_argument("--rate", type=float, default=30.0, help="frames per second")
-    s.add_argument("--seconds", type=float, default=10.0)
+    s.add_argument("--seconds", type=float, default=10.0, help="how long to stream (default 10)")
     s.add_argument("--from-recording", metavar="MCAP", help="stream a tacframe recording's frames "
                    "instead of a pattern (needs the record plugin)")
     s.add_argument("--sensor", default=None, help="with --from-recording: which sensor's frames, "
