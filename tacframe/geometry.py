@@ -34,14 +34,14 @@ def rpy_world(theta: np.ndarray) -> np.ndarray:
 
 def rpy_from_matrix(R: np.ndarray) -> np.ndarray:
     """Inverse of :func:`rpy_world`: [θ1, θ2, θ3] with θ2 in [-π/2, π/2]."""
-    sy = -R[2, 0]
-    sy = min(1.0, max(-1.0, sy))
+    (r00, r01, _), (r10, r11, _), (r20, r21, r22) = R.tolist()
+    sy = min(1.0, max(-1.0, -r20))
     t2 = math.asin(sy)
     if abs(sy) < 1.0 - 1e-12:
-        t1 = math.atan2(R[1, 0], R[0, 0])
-        t3 = math.atan2(R[2, 1], R[2, 2])
+        t1 = math.atan2(r10, r00)
+        t3 = math.atan2(r21, r22)
     else:  # gimbal lock: put everything in θ1
-        t1 = math.atan2(-R[0, 1], R[1, 1])
+        t1 = math.atan2(-r01, r11)
         t3 = 0.0
     return np.array([t1, t2, t3])
 
@@ -67,13 +67,19 @@ def angle_deg(Ra: np.ndarray, Rb: np.ndarray) -> float:
     return math.degrees(norm(rotvec_from_matrix(Ra.T @ Rb)))
 
 
+_EYE3 = np.eye(3)
+_EYE3.flags.writeable = False
+
+
 def matrix_from_rotvec(v: np.ndarray) -> np.ndarray:
-    angle = float(np.linalg.norm(v))
+    """Rodrigues' formula: I + sin(a) K + (1 - cos(a)) K², K = [v / a]_x, a = |v| (rad)."""
+    v = np.asarray(v, dtype=float)
+    angle = norm(v)
     if angle < 1e-12:
         return np.eye(3)
-    k = np.asarray(v, dtype=float) / angle
-    K = np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]])
-    return np.eye(3) + math.sin(angle) * K + (1.0 - math.cos(angle)) * (K @ K)
+    kx, ky, kz = (v / angle).tolist()
+    K = np.array([[0.0, -kz, ky], [kz, 0.0, -kx], [-ky, kx, 0.0]])
+    return _EYE3 + math.sin(angle) * K + (1.0 - math.cos(angle)) * (K @ K)
 
 
 def quaternion_xyzw(R: np.ndarray) -> list[float]:

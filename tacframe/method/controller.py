@@ -257,12 +257,13 @@ class Controller:
                 force = actions.brake_force(force, p["force_step_n"], p["air_force_step_fraction"])
         self.force_n = actions.clamp_force(force, self.force_range_n)
         # 3. Coordinating rotation R(n_coor) (Eqs. (A3)-(A4)).
+        n_coor = self._n_coor(self.opt.q)     # the nominal [θ1, θ2, θ3], once a cycle
         rpy = _ZERO3
         if self.coordinating_on:
             if plan.kind == NOMINAL:
-                rpy = self._n_coor(self.opt.q).copy()
+                rpy = n_coor.copy()
             else:
-                nominal = actions.coordinating_rotation(self._n_coor(self.opt.q))
+                nominal = actions.coordinating_rotation(n_coor)
                 if plan.first:
                     self._C, self._N = np.eye(3), np.eye(3)
                 if plan.kind == PROBE:
@@ -276,7 +277,7 @@ class Controller:
                 self._N = nominal @ self._N
         parts = {"task_m": _ZERO3, "coordinating_m": _ZERO3, "task_dn": after_task - before,
                  "constraint_dn": force - after_task, "rotation_rpy_rad": rpy}
-        return self._command(_ZERO3, rpy, feats, L, plan, parts)
+        return self._command(_ZERO3, rpy, feats, L, plan, parts, n_coor)
 
     def _return_rotation(self, nominal: np.ndarray) -> tuple[np.ndarray, np.ndarray, bool]:
         """This cycle's rotation during a return: the nominal step times as much of the missing
@@ -297,8 +298,10 @@ class Controller:
         return nominal, rpy_from_matrix(nominal), False
 
     def _command(self, move: np.ndarray, rpy: np.ndarray, feats: Features, L: float, plan: Plan,
-                 parts: dict) -> Command:
-        parts["q"] = (self._n_coor(self.opt.q) if self.scenario == "air" else self.opt.q).copy()
+                 parts: dict, q: np.ndarray | None = None) -> Command:
+        """The cycle's command; ``q`` is what the record names as q (the optimiser's own when
+        None; the air's n_coor it gives)."""
+        parts["q"] = (self.opt.q if q is None else q).copy()
         parts["d_lim_mm"] = self.d_lim_mm
         if plan.kind == PROBE:
             parts["probe"] = (plan.component, plan.sign)
