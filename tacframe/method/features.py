@@ -107,7 +107,7 @@ def contact_normal(frame: TactileFrame, idx: np.ndarray) -> np.ndarray:
     """n: the mean of the in-contact markers' normals when the sensor gives them, else +z."""
     if frame.normals is None:
         return _Z
-    n = frame.normals[idx].mean(axis=0)
+    n = np.take(frame.normals, idx, axis=0).mean(axis=0)
     size = norm(n)
     if not np.isfinite(size) or size < 1e-9:
         return _Z
@@ -144,8 +144,8 @@ def sensor_features(frame: TactileFrame, contact_threshold_mm: float = 0.02,
     idx = contact_mask(frame, contact_threshold_mm, max_displacement_mm).nonzero()[0]
     if idx.size == 0:
         return SensorFeatures(np.zeros(3), 0.0, _Z, np.zeros(3), 0)
-    d = frame.displacements_mm[idx]
-    ref = frame.positions_mm[idx] - d
+    d = np.take(frame.displacements_mm, idx, axis=0)     # take gathers rows faster than [idx]
+    ref = np.take(frame.positions_mm, idx, axis=0) - d
     n = contact_normal(frame, idx)
     c = patch_centroid(ref, -d[:, 2] if frame.contact is None else _weights(idx.size))
     return SensorFeatures(tangential_slip(d), rotational_slip(ref, d, c, n), n, c, int(idx.size))
