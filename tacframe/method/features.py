@@ -35,7 +35,6 @@ from tacframe.geometry import norm
 from tacframe.interfaces import TactileFrame
 
 _Z = np.array([0.0, 0.0, 1.0])
-_K_Z = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 0.0]])   # [+z]_x
 
 
 @dataclass
@@ -127,12 +126,12 @@ def rotational_slip(ref_mm: np.ndarray, d_mm: np.ndarray, centroid_mm: np.ndarra
     Uses (r × d)·n = r · (d × n) = r · (d K) with K = [n]_x, which avoids a per-row cross product.
     """
     r = centroid_mm - ref_mm
-    if normal is _Z:
-        K = _K_Z
+    if normal is _Z:                        # (r × d) · z = r_x d_y - r_y d_x
+        num = r[:, 0] * d_mm[:, 1] - r[:, 1] * d_mm[:, 0]
     else:
         nx, ny, nz = normal
         K = np.array([[0.0, -nz, ny], [nz, 0.0, -nx], [-ny, nx, 0.0]])
-    num = np.einsum("ij,ij->i", r, d_mm @ K)
+        num = np.einsum("ij,ij->i", r, d_mm @ K)
     # A marker at the centroid has no direction; its numerator is 0, so flooring |r| is enough.
     r2 = np.einsum("ij,ij->i", r, r)
     return float(num @ (r2 + 1e-18) ** -0.5) / num.shape[0]
