@@ -123,7 +123,8 @@ def rotational_slip(ref_mm: np.ndarray, d_mm: np.ndarray, centroid_mm: np.ndarra
                     normal: np.ndarray) -> float:
     """S2 = (1/N) Σ_i (r~_i × d_i) · n, r~_i the unit vector from marker i to the centroid (Eq. (2)).
 
-    Uses (r × d)·n = r · (d × n) = r · (d K) with K = [n]_x, which avoids a per-row cross product.
+    About the sensor's +z (no normals given), (r × d)·z = r_x d_y - r_y d_x; about a given n,
+    (r × d)·n = r · (d × n) = r · (d K) with K = [n]_x, which avoids a per-row cross product.
     """
     r = centroid_mm - ref_mm
     if normal is _Z:                        # (r × d) · z = r_x d_y - r_y d_x

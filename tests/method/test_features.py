@@ -110,6 +110,16 @@ def test_normals_from_the_sensor_are_used():
     assert np.allclose(f.normal, tilt)
 
 
+def test_a_sensor_giving_its_normals_as_plus_z_reads_what_one_giving_none_does():
+    """S2 about +z without normals (two products) and from the normals' cross product agree."""
+    base = frame(shear_mm=(0.1, -0.05), twist_rad=0.01, patch_radius_mm=7.0, centre_mm=(1.2, 2.4))
+    up = TactileFrame("s", 0, 0.0, base.positions_mm, base.displacements_mm, base.valid,
+                      normals=np.tile([0.0, 0.0, 1.0], (400, 1)))
+    a, b = sensor_features(base), sensor_features(up)
+    assert a.s2_mm != 0.0
+    assert math.isclose(a.s2_mm, b.s2_mm, rel_tol=1e-12) and np.allclose(a.s1_mm, b.s1_mm)
+
+
 shear = st.tuples(st.floats(-0.5, 0.5), st.floats(-0.5, 0.5))
 
 
