@@ -7,6 +7,11 @@ What MuJoCo needs told, and how it is told:
   collides an OBJ file of several objects (a V-HACD decomposition) as a compound of their hulls.
   An OBJ file's objects and groups become one mesh each here, so both engines collide the same
   pieces (a mug keeps the hole of its handle).
+- **Points measured.** MuJoCo keeps every vertex of a mesh and collides with their convex
+  hull; PyBullet keeps each piece's points on its hull. A vertex inside the hull, in a
+  concavity of a one-piece mesh, touches nothing, and would tilt the second moment the object's
+  axes are measured from; so the points measured are those on the hull (:func:`hull_points`:
+  the duck's 538 of its 2108 vertices, PyBullet's 537).
 - **Scale.** ``world.object_scale`` multiplies the meshes' scales, the primitives' sizes and every
   position in the file, as PyBullet's global scaling does; the masses stay the file's.
 - **Inertia.** As in PyBullet, unless ``world.object_inertia_from_file`` is true each link's inertia
@@ -170,6 +175,39 @@ def compile_spec(spec: mujoco.MjSpec, path: str) -> mujoco.MjModel:
                           key=KEY) from None
 
 
+HULL_TOLERANCE = 1e-5     # of the mesh's longest extent: a vertex this close to a face is on it
+
+
+def hull_points(model: mujoco.MjModel, mesh: int) -> np.ndarray:
+    """The mesh's vertices on the surface of its convex hull, in the mesh's frame: each lies on
+    or outside every face's plane of the hull MuJoCo built (``mesh_graph``), within
+    ``HULL_TOLERANCE``. Every vertex when MuJoCo built no hull."""
+    a, n = model.mesh_vertadr[mesh], model.mesh_vertnum[mesh]
+    verts = model.mesh_vert[a:a + n]
+    g = model.mesh_graphadr[mesh]
+    if g < 0:
+        return verts
+    # numvert, numface, vert_edgeadr[numvert], vert_globalid[numvert],
+    # edge_localid[numvert + 3 numface], face_globalid[3 numface] (MuJoCo's mjModel)
+    nv, nf = int(model.mesh_graph[g]), int(model.mesh_graph[g + 1])
+    hull = model.mesh_graph[g + 2 + nv:g + 2 + 2 * nv]
+    start = g + 2 + 3 * nv + 3 * nf
+    faces = model.mesh_graph[start:start + 3 * nf].reshape(nf, 3)
+    v = verts.astype(float)
+    corner = v[faces[:, 0]]
+    normal = np.cross(v[faces[:, 1]] - corner, v[faces[:, 2]] - corner)
+    size = np.linalg.norm(normal, axis=1)
+    corner, normal = corner[size > 0], normal[size > 0] / size[size > 0, None]
+    normal *= np.sign(np.einsum("ij,ij->i", normal, corner - v[hull].mean(axis=0)))[:, None]
+    offset = np.einsum("ij,ij->i", normal, corner)
+    height = np.full(len(v), -np.inf)      # the most a vertex stands out of a face's plane
+    step = max(1, 4_000_000 // len(v))     # faces at a time: a bounded (vertices x faces) block
+    for k in range(0, len(normal), step):
+        height = np.maximum(height, (v @ normal[k:k + step].T - offset[k:k + step]).max(axis=1))
+    on_hull = height >= -HULL_TOLERANCE * float(np.ptp(v, axis=0).max())
+    return verts if on_hull.all() else verts[on_hull]
+
+
 def measure(model: mujoco.MjModel, data: mujoco.MjData, root: int, path: str,
             max_length_m: float | None = MAX_LENGTH_M) -> ObjectGeometry:
     """The object's geometry and composite inertials in its root body's frame B, from the
@@ -184,9 +222,7 @@ def measure(model: mujoco.MjModel, data: mujoco.MjData, root: int, path: str,
         R, pos = data.geom_xmat[gid].reshape(3, 3), data.geom_xpos[gid]
         t = int(model.geom_type[gid])
         if t == mujoco.mjtGeom.mjGEOM_MESH:
-            mid = model.geom_dataid[gid]
-            a, n = model.mesh_vertadr[mid], model.mesh_vertnum[mid]
-            local = model.mesh_vert[a:a + n]
+            local = hull_points(model, model.geom_dataid[gid])
         else:
             size = model.geom_size[gid]
             kind, dims = {int(mujoco.mjtGeom.mjGEOM_BOX): ("box", 2 * size),

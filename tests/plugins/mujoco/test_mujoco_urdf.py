@@ -30,12 +30,16 @@ def test_a_mug_the_closed_pads_touch_at_one_point_each_is_refused_in_the_air(rig
 
 
 @pytest.mark.parametrize("name", ["jenga/jenga.urdf", "duck_vhacd.urdf", "objects/mug.urdf",
-                                  "random_urdfs/000/000.urdf"])
+                                  "random_urdfs/000/000.urdf", "random_urdfs/037/037.urdf",
+                                  "duck.obj"])
 def test_a_urdf_object_measures_as_in_pybullet(rig, pybullet_rig, name):
     """The same file, the same draws: both engines see the same size, mass and friction, the
     same convex pieces (a V-HACD file's objects), and plan the same grasp. A mesh's section reads
     about 2 mm wider in PyBullet: its convex meshes carry a collision margin (1 mm a side here),
-    which its rays and contacts meet; MuJoCo's meshes have none."""
+    which its rays and contacts meet; MuJoCo's meshes have none. A one-piece mesh with hollows
+    (the bare duck, 2108 vertices, 538 of them on its hull) is measured from the points on its
+    hull in both. The mug's V-HACD pieces are not quite convex: PyBullet keeps more of their
+    vertices as on their hulls than MuJoCo's hull does, and its section lands 3-4 mm wider."""
     sets = (f"world.object={data_file(name)}", "world.object_length_mm=120",
             "world.object_mass_kg=0.1")
     mj = rig("air", *sets).world
@@ -48,7 +52,9 @@ def test_a_urdf_object_measures_as_in_pybullet(rig, pybullet_rig, name):
                                                     physicsClientId=pb_.client)[1]
     assert mj.grasp_plan.fits == pb_.grasp_plan.fits
     margin = pb_.grasp_plan.width_m - mj.grasp_plan.width_m
-    assert (abs(margin) < 2e-4) if name.startswith("jenga") else (1.5e-3 < margin < 2.5e-3)
+    low, high = {"jenga/jenga.urdf": (-2e-4, 2e-4), "objects/mug.urdf": (1.5e-3, 4e-3)}.get(
+        name, (1.5e-3, 2.5e-3))
+    assert low < margin < high
 
 
 def test_the_planned_table_point_is_the_same_in_both_engines(rig, pybullet_rig):
@@ -225,3 +231,20 @@ def test_an_object_the_sensors_lose_while_the_pads_hold_it_is_not_reported_as_dr
     assert res["outcome"] == "stopped" and res["failure_modes"] == ["ST"], res
     assert res["reason"].startswith("the tactile sensors lost the contact: tactile sensor"), res
     assert "the pads hold it" in res["reason"], res
+
+
+def test_the_points_measured_are_those_on_the_hull():
+    """A vertex inside a mesh's hull touches nothing and is not measured; a vertex on a hull's
+    face is, as a corner is."""
+    from tacframe_mujoco.urdf_object import hull_points
+    corners = [[x, y, z] for x in (-0.02, 0.02) for y in (-0.01, 0.01) for z in (-0.005, 0.005)]
+    on_face = [[0.0, 0.0, 0.005]]
+    inside = [[0.0, 0.0, 0.0], [0.01, 0.002, -0.001]]
+    spec = mujoco.MjSpec()
+    spec.add_mesh(name="m").uservert = np.ravel(corners + on_face + inside).tolist()
+    spec.worldbody.add_body(name="b").add_geom(type=mujoco.mjtGeom.mjGEOM_MESH, meshname="m")
+    model = spec.compile()
+    kept = hull_points(model, 0)
+    assert len(kept) == 9 and model.mesh_vertnum[0] == 11
+    # MuJoCo holds a mesh in its principal frame: the box's extents, in some order
+    assert sorted(np.ptp(kept, axis=0)) == pytest.approx([0.01, 0.02, 0.04], abs=1e-6)
