@@ -157,9 +157,12 @@ def mesh_urdf(mesh_path: str, mass_kg: float | None, directory) -> str:
     solids = [mesh_centroid_m(t) for t in pieces]
     volume = sum(vol for _, vol in solids)
     if gaps or min(vol for _, vol in solids) <= 0.0:
-        raise ConfigError(f"{mesh_path}: the faces do not bound a solid ({gaps} edges border "
-                          f"one face or more than two), so it has no centre of mass; close the "
-                          f"mesh, or write a URDF with its inertial", key="world.object")
+        why = (f"{gaps} edge{'s' if gaps > 1 else ''} border{'' if gaps > 1 else 's'} one face "
+               f"or more than two" if gaps else
+               "they enclose no volume: a flat or degenerate surface")
+        raise ConfigError(f"{mesh_path}: the faces do not bound a solid ({why}), so it has no "
+                          f"centre of mass; close the mesh, or write a URDF with its inertial",
+                          key="world.object")
     com = sum(c * vol for c, vol in solids) / volume      # the pieces' union, at one density
     name = "".join(ch if ch.isalnum() else "_" for ch in mesh.stem) or "mesh"
     if mesh.suffix.lower() == ".stl" and not stl_is_binary(mesh):

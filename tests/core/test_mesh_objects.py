@@ -60,9 +60,13 @@ def test_a_mesh_without_a_mass_an_open_one_or_none_is_a_config_error(tmp_path):
         mesh_urdf(str(tmp_path / "nothing.stl"), 0.1, tmp_path)
     assert err.value.key == "world.object"
     write_obj(mesh, [((0.1, 0.03, 0.05), (0, 0, 0))], drop_face=True)
-    with pytest.raises(ConfigError, match="do not bound a solid") as err:
+    with pytest.raises(ConfigError, match=r"do not bound a solid \(4 edges border one face") \
+            as err:
         mesh_urdf(str(mesh), 0.1, tmp_path)
     assert err.value.key == "world.object"
+    mesh.write_text("v 0 0 0\nv 0.1 0 0\nv 0 0.1 0\nf 1 2 3\nf 1 3 2\n")   # closed, and flat
+    with pytest.raises(ConfigError, match="enclose no volume: a flat or degenerate surface"):
+        mesh_urdf(str(mesh), 0.1, tmp_path)
     mesh.write_text("v 0 0 0\nv 1 0 0\n")
     with pytest.raises(ConfigError, match="no faces"):
         mesh_urdf(str(mesh), 0.1, tmp_path)
