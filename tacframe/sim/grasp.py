@@ -326,18 +326,31 @@ def prefer_roll(plans: list, air: bool) -> int:
     pivot axis lies within MAX_AXIS_TILT_DEG of the closing axis; otherwise the least roll whose
     axis does, in the air only at the first's place along the long axis (within
     ROLL_SAME_PLACE_M), which sets gravity's lever; where the first was refused, the least roll
-    that was not; else the first."""
+    that was not. Where none is straight: in contact the first; in the air the least tilted of
+    the holdable sections at the first's place where it is less tilted than the first by more
+    than MAX_AXIS_TILT_DEG, else the first (docs/results.md, "The closing direction rolled about
+    the long axis")."""
     first, n = plans[0], len(plans)
     if _straight(first):
         return 0
     by_roll = sorted(range(1, n), key=lambda i: (min(i, n - i), i))
+
+    def same_place(i: int) -> bool:
+        return (not air or first is None
+                or abs(float(plans[i].centre_K[0] - first.centre_K[0])) <= ROLL_SAME_PLACE_M)
+
     for i in by_roll:
-        if _straight(plans[i]) and (not air or first is None or abs(
-                float(plans[i].centre_K[0] - first.centre_K[0])) <= ROLL_SAME_PLACE_M):
+        if _straight(plans[i]) and same_place(i):
             return i
     if first is None:
         return next((i for i in by_roll if plans[i] is not None), 0)
-    return 0
+    if not air:
+        return 0
+    held = [i for i in by_roll
+            if plans[i] is not None and plans[i].fits and plans[i].antipodal and same_place(i)]
+    least = min(held, key=lambda i: plans[i].axis_tilt_deg, default=0)
+    # less tilted by more than the tolerance a straight axis is judged by, or the first
+    return least if plans[least].axis_tilt_deg < first.axis_tilt_deg - MAX_AXIS_TILT_DEG else 0
 
 
 def planned_layout(world, plan_in_world) -> tuple:

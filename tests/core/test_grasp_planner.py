@@ -239,7 +239,23 @@ def test_a_tilted_axis_takes_the_least_roll_whose_axis_is_straight():
     assert prefer_roll([tilted, _planned(-0.03, 3.0), straight, straight, None, straight],
                        air=True) == 5
     assert prefer_roll([tilted, straight, None, None, None, straight], air=True) == 1
-    assert prefer_roll([tilted, _planned(-0.03, 2.0)], air=True) == 0      # none straight
+
+
+
+def test_where_no_axis_is_straight_the_air_takes_the_least_tilted_roll_at_its_place():
+    """Success falls with the pivot axis's tilt; contact keeps the narrowest direction, whose
+    section its planner already chose as the least tilted along the long axis."""
+    tilted = _planned(-0.03, 8.0)
+    less, least = _planned(-0.03, 4.0), _planned(-0.03, 2.0)
+    assert prefer_roll([tilted, less, least, None], air=True) == 2
+    assert prefer_roll([tilted, less, least, None], air=False) == 0
+    # less tilted by no more than the tolerance a straight axis is judged by: the first
+    assert prefer_roll([tilted, _planned(-0.03, 8.0 - MAX_AXIS_TILT_DEG)], air=True) == 0
+    far = _planned(-0.03 + 2 * ROLL_SAME_PLACE_M, 2.0)
+    assert prefer_roll([tilted, far, less], air=True) == 2
+    squeezed = _planned(-0.03, 1.5)
+    squeezed.antipodal = False
+    assert prefer_roll([tilted, squeezed], air=True) == 0
 
 
 def test_in_the_air_a_roll_must_keep_the_place_along_the_long_axis():

@@ -39,9 +39,14 @@ def test_a_urdf_object_measures_as_in_pybullet(rig, pybullet_rig, name):
     which its rays and contacts meet; MuJoCo's meshes have none. A one-piece mesh with hollows
     (the bare duck, 2108 vertices, 538 of them on its hull) is measured from the points on its
     hull in both. The mug's V-HACD pieces are not quite convex: PyBullet keeps more of their
-    vertices as on their hulls than MuJoCo's hull does, and its section lands 3-4 mm wider."""
+    vertices as on their hulls than MuJoCo's hull does, and its section lands 3-4 mm wider.
+    The plans compared close across the narrowest direction (``world.grasp_rolls=1``): where
+    none of the rolled directions gives a straight pivot axis, each engine's own tilts rank
+    them (random_urdfs/000 here, in the air: across its narrowest direction 8.1° off in
+    PyBullet, 7.5° in MuJoCo, so that PyBullet rolls to a section 7.0° off and MuJoCo does
+    not)."""
     sets = (f"world.object={data_file(name)}", "world.object_length_mm=120",
-            "world.object_mass_kg=0.1")
+            "world.object_mass_kg=0.1", "world.grasp_rolls=1")
     mj = rig("air", *sets).world
     pb_ = pybullet_rig("air", *sets).world
     gm, gp = mj.geometry, pb_.obj.geometry
