@@ -241,7 +241,6 @@ def test_a_tilted_axis_takes_the_least_roll_whose_axis_is_straight():
     assert prefer_roll([tilted, straight, None, None, None, straight], air=True) == 1
 
 
-
 def test_where_no_axis_is_straight_the_air_takes_the_least_tilted_roll_at_its_place():
     """Success falls with the pivot axis's tilt; contact keeps the narrowest direction, whose
     section its planner already chose as the least tilted along the long axis."""
