@@ -26,7 +26,7 @@ from tacframe.sim import disturbances, obstacles  # noqa: E402
 from tacframe.sim import objects as sim_objects  # noqa: E402
 from tacframe.sim.base import SimWorld  # noqa: E402
 from tacframe.sim.feasibility import check_touched  # noqa: E402
-from tacframe.sim.grasp import planned_layout  # noqa: E402
+from tacframe.sim.rolls import planned_layout  # noqa: E402
 from tacframe.sim.hand import LEFT, PAD_TRAVEL_END_M, RIGHT  # noqa: E402
 from tacframe_mujoco import grasp, scene, urdf_object  # noqa: E402
 

@@ -41,7 +41,7 @@ from tacframe.sim import disturbances as sim_disturbances
 from tacframe.sim import objects as sim_objects
 from tacframe.sim import obstacles as sim_obstacles
 from tacframe.sim.base import SimWorld
-from tacframe.sim.grasp import planned_layout
+from tacframe.sim.rolls import planned_layout
 from tacframe.sim.hand import LEFT, PAD_FRICTION, PAD_HALF_M, PAD_MASS_KG, PAD_SPIN_M, RIGHT
 from tacframe_pybullet import disturbances, grasp, objects, obstacles
 

@@ -8,9 +8,9 @@ import pytest
 
 from tacframe.sim.feasibility import refusal
 from tacframe.sim.grasp import (BEARING_DEPTH_M, MAP_PITCH_M, MAX_AXIS_TILT_DEG,
-                                 ROLL_SAME_PLACE_M, SECTION_SHIFT_M, GraspPlan, choose,
-                                 face_normals_K, pinch_angle_deg, prefer_roll, rolls_deg,
-                                 table_lever_m)
+                                 SECTION_SHIFT_M, GraspPlan, choose, face_normals_K,
+                                 pinch_angle_deg, table_lever_m)
+from tacframe.sim.rolls import ROLL_SAME_PLACE_M, prefer_roll, rolls_deg
 from tacframe.sim.hand import PAD_FRICTION, PAD_SPIN_M
 
 from tests.core.facemaps import OPENING_M, PAD_HALF_M, TABLE_K, choose_on, face_map, ridges

@@ -3,7 +3,8 @@ object's narrowest direction, meet faces whose pivot axis tilts, the planner clo
 another direction at the same place along the long axis, where it does not."""
 import pytest
 
-from tacframe.sim.grasp import MAX_AXIS_TILT_DEG, ROLL_SAME_PLACE_M
+from tacframe.sim.grasp import MAX_AXIS_TILT_DEG
+from tacframe.sim.rolls import ROLL_SAME_PLACE_M
 
 
 def _box(name, size, mass):

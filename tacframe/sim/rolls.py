@@ -1,0 +1,98 @@
+"""Which way to close on an object: the closing directions rolled about its long axis, the one
+taken of the sections :func:`tacframe.sim.grasp.choose` planned along each, and the object's start
+laid out along it (docs/simulation.md, "The grasp")."""
+from __future__ import annotations
+
+import math
+
+from tacframe.errors import ObjectRefused
+from tacframe.geometry import rot_x
+from tacframe.sim.grasp import MAX_AXIS_TILT_DEG, GraspPlan
+
+# The closing direction. K's y, the narrowest direction across the long axis, is one way to
+# close on the object; rolled about the long axis, the pads meet other faces, whose pivot axis
+# may lie straight where K's does not, at the same place along the long axis and so with the same
+# lever for gravity (:func:`prefer_roll`; docs/results.md, "The closing direction rolled about
+# the long axis"). In the air, a roll's section counts as at the same place within this.
+ROLL_SAME_PLACE_M = 0.005
+
+
+def rolls_deg(count: int) -> list[float]:
+    """The closing directions to plan along, as rolls about K's long axis (x), from its y:
+    ``count`` of them 180° / ``count`` apart, K's own y first (a roll of 180° closes along the
+    same line)."""
+    return [180.0 * i / count for i in range(count)]
+
+
+def _straight(plan: GraspPlan | None) -> bool:
+    """A plan whose pivot axis lies within MAX_AXIS_TILT_DEG of the closing axis."""
+    return plan is not None and plan.axis_tilt_deg <= MAX_AXIS_TILT_DEG
+
+
+def prefer_roll(plans: list, air: bool) -> int:
+    """Which closing direction to grasp along: the index into ``plans`` (a GraspPlan per roll of
+    :func:`rolls_deg`, or None where the object was refused along it). K's y (the first) if its
+    pivot axis lies within MAX_AXIS_TILT_DEG of the closing axis; otherwise the least roll whose
+    axis does, in the air only at the first's place along the long axis (within
+    ROLL_SAME_PLACE_M), which sets gravity's lever; where the first was refused, the least roll
+    that was not. Where none is straight: in contact the first; in the air the least tilted of
+    the holdable sections at the first's place where it is less tilted than the first by more
+    than MAX_AXIS_TILT_DEG, else the first (docs/results.md, "The closing direction rolled about
+    the long axis")."""
+    first, n = plans[0], len(plans)
+    if _straight(first):
+        return 0
+    by_roll = sorted(range(1, n), key=lambda i: (min(i, n - i), i))
+
+    def same_place(i: int) -> bool:
+        return (not air or first is None
+                or abs(float(plans[i].centre_K[0] - first.centre_K[0])) <= ROLL_SAME_PLACE_M)
+
+    for i in by_roll:
+        if _straight(plans[i]) and same_place(i):
+            return i
+    if first is None:
+        return next((i for i in by_roll if plans[i] is not None), 0)
+    if not air:
+        return 0
+    held = [i for i in by_roll
+            if plans[i] is not None and plans[i].fits and plans[i].antipodal and same_place(i)]
+    least = min(held, key=lambda i: plans[i].axis_tilt_deg, default=0)
+    # less tilted by more than the tolerance a straight axis is judged by, or the first
+    return least if plans[least].axis_tilt_deg < first.axis_tilt_deg - MAX_AXIS_TILT_DEG else 0
+
+
+def planned_layout(world, plan_in_world) -> tuple:
+    """A file object's start in a simulated ``world`` (tacframe.sim.base.SimWorld): (hand
+    position, R_GH, R_GO, grasp centre in K, the section's width), planned by the engine's
+    ``plan_in_world`` (which refuses what a pivot cannot turn and leaves its plan in
+    ``world.grasp_plan``) along each closing direction of ``world.grasp_rolls``
+    (:func:`rolls_deg`) until K's own is straight, and laid out along the one
+    :func:`prefer_roll` picks: ``world.R_KO`` rolls with it."""
+    R_KO = world.R_KO
+    rolls = rolls_deg(world.p["grasp_rolls"])
+    plans, refusals, layouts = [], [], []
+    for roll in rolls:
+        world.R_KO = rot_x(math.radians(roll)).T @ R_KO
+        hand_pos, R_GH, R_HO = world.initial_layout()
+        layouts.append((hand_pos, R_GH, R_GH @ R_HO))
+        try:
+            grasp_K, width = plan_in_world(world, *layouts[-1])
+        except ObjectRefused as why:
+            plans.append(None)
+            refusals.append(why)
+        else:
+            plans.append(world.grasp_plan)
+            refusals.append(None)
+        if _straight(plans[0]):
+            break
+    pick = prefer_roll(plans, world.scenario == "air")
+    world.R_KO = rot_x(math.radians(rolls[pick])).T @ R_KO
+    if pick != len(plans) - 1:
+        # The planner's state (its plan, the levers a refusal reports) is the last roll's:
+        # plan the pick again, which refuses again if it was refused.
+        grasp_K, width = plan_in_world(world, *layouts[pick])
+    elif refusals[pick] is not None:
+        raise refusals[pick]
+    world.grasp_plan.roll_deg = rolls[pick]
+    return (*layouts[pick], grasp_K, width)
