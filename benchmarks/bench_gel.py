@@ -13,7 +13,7 @@ import time
 import numpy as np
 
 from tacframe import config
-from tacframe.bench_engines import ENGINES
+from tacframe.bench_engines import engine_configs
 from tacframe.host import Host
 from tacframe.method.params import PHASE_PARAMS, TASK_PARAMS
 from tacframe.plugins import default_manager
@@ -41,7 +41,7 @@ def record(engines) -> list:
         for engine in engines:
             for scenario in ("air", "contact"):
                 for obj in ("glue_bottle", "mouse", "stapler"):
-                    cfg = config.load(ENGINES[engine][scenario], m.registry,
+                    cfg = config.load(engine_configs(engine)[scenario], m.registry,
                                       [f"world.object={obj}", "tactile.left.noise_mm=0",
                                        "tactile.right.noise_mm=0"],
                                       task_params=TASK_PARAMS, phase_params=PHASE_PARAMS)

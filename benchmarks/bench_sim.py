@@ -17,7 +17,7 @@ import time
 import numpy as np
 
 from tacframe import config
-from tacframe.bench_engines import ENGINES
+from tacframe.bench_engines import engine_configs
 from tacframe.host import Host
 from tacframe.method.params import PHASE_PARAMS, TASK_PARAMS
 from tacframe.plugins import default_manager
@@ -32,7 +32,7 @@ WORLDS = {"pybullet": ("tacframe_pybullet.world", "PyBulletWorld"),
 
 
 def load(m, engine, scenario, obj, *extra):
-    return config.load(ENGINES[engine][scenario], m.registry,
+    return config.load(engine_configs(engine)[scenario], m.registry,
                        [f"world.object={obj}", *extra], task_params=TASK_PARAMS,
                        phase_params=PHASE_PARAMS)
 

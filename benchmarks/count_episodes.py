@@ -12,7 +12,7 @@ imports, the same for both versions.
 import sys
 
 from tacframe import config
-from tacframe.bench_engines import ENGINES
+from tacframe.bench_engines import engine_configs
 from tacframe.host import Host
 from tacframe.method.params import PHASE_PARAMS, TASK_PARAMS
 from tacframe.plugins import default_manager
@@ -24,7 +24,7 @@ def main(specs) -> None:
     m = default_manager()
     for spec in specs:
         engine, scenario, obj = spec.split(":")
-        cfg = config.load(ENGINES[engine][scenario], m.registry,
+        cfg = config.load(engine_configs(engine)[scenario], m.registry,
                           [f"world.object={obj}", "task.budget_s=20"],
                           task_params=TASK_PARAMS, phase_params=PHASE_PARAMS)
         r = Host(cfg, m, quiet=True).run()

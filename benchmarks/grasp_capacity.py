@@ -22,7 +22,7 @@ from tacframe.plugins import default_manager
 from tacframe.rig import Rig
 from tacframe.sim.disturbances import Disturbance
 from tacframe.sim.hand import PAD_FRICTION
-from tacframe.bench_engines import ENGINES
+from tacframe.bench_engines import engine_configs
 from tacframe.sim.objects import BUILTIN
 
 
@@ -30,7 +30,7 @@ OBJECTS = ("board_eraser", "glue_bottle", "glue_stick", "mouse", "stapler")
 
 
 def held(m, engine, obj, grip_n, overrides=()):
-    cfg = config.load(ENGINES[engine]["air"], m.registry,
+    cfg = config.load(engine_configs(engine)["air"], m.registry,
                       [f"world.object={obj}", "world.grasp_offset_fraction=0", *overrides],
                       task_params=TASK_PARAMS, phase_params=PHASE_PARAMS)
     rig = Rig(cfg, m.registry)
@@ -72,7 +72,7 @@ def onset(m, engine, obj, grip_n, kind, top, seconds, overrides=()):
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("--engine", choices=tuple(ENGINES), default="pybullet")
+    ap.add_argument("--engine", default="pybullet")
     ap.add_argument("--grips", default="4,10")
     ap.add_argument("--set", dest="overrides", action="append", default=[], metavar="K=V")
     args = ap.parse_args()

@@ -14,7 +14,7 @@ import time
 import numpy as np
 
 from tacframe import config
-from tacframe.bench_engines import ENGINES
+from tacframe.bench_engines import engine_configs
 from tacframe.bench_objects import DRAW_KEYS, episode_draw, read_manifest
 from tacframe.errors import TacframeError
 from tacframe.method.params import PHASE_PARAMS, TASK_PARAMS
@@ -56,7 +56,7 @@ def main():
             opens, plans, refused = [], [], 0
             for index, (_, full, draw) in enumerate(objects):
                 sets = [f"{DRAW_KEYS[k]}={v!r}" for k, v in episode_draw(1, index, draw).items()]
-                cfg = config.load(ENGINES[engine][scenario], m.registry,
+                cfg = config.load(engine_configs(engine)[scenario], m.registry,
                                   [f"world.object={full}", *sets], task_params=TASK_PARAMS,
                                   phase_params=PHASE_PARAMS)
                 rig = Rig(cfg, m.registry, seed=1)

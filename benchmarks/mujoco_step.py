@@ -16,7 +16,7 @@ import time
 import mujoco
 
 from tacframe import config
-from tacframe.bench_engines import ENGINES
+from tacframe.bench_engines import engine_configs
 from tacframe.host import Host
 from tacframe.method.params import PHASE_PARAMS, TASK_PARAMS
 from tacframe.plugins import default_manager
@@ -50,7 +50,7 @@ def snapshot(scenario: str, obj: str, at: int):
     MuJoCoWorld._physics_step = step
     try:
         m = default_manager()
-        cfg = config.load(ENGINES["mujoco"][scenario], m.registry, [f"world.object={obj}"],
+        cfg = config.load(engine_configs("mujoco")[scenario], m.registry, [f"world.object={obj}"],
                           task_params=TASK_PARAMS, phase_params=PHASE_PARAMS)
         Host(cfg, m, quiet=True).run()
     finally:

@@ -28,7 +28,7 @@ from pathlib import Path
 import numpy as np
 
 from tacframe import config
-from tacframe.bench_engines import ENGINES
+from tacframe.bench_engines import engine_configs
 from tacframe.bench_objects import DRAW_KEYS, episode_draw, read_manifest
 from tacframe.errors import ConfigError, ObjectRefused
 from tacframe.method.params import PHASE_PARAMS, TASK_PARAMS
@@ -141,7 +141,7 @@ def summary(rows: list[dict]) -> str:
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--engine", choices=tuple(ENGINES), default="pybullet")
+    ap.add_argument("--engine", default="pybullet")
     ap.add_argument("--scenario", choices=("air", "contact"), default="air")
     ap.add_argument("--manifest", default="examples/bench/objects-pybullet-data.yaml")
     ap.add_argument("--library", default="random_urdfs_dev")
@@ -164,7 +164,7 @@ def main():
                 f"{t}° {winkler_rim_mm(t, force):.1f}" for t in (0.5, 1.0, 2.0, 4.0)))
         return
     m = default_manager()
-    cfg_path = ENGINES[args.engine][args.scenario]
+    cfg_path = engine_configs(args.engine)[args.scenario]
     if args.object is not None or args.bar is not None:
         with tempfile.TemporaryDirectory() as tmp:
             what, sets = args.object, args.overrides

@@ -35,12 +35,12 @@ from tacframe.interfaces import (  # noqa: E402
     World,
 )
 from tacframe.params import Param  # noqa: E402
-from tacframe.registry import DriverContext, DriverSpec  # noqa: E402
+from tacframe.registry import DriverContext, DriverSpec, EngineSpec  # noqa: E402
 
 __all__ = [
     "PLUGIN_API_VERSION", "__version__", "hookimpl",
     "TacframeError", "ConfigError", "PluginError", "DriverError", "SensorTimeout", "DeviceFault",
     "GraspFailed", "ObjectRefused",
     "TactileFrame", "TactileSensor", "Gripper", "GripperState", "Arm", "ArmPose",
-    "PoseSource", "PoseSample", "World", "Param", "DriverSpec", "DriverContext",
+    "PoseSource", "PoseSample", "World", "Param", "DriverSpec", "DriverContext", "EngineSpec",
 ]

@@ -1,5 +1,5 @@
-"""The engines the benches run on (``--engine``: each engine's example configs), and ``tacframe
-bench engines``: the ablation bench and the robustness sweep in each physics engine, with the
+"""The engines the benches run on (``--engine``: the configs each engine's plugin ships,
+:class:`tacframe.registry.EngineSpec`), and ``tacframe bench engines``: the ablation bench and the robustness sweep in each physics engine, with the
 same seeds and draws, and their cells side by side.
 
 Writes DIR/ENGINE/ablation and DIR/ENGINE/sweep (results.json and tables.md, as the benches do)
@@ -16,19 +16,24 @@ from pathlib import Path
 
 from tacframe.bench_tables import GROUPS, OBJECTS, SCENARIOS, cell_label, rate, summarise
 
-# The example configs each engine's benches run, per scenario (``--engine``; ``--config-air`` and
-# ``--config-contact`` override them).
-ENGINES = {
-    "pybullet": {"air": "examples/sim-air.yaml", "contact": "examples/sim-contact.yaml"},
-    "mujoco": {"air": "examples/mujoco-air.yaml", "contact": "examples/mujoco-contact.yaml"},
-}
+# The engine every bench runs on unless told, and the engines `bench engines` compares, the first
+# the reference.
+DEFAULT_ENGINE = "pybullet"
+DEFAULT_ENGINES = "pybullet,mujoco"
+
+
+def engine_configs(name: str) -> dict:
+    """The config each scenario runs on the installed engine ``name`` (a UsageError names the
+    installed engines, or what to install)."""
+    from tacframe.plugins import default_manager
+    return dict(default_manager().registry.engine(name).configs)
 
 
 def add_engine_options(p) -> None:
     """``--engine`` and the per-scenario configs, for every bench."""
-    names = ", ".join(f"{e}: {c['air']} and {c['contact']}" for e, c in ENGINES.items())
-    p.add_argument("--engine", choices=tuple(ENGINES), default="pybullet",
-                   help=f"the physics engine, by the configs it runs ({names}); default pybullet")
+    p.add_argument("--engine", default=DEFAULT_ENGINE,
+                   help=f"the physics engine, by the configs its plugin ships (`tacframe plugins` "
+                        f"lists the installed ones); default {DEFAULT_ENGINE}")
     p.add_argument("--config-air", default=None, help="the air scenario's config (wins over "
                    "--engine)")
     p.add_argument("--config-contact", default=None, help="the contact scenario's config (wins "
@@ -50,18 +55,20 @@ def add_run_options(p, out: str, set_help: str = "override a config key in every
 
 def scenario_configs(args) -> dict:
     """The config each scenario runs: --config-air/--config-contact, else --engine's."""
-    base = ENGINES[args.engine]
-    return {"air": args.config_air or base["air"],
-            "contact": args.config_contact or base["contact"]}
+    given = {"air": args.config_air, "contact": args.config_contact}
+    if all(given.values()):
+        return given
+    base = engine_configs(args.engine)
+    return {s: given[s] or base[s] for s in given}
 
 
 
 def configure(sub) -> None:
     e = sub.add_parser("engines", help="the ablation bench and the sweep in each engine, side "
                                        "by side: agreement, Wilson intervals, disagreements")
-    e.add_argument("--engines", default=",".join(ENGINES),
+    e.add_argument("--engines", default=DEFAULT_ENGINES,
                    help=f"comma-separated, the first is the reference (default "
-                        f"{','.join(ENGINES)})")
+                        f"{DEFAULT_ENGINES})")
     e.add_argument("--seeds", type=int, default=5, help="ablation seeds per cell (default 5)")
     e.add_argument("--objects", default=",".join(OBJECTS), help="comma-separated subset")
     e.add_argument("--groups", default=",".join(GROUPS), help="comma-separated subset")
@@ -77,16 +84,16 @@ def run(args) -> int:
     from tacframe.bench_tables import sweep_summary
     from tacframe.errors import UsageError
     engines = [e for e in args.engines.split(",") if e]
-    unknown = [e for e in engines if e not in ENGINES]
-    if unknown or len(engines) < 2:
-        raise UsageError(f"--engines: two or more of {', '.join(ENGINES)}")
+    if len(set(engines)) < 2:
+        raise UsageError(f"--engines: two or more engines, comma-separated (got {args.engines!r})")
+    configs_of = {e: engine_configs(e) for e in engines}
     objects = [o for o in args.objects.split(",") if o]
     groups = [g for g in args.groups.split(",") if g]
     _check(groups, args.seeds, args.workers)
     out = Path(args.out)
     ablation, sweep, interrupted = {}, {}, False
     for engine in engines:
-        configs = ENGINES[engine]
+        configs = configs_of[engine]
         jobs = ablation_jobs(objects, groups, args.seeds, configs, args.overrides)
         d = out / engine / "ablation"
         d.mkdir(parents=True, exist_ok=True)

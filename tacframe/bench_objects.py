@@ -38,9 +38,9 @@ def configure(sub) -> None:
                                        "each scenario and seed: success, held success, refusals")
     o.add_argument("paths", nargs="*", metavar="PATH.urdf", help="URDF objects, as they are, "
                    "or bare meshes (.obj, .stl; with --set world.object_mass_kg=KG)")
-    o.add_argument("--manifest", default=None, metavar="FILE",
-                   help="libraries of objects with their draws "
-                        "(examples/bench/objects-pybullet-data.yaml)")
+    o.add_argument("--manifest", default=None, metavar="FILE|NAME",
+                   help="libraries of objects with their draws: a file, or one tacframe ships "
+                        f"by name ({', '.join(shipped_manifests())})")
     o.add_argument("--library", default=None, metavar="NAME[,NAME]",
                    help="the manifest's libraries to run (default: all but the held-out ones)")
     o.add_argument("--scenarios", default="air,contact", help="comma-separated (default air,contact)")
@@ -48,6 +48,26 @@ def configure(sub) -> None:
     add_run_options(o, "out/objects")
     add_engine_options(o)
     o.add_argument("--plots", action="store_true", help="a plot per episode (DIR/episodes/*.png)")
+
+
+# The manifests tacframe ships (examples/bench/ links to them), found by name from any folder.
+MANIFESTS = Path(__file__).with_name("manifests")
+
+
+def shipped_manifests() -> list[str]:
+    return sorted(p.stem for p in MANIFESTS.glob("*.yaml"))
+
+
+def manifest_path(given: str) -> str:
+    """``--manifest``'s file: the path given, else the shipped manifest of that name."""
+    if Path(given).is_file():
+        return given
+    shipped = MANIFESTS / f"{Path(given).name.removesuffix('.yaml')}.yaml"
+    if shipped.is_file() and Path(given).parent == Path("."):
+        return str(shipped)
+    from tacframe.errors import UsageError
+    raise UsageError(f"--manifest: no such file, {given}; the manifests tacframe ships, by name: "
+                     f"{', '.join(shipped_manifests())}")
 
 
 def _fail(path: str, key: str, message: str, text: str = ""):
@@ -169,7 +189,7 @@ def run(args) -> int:
         libraries["command line"] = {"held_out": False, "objects": [
             (p, str(Path(p).resolve()), {}) for p in args.paths]}
     if args.manifest:
-        manifest = read_manifest(args.manifest)
+        manifest = read_manifest(manifest_path(args.manifest))
         wanted = args.library.split(",") if args.library else [
             n for n, lib in manifest.items() if not lib["held_out"]]
         for n in wanted:

@@ -50,7 +50,7 @@ def build_parser(manager) -> argparse.ArgumentParser:
     _config_args(p)
     p.set_defaults(func=cmd_check)
 
-    p = sub.add_parser("plugins", help="list plugins, their status and drivers")
+    p = sub.add_parser("plugins", help="list plugins, their status, drivers and engines")
     p.add_argument("--json", action="store_true", help="print exactly one JSON object on stdout")
     p.set_defaults(func=cmd_plugins)
 
@@ -101,7 +101,8 @@ def cmd_plugins(args, manager) -> int:
         print(json.dumps({"plugins": infos}))
         return 0
     for i in infos:
-        drivers = ", ".join(f"{d['kind']}:{d['name']}" for d in i["drivers"]) or "-"
+        drivers = ", ".join([f"{d['kind']}:{d['name']}" for d in i["drivers"]]
+                            + [f"engine:{e}" for e in i["engines"]]) or "-"
         line = f"{i['name']:<12} {i['distribution']} {i['version']}  {i['status']}  {drivers}"
         print(line)
         if i["error"]:

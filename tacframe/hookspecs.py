@@ -27,6 +27,16 @@ def tacframe_drivers() -> list[Any]:
 
 
 @hookspec
+def tacframe_engines() -> list[Any]:
+    """Return the simulation engines this plugin provides, as a list of
+    :class:`tacframe.registry.EngineSpec`: a name (``--engine NAME`` on every bench) and, per
+    scenario (``air``, ``contact``), the path of a config the plugin ships as package data.
+
+    Called once, when the plugin is loaded. Two plugins claiming one name is an error.
+    """
+
+
+@hookspec
 def tacframe_commands() -> list[Any]:
     """Return extra CLI commands as a list of :class:`tacframe.registry.CommandSpec`.
 

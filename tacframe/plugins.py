@@ -17,7 +17,7 @@ import pluggy
 
 from tacframe import PLUGIN_API_VERSION, hookspecs
 from tacframe.errors import PluginAPIMismatch, PluginError
-from tacframe.registry import CommandSpec, DriverSpec, Registry
+from tacframe.registry import CommandSpec, DriverSpec, EngineSpec, Registry
 
 ENTRY_POINT_GROUP = "tacframe"
 
@@ -30,11 +30,13 @@ class PluginInfo:
     status: str = "ok"                 # "ok", "broken", or "not installed" (an extra is missing)
     error: str | None = None
     drivers: list[tuple[str, str]] = field(default_factory=list)
+    engines: list[str] = field(default_factory=list)
 
     def as_json(self) -> dict:
         return {"name": self.name, "distribution": self.distribution, "version": self.version,
                 "status": self.status, "error": self.error,
-                "drivers": [{"kind": k, "name": n} for k, n in self.drivers]}
+                "drivers": [{"kind": k, "name": n} for k, n in self.drivers],
+                "engines": list(self.engines)}
 
 
 def _check_api(module: ModuleType, name: str, dist: str) -> None:
@@ -92,6 +94,11 @@ class PluginManager:
                 self.registry.unavailable[(spec.kind, spec.name)] = (
                     f"the {spec.kind} driver {spec.name!r} is in plugin {info.name!r}, which is "
                     f"not installed: it {info.error}")
+            info.engines = [e.name for e in self._call_own(module, "tacframe_engines")]
+            for name in info.engines:
+                self.registry.unavailable_engines[name] = (
+                    f"the engine {name!r} is in plugin {info.name!r}, which is not installed: "
+                    f"it {info.error}")
             return
         try:
             self.pm.register(module, name=info.name)
@@ -102,6 +109,7 @@ class PluginManager:
         try:
             specs = self._call_own(module, "tacframe_drivers")
             commands = self._call_own(module, "tacframe_commands")
+            engines = self._call_own(module, "tacframe_engines")
             added = []
             for spec in specs:
                 if not isinstance(spec, DriverSpec):
@@ -114,8 +122,16 @@ class PluginManager:
                 if not isinstance(cmd, CommandSpec):
                     raise PluginError(f"plugin {info.name!r}: tacframe_commands returned "
                                       f"{type(cmd).__name__}, expected CommandSpec")
+            for engine in engines:
+                if not isinstance(engine, EngineSpec):
+                    raise PluginError(f"plugin {info.name!r}: tacframe_engines returned "
+                                      f"{type(engine).__name__}, expected EngineSpec")
+            for engine in engines:
+                self.registry.add_engine(replace(engine, configs=dict(engine.configs),
+                                                 plugin=info.name))
             self.commands.extend(commands)
             info.drivers = [(s.kind, s.name) for s in added]
+            info.engines = [e.name for e in engines]
         except Exception:
             self._unregister(info.name)
             raise

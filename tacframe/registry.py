@@ -1,10 +1,11 @@
-"""The driver registry: (kind, name) -> factory, filled by plugins through ``tacframe_drivers``."""
+"""The driver registry: (kind, name) -> factory, filled by plugins through ``tacframe_drivers``,
+and the simulation engines the benches run on, through ``tacframe_engines``."""
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Callable, Sequence
+from typing import Any, Callable, Mapping, Sequence
 
-from tacframe.errors import PluginError, UnknownDriver
+from tacframe.errors import PluginError, UnknownDriver, UsageError
 from tacframe.interfaces import KINDS
 from tacframe.params import Param, did_you_mean
 
@@ -50,6 +51,17 @@ class CommandSpec:
     run: Callable[[Any], int]
 
 
+@dataclass(frozen=True)
+class EngineSpec:
+    """A physics engine the benches can run on (``--engine NAME``): the config each scenario
+    runs, a file the plugin ships, so that a bench runs from any folder."""
+
+    name: str
+    configs: Mapping[str, str]   # scenario ("air", "contact") -> the config's path
+    description: str = ""
+    plugin: str = ""             # filled in by the plugin manager
+
+
 class Registry:
     """Name -> spec per kind. Lookup of an unknown name lists the known ones."""
 
@@ -57,6 +69,8 @@ class Registry:
         self._specs: dict[tuple[str, str], DriverSpec] = {}
         # (kind, name) -> why it cannot be used: its plugin's extra is not installed
         self.unavailable: dict[tuple[str, str], str] = {}
+        self.engines: dict[str, EngineSpec] = {}
+        self.unavailable_engines: dict[str, str] = {}   # name -> why: its extra is missing
 
     def add(self, spec: DriverSpec) -> None:
         key = (spec.kind, spec.name)
@@ -82,3 +96,21 @@ class Registry:
 
     def __iter__(self):
         return iter(self._specs.values())
+
+    def add_engine(self, spec: EngineSpec) -> None:
+        if spec.name in self.engines:
+            raise PluginError(f"plugin {spec.plugin!r} registers engine {spec.name!r}, which "
+                              f"plugin {self.engines[spec.name].plugin!r} already provides")
+        self.engines[spec.name] = spec
+
+    def engine(self, name: str) -> EngineSpec:
+        """The engine named ``name``; a UsageError names the installed ones, or what to install
+        when its plugin's extra is missing."""
+        try:
+            return self.engines[name]
+        except KeyError:
+            if name in self.unavailable_engines:
+                raise UsageError(self.unavailable_engines[name]) from None
+            known = sorted(self.engines)
+            raise UsageError(f"no engine named {name!r}{did_you_mean(name, known)}; "
+                                f"installed engines: {', '.join(known) or 'none'}") from None

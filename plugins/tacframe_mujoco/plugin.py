@@ -9,7 +9,7 @@ import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import tacframe
-from tacframe import DriverSpec, Param
+from tacframe import DriverSpec, EngineSpec, Param
 from tacframe.errors import ConfigError
 from tacframe.sim.objects import check_object_params
 from tacframe.sim.params import (ARM_LIMITS, GRIPPER_PARAMS, OBJECT_PARAMS, POSE_PARAMS,
@@ -98,3 +98,14 @@ def tacframe_drivers():
         DriverSpec("pose", "mujoco", _factory("SimPoseSource"), POSE_PARAMS,
                    "ground-truth R_HO and slip", world="mujoco"),
     ]
+
+
+# The configs the benches run on this engine (``--engine mujoco``), shipped with the plugin;
+# examples/ links to them.
+CONFIGS = Path(__file__).with_name("configs")
+
+
+@tacframe.hookimpl
+def tacframe_engines():
+    return [EngineSpec("mujoco", {s: str(CONFIGS / f"{s}.yaml") for s in ("air", "contact")},
+                       "MuJoCo: the rig with a floating arm")]

@@ -10,9 +10,6 @@ import pytest
 if not os.environ.get("DISPLAY"):
     os.environ.setdefault("MUJOCO_GL", "egl")
 
-# sim_rig's engines: the world (and tactile, gripper, pose) driver name and the arm's.
-ENGINES = {"pybullet": ("pybullet", "pybullet_floating"), "mujoco": ("mujoco", "mujoco_floating")}
-
 
 def pytest_addoption(parser):
     group = parser.getgroup("tacframe")
@@ -20,8 +17,9 @@ def pytest_addoption(parser):
                     help="built-in object for the sim_rig fixture (default glue_bottle)")
     group.addoption("--tacframe-scenario", default="air", choices=("air", "contact"),
                     help="scenario for the sim_rig fixture (default air)")
-    group.addoption("--tacframe-engine", default="pybullet", choices=tuple(ENGINES),
-                    help="physics engine for the sim_rig fixture (default pybullet)")
+    group.addoption("--tacframe-engine", default="pybullet",
+                    help="physics engine for the sim_rig fixture, one a plugin provides "
+                         "(default pybullet)")
 
 
 def pytest_configure(config):
@@ -79,9 +77,10 @@ def run_config(tacframe_manager):
 
 
 @pytest.fixture
-def sim_rig(request, tacframe_manager, tmp_path):
+def sim_rig(request, tacframe_manager):
     """An opened simulated rig (a Rig) for the object, scenario and engine chosen by marker or
-    option; ``rig.world.advance(dt)`` is the simulated clock. Closed after the test."""
+    option: the engine's own config for the scenario (the one its benches run), with that
+    object; ``rig.world.advance(dt)`` is the simulated clock. Closed after the test."""
     from tacframe.rig import Rig
     node = request.node
 
@@ -89,26 +88,13 @@ def sim_rig(request, tacframe_manager, tmp_path):
         marker = node.get_closest_marker(f"tacframe_{name}")
         return marker.args[0] if marker else request.config.getoption(f"--tacframe-{name}")
     obj, scenario, engine = chosen("object"), chosen("scenario"), chosen("engine")
-    world, arm = ENGINES[engine]
-    if world not in tacframe_manager.registry.names("world"):
-        pytest.skip(f"the {engine} plugin is not installed")
-    cfg_text = SIM_RIG.format(object=obj, scenario=scenario, world=world, arm=arm)
-    path = tmp_path / "sim-rig.yaml"
-    path.write_text(cfg_text)
-    rig = Rig(_load(tacframe_manager, path, ()), tacframe_manager.registry)
+    registry = tacframe_manager.registry
+    if engine in registry.unavailable_engines:
+        pytest.skip(registry.unavailable_engines[engine])
+    path = registry.engine(engine).configs[scenario]
+    rig = Rig(_load(tacframe_manager, path, (f"world.object={obj}",)), registry)
     rig.build()
     rig.open()
     yield rig
     rig.close()
 
-
-SIM_RIG = """
-world: {{driver: {world}, object: {object}, scenario: {scenario}}}
-tactile:
-  left: {{driver: {world}, pad: left, R_HC: [[1, 0, 0], [0, 0, -1], [0, 1, 0]]}}
-  right: {{driver: {world}, pad: right, R_HC: [[1, 0, 0], [0, 0, 1], [0, -1, 0]]}}
-gripper: {{driver: {world}}}
-arm: {{driver: {arm}}}
-pose: {{driver: {world}}}
-task: {{scenario: {scenario}, target_deg: 30}}
-"""

@@ -193,7 +193,9 @@ def test_a_config_error_in_an_episode_ends_the_bench_with_its_location(tmp_path,
     assert r.returncode == 2, r.stderr
     line = next(l for l in r.stderr.replace("\r", "\n").splitlines() if "error:" in l)
     where, _, why = line.partition(": world.object_mass_kg: ")
-    assert where.startswith("tacframe: error: examples/sim-air.yaml:"), line   # with its line
+    from tacframe.bench_engines import engine_configs
+    config = engine_configs("pybullet")["air"]           # the engine's, which its plugin ships
+    assert where.startswith(f"tacframe: error: {config}:"), line   # with its line
     assert why == f"{mesh}: a mesh carries no mass; set world.object_mass_kg", line
     assert "Traceback" not in r.stderr and "ray::" not in r.stderr, r.stderr
 

@@ -1,5 +1,6 @@
 """tacframe bench engines: the engines' cells side by side, their agreement and disagreements."""
 import json
+from pathlib import Path
 import subprocess
 import sys
 
@@ -44,8 +45,7 @@ def test_bench_engines_runs_both_engines_with_the_same_draws(tmp_path):
         abl = json.loads((out / engine / "ablation" / "results.json").read_text())
         sweep = json.loads((out / engine / "sweep" / "results.json").read_text())
         assert len(abl) == 2 and len(sweep) == 4
-        assert all(x["config"].startswith({"pybullet": "examples/sim-",
-                                           "mujoco": "examples/mujoco-"}[engine]) for x in abl)
+        assert all(Path(x["config"]).parts[-3] == f"tacframe_{engine}" for x in abl)
     pb = json.loads((out / "pybullet" / "sweep" / "results.json").read_text())
     mj = json.loads((out / "mujoco" / "sweep" / "results.json").read_text())
     assert [x["draw"] for x in pb] == [x["draw"] for x in mj]

@@ -38,6 +38,21 @@ def test_the_study_manifest_is_the_first_hundred_development_objects_as_drawn_th
     (name, lib), = study.items()
     assert not lib["held_out"] and lib["objects"] == full
 
+def test_a_shipped_manifest_is_found_by_name_from_any_folder(tmp_path, monkeypatch):
+    from tacframe.bench_objects import manifest_path, shipped_manifests
+    from tacframe.errors import UsageError
+    monkeypatch.chdir(tmp_path)
+    assert shipped_manifests() == ["objects-pybullet-data", "objects-pybullet-data-dev100"]
+    assert Path(manifest_path("objects-pybullet-data")).resolve() == MANIFEST.resolve()
+    assert Path(manifest_path("objects-pybullet-data.yaml")).resolve() == MANIFEST.resolve()
+    (tmp_path / "mine.yaml").write_text("libraries: {}\n")
+    assert manifest_path("mine.yaml") == "mine.yaml"           # a file of the user's wins
+    with pytest.raises(UsageError, match="no such file, elsewhere/objects-pybullet-data.yaml; "
+                                         "the manifests tacframe ships, by name: "
+                                         "objects-pybullet-data, objects-pybullet-data-dev100"):
+        manifest_path("elsewhere/objects-pybullet-data.yaml")
+
+
 def test_a_draw_depends_on_the_seed_and_object_and_stays_in_its_range():
     draw = {"length_mm": (60.0, 220.0), "mass_kg": (0.03, 0.4)}
     a, b = episode_draw(1, 7, draw), episode_draw(1, 7, draw)
@@ -73,6 +88,15 @@ def test_a_bad_manifest_exits_2_on_the_command_line(tmp_path):
                         str(f), "--out", str(tmp_path / "o")], capture_output=True, text=True,
                        timeout=60)
     assert r.returncode == 2 and f"{f}:1: libraries.a" in r.stderr, r.stderr
+
+
+def test_an_engine_no_plugin_provides_exits_2_naming_the_installed_ones(tmp_path):
+    (tmp_path / "x.urdf").write_text("<robot name='x'/>")
+    r = subprocess.run([sys.executable, "-m", "tacframe", "bench", "objects", str(tmp_path / "x.urdf"),
+                        "--engine", "pybulet", "--out", str(tmp_path / "o")], capture_output=True,
+                       text=True, timeout=60)
+    assert r.returncode == 2 and "no engine named 'pybulet' (did you mean 'pybullet'?); " \
+        "installed engines: " in r.stderr, r.stderr
 
 
 def _record(lib, obj, scenario, outcome, held=False, reason=""):
@@ -141,6 +165,8 @@ def test_an_object_whose_file_does_not_load_is_its_record(tmp_path):
 
 @pytest.mark.slow
 def test_the_object_bench_runs_objects_and_leaves_held_out_libraries_alone(tmp_path):
+    """Run in a folder of the user's, far from tacframe's examples: the bench's configs come with
+    the engine's plugin."""
     pybullet_data = pytest.importorskip("pybullet_data", reason="the simulation extra")
     data = Path(pybullet_data.getDataPath())
     f = tmp_path / "m.yaml"
@@ -151,9 +177,10 @@ def test_the_object_bench_runs_objects_and_leaves_held_out_libraries_alone(tmp_p
     r = subprocess.run([sys.executable, "-m", "tacframe", "bench", "objects", "--manifest", str(f),
                         "--scenarios", "air", "--workers", "1", "--out", str(out),
                         "--set", "task.budget_s=30"],
-                       capture_output=True, text=True, timeout=300)
+                       capture_output=True, text=True, timeout=300, cwd=tmp_path)
     assert r.returncode == 0, r.stderr
     records = json.loads((out / "results.json").read_text())
+    assert Path(records[0]["config"]).parts[-3:] == ("tacframe_pybullet", "configs", "air.yaml")
     assert [(x["library"], x["object"], x["scenario"]) for x in records] == \
         [("dev", "jenga/jenga.urdf", "air")]
     rec = records[0]

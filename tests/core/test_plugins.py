@@ -101,6 +101,48 @@ def tacframe_drivers():
 """
 
 
+ENGINE = """
+import tacframe
+TACFRAME_PLUGIN_API = 1
+TACFRAME_REQUIRES = {REQUIRES}
+@tacframe.hookimpl
+def tacframe_engines():
+    return [tacframe.EngineSpec("toyengine", {"air": "/air.yaml", "contact": "/contact.yaml"})]
+"""
+
+
+def test_an_engine_a_plugin_provides_is_found_by_name(tmp_path, monkeypatch):
+    from tacframe.errors import UsageError
+    m = _manager(tmp_path, monkeypatch,
+                 ("engplug", ENGINE.replace("{REQUIRES}", "{}"), "eng = engplug_mod"))
+    spec = m.registry.engine("toyengine")
+    assert spec.plugin == "eng" and spec.configs["contact"] == "/contact.yaml"
+    assert m.info("eng").engines == ["toyengine"]
+    with pytest.raises(UsageError, match=r"no engine named 'toyengin' \(did you mean "
+                                         r"'toyengine'\?\); installed engines: "):
+        m.registry.engine("toyengin")
+
+
+def test_an_engine_whose_extra_is_missing_says_what_to_install(tmp_path, monkeypatch):
+    from tacframe.errors import UsageError
+    src = ENGINE.replace("{REQUIRES}", "{'no_such_engine_xyz': 'tacframe[toy]'}")
+    m = _manager(tmp_path, monkeypatch, ("engextra", src, "eng = engextra_mod"))
+    assert m.info("eng").status == "not installed" and m.info("eng").engines == ["toyengine"]
+    with pytest.raises(UsageError, match=r"engine 'toyengine' is in plugin 'eng', which is not "
+                                         r"installed: .*tacframe\[toy\]"):
+        m.registry.engine("toyengine")
+
+
+def test_two_plugins_claiming_one_engine(tmp_path, monkeypatch):
+    src = ENGINE.replace("{REQUIRES}", "{}")
+    m = _manager(tmp_path, monkeypatch, ("engone", src, "a_eng = engone_mod"),
+                 ("engtwin", src, "b_twin = engtwin_mod"))
+    assert m.info("a_eng").status == "ok"
+    twin = m.info("b_twin")
+    assert twin.status == "broken" and "engine 'toyengine'" in twin.error
+    assert m.registry.engine("toyengine").plugin == "a_eng"
+
+
 def test_a_drivers_check_of_keys_together_runs_with_the_config(tmp_path, monkeypatch):
     from tacframe import config
     from tacframe.errors import ConfigError
@@ -136,8 +178,10 @@ def test_plugins_command_json_shape(run_cli):
     names = {p["name"]: p for p in data["plugins"]}
     assert "pybullet" in names and "testrig" in names
     for p in data["plugins"]:
-        assert set(p) == {"name", "distribution", "version", "status", "error", "drivers"}
+        assert set(p) == {"name", "distribution", "version", "status", "error", "drivers",
+                          "engines"}
     assert {"kind": "gripper", "name": "ideal"} in names["testrig"]["drivers"]
+    assert names["pybullet"]["engines"] == ["pybullet"] and names["testrig"]["engines"] == []
 
 
 def test_plugins_command_shows_a_broken_plugin(tmp_path, run_cli, testrig_path):

@@ -1,20 +1,25 @@
-"""Tests that hold in every physics engine: each runs once per engine, on its example configs
-(tacframe.bench_engines.ENGINES: examples/sim-*.yaml for PyBullet, examples/mujoco-*.yaml for
-MuJoCo)."""
+"""Tests that hold in every physics engine: each runs once per engine a plugin provides, on the
+configs its plugin ships (tacframe.registry.EngineSpec; examples/sim-*.yaml and
+examples/mujoco-*.yaml link to PyBullet's and MuJoCo's)."""
 import pytest
 
-from tacframe.bench_engines import ENGINES
+from tacframe.bench_engines import engine_configs
+from tacframe.plugins import default_manager
 
 from ..rigs import rig_factory
 
+REGISTRY = default_manager().registry
+ENGINES = sorted({*REGISTRY.engines, *REGISTRY.unavailable_engines})
+
 
 def example(engine: str, scenario: str) -> str:
-    return ENGINES[engine][scenario]
+    return engine_configs(engine)[scenario]
 
 
-@pytest.fixture(params=sorted(ENGINES))
+@pytest.fixture(params=ENGINES)
 def engine(request):
-    pytest.importorskip(request.param, reason=f"needs the {request.param} extra")
+    if request.param in REGISTRY.unavailable_engines:
+        pytest.skip(REGISTRY.unavailable_engines[request.param])
     return request.param
 
 

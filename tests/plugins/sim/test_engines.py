@@ -9,13 +9,12 @@ import sys
 import numpy as np
 import pytest
 
-from tacframe.bench_engines import ENGINES
 from tacframe.geometry import rotvec_from_matrix
 from tacframe.method.features import hand_features, sensor_features
 from tacframe.sim.disturbances import Disturbance
 from tacframe.sim.hand import LEFT, R_HC, RIGHT
 
-from .conftest import example
+from .conftest import ENGINES, example
 
 QUIET = ("tactile.left.noise_mm=0", "tactile.right.noise_mm=0")
 
