@@ -178,7 +178,8 @@ def settle_grasp(host, sensors, gripper, pose_src, force_n: float, thresholds,
     if grip.raised:
         host.event(host.now(), "settle", result["settle"])
         host.say(grip.message())
-    frames = check_grasp(host, sensors, gripper, grip.force_n, thresholds, grip.let_go_at_n)
+    frames = check_grasp(host, sensors, gripper, grip.force_n, thresholds, grip.let_go_at_n,
+                         grip.seen())
     # How each pad holds it as the method starts: the share of its load carried as shear.
     result["settle"]["shear_ratio"] = [
         None if r is None else round(r, 4)
@@ -187,10 +188,11 @@ def settle_grasp(host, sensors, gripper, pose_src, force_n: float, thresholds,
 
 
 def check_grasp(host, sensors, gripper, force_n: float, thresholds,
-                let_go_at_n: float) -> list:
+                let_go_at_n: float, seen: str | None = None) -> list:
     """Abort before the method starts unless both pads hold the object at ``force_n``; a
     grip still closing is given ``host.grasp_timeout_s`` to get there. Returns the frames
-    that showed the grasp."""
+    that showed the grasp. ``seen``: what the pose source saw as the object was let go, for
+    the abort's reason."""
     h = host.cfg.host
     t0 = host.now()
     while True:
@@ -203,7 +205,7 @@ def check_grasp(host, sensors, gripper, force_n: float, thresholds,
         if host.interrupted:
             raise KeyboardInterrupt
         if host.now() - t0 >= h["grasp_timeout_s"]:
-            raise grasp_failed(why, h, host.world, force_n, let_go_at_n=let_go_at_n)
+            raise grasp_failed(why, h, host.world, force_n, let_go_at_n=let_go_at_n, seen=seen)
         host.wait(host.period_s)
 
 

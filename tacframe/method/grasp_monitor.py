@@ -89,10 +89,11 @@ def grasp_problem(frames: list[TactileFrame], grip: GripperState, force_n: float
 
 
 def grasp_failed(why: str, host: dict, world, force_n: float,
-                 let_go_at_n: float | None = None) -> GraspFailed:
+                 let_go_at_n: float | None = None, seen: str | None = None) -> GraspFailed:
     """The abort for a grasp still short after ``host.grasp_timeout_s``: what fell short, the
-    thresholds, and the physics where the world knows it: at the force the object was let go at
-    (``let_go_at_n``, before settling raised the grip), else at ``force_n``."""
+    thresholds, the physics where the world knows it: at the force the object was let go at
+    (``let_go_at_n``, before settling raised the grip), else at ``force_n``; and ``seen``, what
+    the pose source saw of the object as it was let go (:meth:`SettleGrip.seen`)."""
     physics = None
     if isinstance(world, ExplainsGrasp):
         first = force_n if let_go_at_n is None else let_go_at_n
@@ -102,7 +103,7 @@ def grasp_failed(why: str, host: dict, world, force_n: float,
     return GraspFailed(f"grasp failed: {why} after {host['grasp_timeout_s']} s (each pad must "
                        f"carry {host['drop_force_fraction']:.0%} of it, the gripper measure "
                        f"{host['grasp_min_force_fraction']:.0%})"
-                       + (f"; {physics}" if physics else ""))
+                       + "".join(f"; {x}" for x in (physics, seen) if x))
 
 
 class SettleGrip:
@@ -149,6 +150,13 @@ class SettleGrip:
         """What ``run --json`` reports as ``settle``."""
         return {"force_n": round(self.force_n, 4), "turned_deg": round(self.turned_deg, 3),
                 "max_rate_deg_s": round(self.max_rate_deg_s, 2)}
+
+    def seen(self) -> str | None:
+        """What the pose source saw of the object as it was let go, or None before a sample."""
+        if self._last is None:
+            return None
+        return (f"the pose source saw it turn {self.turned_deg:.1f}° as it was let go, at up "
+                f"to {self.max_rate_deg_s:.0f}°/s")
 
     def message(self) -> str:
         return (f"settling: the object turned {self.turned_deg:.1f}° in the grip as it was let "

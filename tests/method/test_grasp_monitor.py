@@ -64,7 +64,7 @@ def test_settling_raises_the_grip_on_each_new_sample_that_turns_too_fast():
         return PoseSample(matrix_from_rotvec(np.radians([0.0, deg, 0.0])), t_s,
                           reliable=reliable)
     g = SettleGrip(10.0, 5.0, 1.25, 20.0)
-    assert g.update(None) is False                      # no sample yet
+    assert g.update(None) is False and g.seen() is None   # no sample yet: nothing seen
     assert g.update(at(0.0, 0.0)) is False              # one sample: no rate yet
     assert g.update(at(0.1, 0.4)) is False and abs(g.rate_deg_s - 4.0) < 1e-9
     assert g.update(at(0.1, 0.4)) is False              # a repeat of the last sample
@@ -77,6 +77,7 @@ def test_settling_raises_the_grip_on_each_new_sample_that_turns_too_fast():
     assert g.force_n == 20.0
     assert g.record() == {"force_n": 20.0, "turned_deg": 6.0, "max_rate_deg_s": 10.0}
     assert "the grip rose from 10.00 to 20.00 N" in g.message()
+    assert g.seen() == "the pose source saw it turn 6.0° as it was let go, at up to 10°/s"
     still = SettleGrip(10.0, None, 1.25, 20.0)          # null: measured, never raised
     assert not any(still.update(at(0.1 * k, 5.0 * k)) for k in range(4))
     assert still.force_n == 10.0 and not still.raised and still.max_rate_deg_s > 49.0

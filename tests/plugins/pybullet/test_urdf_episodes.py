@@ -83,6 +83,10 @@ def test_an_object_the_grip_cannot_hold_aborts_as_grasp_failed(tmp_path, slipper
     assert res["reason"].startswith("grasp failed:") and "carries" in res["reason"]
     # and the simulation says why: m g = 0.98 N against 2 μ F = 2 × 0.05 × 5 N
     assert "its weight, 0.98 N, exceeds what two pads hold by friction at 5 N" in res["reason"]
+    # and what the pose source saw of it as it was let go, as the record's settle has it
+    seen = (f"the pose source saw it turn {res['settle']['turned_deg']:.1f}° as it was let go, "
+            f"at up to {res['settle']['max_rate_deg_s']:.0f}°/s")
+    assert res["reason"].endswith(f"; {seen}"), res["reason"]
     assert res["cycles"] == 0                  # the method never ran
     assert res["final_error_deg"] is None      # nor measured an error
 
