@@ -28,6 +28,8 @@ def run_episode(job: dict) -> dict:
     m = default_manager()
     overrides = [f"world.object={job['object']}", f"task.ablation={job['group']}",
                  *job.get("draw_set", []), *job["set"]]
+    from tacframe.bench_engines import job_config
+    job = dict(job, config=job_config(job))
     try:
         cfg = config.load(job["config"], m.registry, overrides, require=(
             "tactile", "gripper", "arm", "pose", "task"), task_params=TASK_PARAMS,
@@ -53,7 +55,7 @@ def _with_job(result: dict, job: dict) -> dict:
     """An episode's result with what the job was: object, group, scenario, seed, the config and
     the bench's own overrides (to reproduce it), and the object bench's library and draw."""
     result.update({k: job[k] for k in ("object", "group", "scenario", "seed")})
-    result["config"] = job["config"]
+    result["config"], result["engine"] = job["config"], job.get("engine")
     result["set"] = list(job["set"])      # the bench's own --set overrides, to reproduce it
     if "label" in job:                   # the object bench: the manifest's name for the object
         result.update(object=job["label"], library=job["library"])
@@ -212,7 +214,7 @@ def _check(groups, *counts):
 
 def ablation_jobs(objects, groups, seeds: int, configs: dict, overrides) -> list[dict]:
     """Every (scenario, object, group, seed) of the ablation bench, seeds 1..seeds."""
-    return [{"object": o, "group": g, "scenario": s, "seed": seed, "config": configs[s],
+    return [{"object": o, "group": g, "scenario": s, "seed": seed, **configs[s],
              "set": list(overrides)}
             for s in SCENARIOS for o in objects for g in groups for seed in range(1, seeds + 1)]
 
@@ -254,7 +256,7 @@ def sweep_jobs(scenarios, groups, episodes: int, seed: int, ranges: dict, config
             for i in range(episodes):
                 obj, draw, sets = sweep_overrides(i, seed, ranges)
                 jobs.append({"object": obj, "group": g, "scenario": s, "seed": i,
-                             "config": configs[s], "set": list(overrides),
+                             **configs[s], "set": list(overrides),
                              "draw": draw, "draw_set": sets})
     return jobs
 

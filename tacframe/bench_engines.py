@@ -54,12 +54,21 @@ def add_run_options(p, out: str, set_help: str = "override a config key in every
 
 
 def scenario_configs(args) -> dict:
-    """The config each scenario runs: --config-air/--config-contact, else --engine's."""
+    """What each scenario's episodes run, as the jobs carry it: ``{"config": path, "engine":
+    name}``, --config-air/--config-contact (engine None), else --engine's own config, which
+    each worker finds in its own install (:func:`job_config`)."""
     given = {"air": args.config_air, "contact": args.config_contact}
-    if all(given.values()):
-        return given
-    base = engine_configs(args.engine)
-    return {s: given[s] or base[s] for s in given}
+    base = {} if all(given.values()) else engine_configs(args.engine)
+    return {s: {"config": given[s], "engine": None} if given[s] else
+            {"config": base[s], "engine": args.engine} for s in given}
+
+
+def job_config(job: dict) -> str:
+    """The config a job runs on this machine: its engine's own for its scenario, wherever this
+    machine installed it (a Ray node's clone may lie elsewhere than the head's), else its path."""
+    if job.get("engine"):
+        return engine_configs(job["engine"])[job["scenario"]]
+    return job["config"]
 
 
 
@@ -86,7 +95,8 @@ def run(args) -> int:
     engines = [e for e in args.engines.split(",") if e]
     if len(set(engines)) < 2:
         raise UsageError(f"--engines: two or more engines, comma-separated (got {args.engines!r})")
-    configs_of = {e: engine_configs(e) for e in engines}
+    configs_of = {e: {s: {"config": c, "engine": e} for s, c in engine_configs(e).items()}
+                  for e in engines}
     objects = [o for o in args.objects.split(",") if o]
     groups = [g for g in args.groups.split(",") if g]
     _check(groups, args.seeds, args.workers)

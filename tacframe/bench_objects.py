@@ -213,7 +213,7 @@ def run(args) -> int:
                 for s in scenarios:
                     jobs.append({"object": full, "label": label, "library": lib_name,
                                  "group": "CG", "scenario": s, "seed": seed,
-                                 "config": configs[s], "set": list(args.overrides),
+                                 **configs[s], "set": list(args.overrides),
                                  "draw": values, "draw_set": sets})
             index += 1
     out = Path(args.out)

@@ -51,3 +51,14 @@ def test_bench_engines_runs_both_engines_with_the_same_draws(tmp_path):
     assert [x["draw"] for x in pb] == [x["draw"] for x in mj]
     text = (out / "report.md").read_text()
     assert "## The robustness sweep" in text and "Agreement, cell by cell" in text
+
+
+def test_a_job_runs_its_engines_config_from_this_machines_install():
+    """A Ray node's clone may lie elsewhere than the head's: a job names its engine, and each
+    node runs the config that engine's plugin ships in its own install."""
+    from tacframe.bench_engines import engine_configs, job_config
+    here = engine_configs("pybullet")["contact"]
+    assert job_config({"engine": "pybullet", "scenario": "contact",
+                       "config": "/head/clone/plugins/tacframe_pybullet/configs/contact.yaml"}) \
+        == here
+    assert job_config({"engine": None, "scenario": "air", "config": "mine.yaml"}) == "mine.yaml"
