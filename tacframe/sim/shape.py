@@ -109,8 +109,8 @@ def _massless(root: ET.Element) -> set[str]:
 
 def check_urdf(path: Path) -> None:
     """What both engines need of a URDF object, checked with the config (``world.object``'s
-    check), before either opens the file: it parses as a URDF; its joints are fixed, since an
-    object to reorient must be rigid; it has collision geometry, every collision mesh is found
+    check), before either opens the file: it parses as a URDF; it holds no soft body and its
+    joints are fixed, since an object to reorient must be rigid; it has collision geometry, every collision mesh is found
     (:func:`mesh_path`) in a format the engines read (:func:`unread_meshes`), some link carries
     an ``<inertial>`` (:func:`links_without_inertial`), and the masses are numbers, none
     negative, not all 0. Raises ValueError with the reason."""
@@ -121,6 +121,9 @@ def check_urdf(path: Path) -> None:
     if root.tag != "robot":
         raise ValueError(f"{path}: not a URDF file: its root element is <{root.tag}>, not "
                          f"<robot>")
+    for body in root.findall("deformable"):
+        raise ValueError(f"{path}: <deformable> {body.get('name', '')!r} is a soft body (PyBullet's "
+                         f"URDF extension); an object to reorient must be rigid")
     for joint in root.findall("joint"):
         if joint.get("type") != "fixed":
             raise ValueError(f"{path}: joint {joint.get('name', '')!r} is "

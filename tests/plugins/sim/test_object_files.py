@@ -76,6 +76,9 @@ def test_a_file_object_and_an_obstacle_may_be_given_from_the_home_folder(rig, tm
      "world.object_mass_scale: object_mass_scale applies to the built-in objects only"),
     (["object={tmp}/hinge.urdf"], "world.object: {tmp}/hinge.urdf: joint 'j' is revolute; an "
                                   "object to reorient must be rigid (fixed joints only)"),
+    (["object={tmp}/soft.urdf"], "world.object: {tmp}/soft.urdf: <deformable> 'torus' is a soft "
+                                 "body (PyBullet's URDF extension); an object to reorient must be "
+                                 "rigid"),
     (["object={tmp}/ghost.urdf"], "world.object: {tmp}/ghost.urdf: the object has no collision "
                                   "geometry to grasp"),
     (["object={tmp}/gone.urdf"], "world.object: {tmp}/gone.urdf: no mesh file at link 'a': "
@@ -106,6 +109,8 @@ def test_tacframe_check_catches_an_object_it_cannot_build(engine, tmp_path, over
             ("hinge", f"<link name='a'>{inertial}{box}</link><link name='b'>{inertial}{box}</link>"
                       "<joint name='j' type='revolute'><parent link='a'/><child link='b'/>"
                       "<limit lower='-1' upper='1' effort='1' velocity='1'/></joint>"),
+            ("soft", "<deformable name='torus'><inertial><mass value='3'/></inertial>"
+                     "<visual filename='torus.vtk'/></deformable>"),
             ("ghost", f"<link name='a'>{inertial}<visual><geometry><box size='0.1 0.03 0.03'/>"
                       "</geometry></visual></link>"),
             ("gone", f"<link name='a'>{inertial}<collision><geometry><mesh filename='gone.obj'/>"
