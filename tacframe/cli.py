@@ -194,11 +194,15 @@ def grasp_text(grasp: dict) -> str:
     if m:
         text += (f"\nlimits: its weight {m['weight_n']:g} N of the {m['friction_hold_n']:g} N the "
                  f"pads hold at the grip's maximum")
+        if m.get("friction_left", 1.0) < 0.995:
+            text += (f" (the pinch leaves {m['friction_left']:.0%} of their friction for the "
+                     f"object's own loads)")
         if "gravity_torque_nmm" in m:
             text += (f"; gravity's torque about the grasp {m['gravity_torque_nmm']:g} N·mm, "
                      f"which the pads' torsion ({m['torsion_at_min_nmm']:g}-"
-                     f"{m['torsion_at_max_nmm']:g} N·mm over the grip's range) matches at "
-                     f"{m['breakaway_grip_n']:g} N: gripped less, it turns")
+                     f"{m['torsion_at_max_nmm']:g} N·mm over the grip's range) ")
+            text += (f"matches at {m['breakaway_grip_n']:g} N: gripped less, it turns"
+                     if m["breakaway_grip_n"] is not None else "cannot match at any grip")
         if "table_lever_mm" in m:
             text += (f"; the table pushes {m['table_lever_mm']:g} mm from the grasp, beyond "
                      f"r + s / μ = {m['table_lever_needed_mm']:g} mm needed")

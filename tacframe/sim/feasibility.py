@@ -11,6 +11,9 @@ stated with the physics, before the episode; and why a grasp the host found shor
   gravity's torque, so the object turns as soon as it is let go and nothing can stop it at a
   target. The torsional friction is :func:`torsion_nm`. In MuJoCo it is checked again on the
   contacts the closed pads made (:func:`check_touched`).
+- every friction limit above counts only the friction a pinch off the faces' normals leaves
+  (:func:`friction_left`): the squeeze pushes the object along such faces, and holding that
+  push takes its share of the friction cone.
 - contact only, a lever too short: the table pushes up at a horizontal distance d from the grasp.
   The object pivots if that push's torque f d reaches the pads' torsional limit, 2 F (μ r + s),
   before the push itself reaches their translational limit, 2 μ F: so only if d > r + s / μ,
@@ -33,6 +36,27 @@ def torsion_nm(force_n: float, friction: float, radius_m: float, spin_m: float) 
     pad's contacts at a mean distance r from their centroid, which they turn about, and s the
     torsion of the gel's patch around each point, as a length."""
     return 2.0 * force_n * (friction * radius_m + spin_m)
+
+
+def friction_left(friction: float, pinch_deg: float) -> float:
+    """The share of the pads' friction that a pinch ``pinch_deg`` off the faces' normals leaves
+    for the object's own loads, its weight and gravity's torque (0 to 1). Each pad squeezes with
+    F along the closing axis: it presses the face with F cos φ and pushes along it with
+    F sin φ, which friction must hold out of the cone's μ F cos φ. What is left, taking the
+    loads as across that push, is sqrt((μ F cos φ)² - (F sin φ)²), as much as a squeeze of k F
+    would hold on an antipodal pinch: k = sqrt(μ² cos² φ - sin² φ) / μ, 1 at φ = 0 and 0 at
+    the cone's edge, tan φ = μ (Nguyen's antipodal condition is k > 0)."""
+    phi = math.radians(pinch_deg)
+    left = (friction * math.cos(phi)) ** 2 - math.sin(phi) ** 2
+    return math.sqrt(left) / friction if left > 0.0 else 0.0
+
+
+def _left_text(k: float, pinch_deg: float) -> str:
+    """How a limit's figure counts the friction a pinch leaves (:func:`friction_left`)."""
+    if k >= 0.995:
+        return ""
+    return (f", of which the pinch {pinch_deg:.0f}° off the faces' normals leaves {k:.0%} for "
+            f"the object's own loads")
 
 
 def refusal(plan_: GraspPlan, *, mass_kg: float, friction: float, force_range_n, lever_m: float,
@@ -64,22 +88,24 @@ def refusal(plan_: GraspPlan, *, mass_kg: float, friction: float, force_range_n,
                 f"contacts, outside the friction cone, atan μ = atan {friction:.2f} = "
                 f"{math.degrees(math.atan(friction)):.0f}°, so the grip would squeeze it out")
     weight = mass_kg * 9.81
-    capacity = 2.0 * friction * f_max
+    k = friction_left(friction, plan_.pinch_deg)
+    left = _left_text(k, plan_.pinch_deg)
+    capacity = 2.0 * friction * f_max * k
     if weight > capacity:
         return (f"too heavy: its weight, {weight:.2f} N, exceeds what two pads hold by friction "
-                f"at the grip's maximum, 2 μ F_max = 2 × {friction:.2f} × {f_max:g} N = "
+                f"at the grip's maximum, 2 μ F_max = 2 × {friction:.2f} × {f_max:g} N{left}: "
                 f"{capacity:.2f} N")
     if scenario == "air":
         torque = weight * lever_m
-        heavy = too_heavy_for_lever(weight, lever_m, f_max, friction, plan_.patch_radius_m,
-                                    spin_m)
+        heavy = too_heavy_for_lever(weight, lever_m, f_max * k, friction, plan_.patch_radius_m,
+                                    spin_m, left)
         if heavy:
             return heavy
-        torsion = torsion_nm(f_min, friction, plan_.patch_radius_m, spin_m)
+        torsion = torsion_nm(f_min * k, friction, plan_.patch_radius_m, spin_m)
         if torque <= torsion:
             return (f"a lever too short: gravity's torque about the grasp, m g d = {weight:.2f} N "
                     f"× {lever_m * 1000:.1f} mm = {torque * 1000:.1f} N·mm, does not exceed the "
-                    f"pads' torsional friction at the grip's minimum, 2 F_min (μ r + s) = "
+                    f"pads' torsional friction at the grip's minimum, 2 F_min (μ r + s){left}: "
                     f"{torsion * 1000:.1f} N·mm, so gravity cannot break it away")
     if scenario == "contact":
         needed = plan_.patch_radius_m + spin_m / friction
@@ -99,15 +125,16 @@ def too_heavy_for_lever(weight_n: float, lever_m: float, force_max_n: float, fri
                         radius_m: float, spin_m: float, as_touched: str = "") -> str | None:
     """Air: why gravity's torque m g d exceeds the pads' torsional friction at the grip's
     maximum (the object turns as soon as it is let go, and no grip stops it at a target), or
-    None. ``as_touched`` says where r comes from, when not from the map."""
+    None. ``force_max_n``: the maximum times the friction the pinch leaves (:func:`friction_left`);
+    ``as_touched`` says where r comes from, when not from the map, and what the pinch leaves."""
     torque = weight_n * lever_m
     grip_max = torsion_nm(force_max_n, friction, radius_m, spin_m)
     if torque <= grip_max:
         return None
     return (f"too heavy for its lever: gravity's torque about the grasp, m g d = {weight_n:.2f} "
             f"N × {lever_m * 1000:.1f} mm = {torque * 1000:.1f} N·mm, exceeds the pads' "
-            f"torsional friction at the grip's maximum, 2 F_max (μ r + s) = "
-            f"{grip_max * 1000:.1f} N·mm{as_touched}, so it turns as soon as it is let go and no "
+            f"torsional friction at the grip's maximum, 2 F_max (μ r + s){as_touched}: "
+            f"{grip_max * 1000:.1f} N·mm, so it turns as soon as it is let go and no "
             f"grip can stop it at a target")
 
 
@@ -116,21 +143,26 @@ def margins(plan_: GraspPlan, *, mass_kg: float, friction: float, spin_m: float,
     """The quantities the check weighs, for a run's record (N, N·mm, mm), so that an object the
     check passes says how far inside each limit it lies: its weight against what two pads hold
     by friction at the grip's maximum, 2 μ F_max; the friction cone's half-angle, atan μ, which
-    the pinch must lie within; in the air, gravity's torque about the grasp,
-    m g d, against the pads' torsional friction 2 F (μ r + s) at the grip's minimum (it must
-    exceed that, or nothing turns it) and maximum (it must stay below, or nothing stops it), and
-    the grip at which the two match, below which the object turns; in contact, the table's lever
+    the pinch must lie within, and the share of the friction the pinch leaves
+    (:func:`friction_left`), which every friction figure here counts; in the air, gravity's
+    torque about the grasp, m g d, against the pads' torsional friction 2 F (μ r + s) at the
+    grip's minimum (it must exceed that, or nothing turns it) and maximum (it must stay below,
+    or nothing stops it), and the grip at which the two match, below which the object turns; in
+    contact, the table's lever
     against r + s / μ."""
-    f_min, f_max = float(force_range_n[0]), float(force_range_n[1])
+    k = friction_left(friction, plan_.pinch_deg)
+    f_min, f_max = k * float(force_range_n[0]), k * float(force_range_n[1])
     weight = mass_kg * 9.81
     out = {"weight_n": round(weight, 3), "friction_hold_n": round(2.0 * friction * f_max, 3),
-           "friction_cone_deg": round(math.degrees(math.atan(friction)), 2)}
+           "friction_cone_deg": round(math.degrees(math.atan(friction)), 2),
+           "friction_left": round(k, 3)}
     if scenario == "air":
         torque = weight * levers_m["gravity"]
         out.update({
             "gravity_torque_nmm": round(torque * 1000.0, 2),
-            "breakaway_grip_n": round(torque / torsion_nm(1.0, friction, plan_.patch_radius_m,
-                                                          spin_m), 2),
+            # none where the pinch leaves no friction: no grip holds it
+            "breakaway_grip_n": (round(torque / torsion_nm(k, friction, plan_.patch_radius_m,
+                                                           spin_m), 2) if k > 0.0 else None),
             "torsion_at_min_nmm": round(torsion_nm(f_min, friction, plan_.patch_radius_m,
                                                    spin_m) * 1000.0, 2),
             "torsion_at_max_nmm": round(torsion_nm(f_max, friction, plan_.patch_radius_m,
@@ -166,15 +198,18 @@ def explain(plan_: GraspPlan, *, mass_kg: float, friction: float, spin_m: float,
     if held:
         return held
     weight = mass_kg * 9.81
-    if weight > 2.0 * friction * force_n:
+    k = friction_left(friction, plan_.pinch_deg)
+    left = _left_text(k, plan_.pinch_deg)
+    if weight > 2.0 * friction * force_n * k:
         return (f"its weight, {weight:.2f} N, exceeds what two pads hold by friction at "
-                f"{force_n:g} N, 2 μ F = {2.0 * friction * force_n:.2f} N")
-    torque, torsion = weight * lever_m, torsion_nm(force_n, friction, plan_.patch_radius_m, spin_m)
+                f"{force_n:g} N, 2 μ F{left}: {2.0 * friction * force_n * k:.2f} N")
+    torque = weight * lever_m
+    torsion = torsion_nm(force_n * k, friction, plan_.patch_radius_m, spin_m)
     if scenario == "air" and torque > torsion:
         return (f"gravity's torque about the grasp, m g d = {weight:.2f} N × {lever_m * 1000:.1f} "
                 f"mm = {torque * 1000:.1f} N·mm, exceeds the pads' torsional friction at "
-                f"{force_n:g} N, 2 F (μ r + s) = {torsion * 1000:.1f} N·mm, so it turned as soon "
-                f"as it was let go")
+                f"{force_n:g} N, 2 F (μ r + s){left}: {torsion * 1000:.1f} N·mm, so it turned as "
+                f"soon as it was let go")
     cone_deg = math.degrees(math.atan(friction))
     if plan_.pinch_deg > 0.75 * cone_deg:
         return (f"the pads pinch it {plan_.pinch_deg:.0f}° off the faces' normals, near the edge "
@@ -256,9 +291,12 @@ def check_touched(world, touches_m) -> None:
         return
     r_m = touched_radius_m(touches_m)
     physics = world.grasp_physics
+    pinch = world.grasp_plan.pinch_deg
+    k = friction_left(physics["friction"], pinch)
     why = too_heavy_for_lever(physics["mass_kg"] * 9.81, world.grasp_levers_m["gravity"],
-                              float(world.force_range_n[1]), physics["friction"], r_m,
+                              float(world.force_range_n[1]) * k, physics["friction"], r_m,
                               physics["spin_m"],
-                              f" with r = {r_m * 1000:.1f} mm as the pads touch it once closed")
+                              f" with r = {r_m * 1000:.1f} mm as the pads touch it once closed"
+                              f"{_left_text(k, pinch)}")
     if why:
         raise ObjectRefused(f"{world.p['object']}: refused, {why}", key="world.object")

@@ -71,7 +71,7 @@ def planned_layout(world, plan_in_world) -> tuple:
     :func:`prefer_roll` picks: ``world.R_KO`` rolls with it."""
     R_KO = world.R_KO
     rolls = rolls_deg(world.p["grasp_rolls"])
-    plans, refusals, layouts = [], [], []
+    plans, refusals, layouts, refused_plans = [], [], [], []
     for roll in rolls:
         world.R_KO = rot_x(math.radians(roll)).T @ R_KO
         hand_pos, R_GH, R_HO = world.initial_layout()
@@ -81,12 +81,19 @@ def planned_layout(world, plan_in_world) -> tuple:
         except ObjectRefused as why:
             plans.append(None)
             refusals.append(why)
+            refused_plans.append(world.grasp_plan)
         else:
             plans.append(world.grasp_plan)
             refusals.append(None)
+            refused_plans.append(None)
         if _straight(plans[0]):
             break
     pick = prefer_roll(plans, world.scenario == "air")
+    if all(p is None for p in plans):
+        # Refused along every direction: say why along the least roll whose pads could hold
+        # the object, if any, where the reason is its physics beyond the pinch.
+        pick = next((i for i in sorted(range(len(rolls)), key=lambda i: min(i, len(rolls) - i))
+                     if refused_plans[i].fits and refused_plans[i].antipodal), 0)
     world.R_KO = rot_x(math.radians(rolls[pick])).T @ R_KO
     if pick != len(plans) - 1:
         # The planner's state (its plan, the levers a refusal reports) is the last roll's:

@@ -35,7 +35,10 @@ def test_a_lost_grasp_is_explained_by_the_physics_at_the_force_it_was_held_with(
     kw = dict(friction=1.0, spin_m=0.003, force_n=10.0, scenario="air", loads_n=(0.0, 9.0))
     assert explain(plan, mass_kg=0.05, lever_m=0.02, **kw) is None       # 9.8 under 100 N·mm
     why = explain(plan, mass_kg=0.3, lever_m=0.05, **kw)                   # 147 N·mm over 100
-    assert why.startswith("gravity's torque") and "147.2 N·mm" in why and "100.0 N·mm" in why
+    # 2 F (μ r + s) = 100 N·mm, of which the 10° pinch leaves sqrt(cos² - sin²) = 0.97
+    assert why.startswith("gravity's torque") and "147.2 N·mm" in why and "96.9 N·mm" in why
+    assert "the pinch 10° off the faces' normals leaves 97% for the object's own loads" \
+        in why
     assert explain(plan, mass_kg=0.3, lever_m=0.05, **{**kw, "scenario": "contact"}) is None
     assert explain(plan, mass_kg=3.0, lever_m=0.0, **kw).startswith("its weight, 29.43 N")
     plan.pinch_deg = 40.0
@@ -54,11 +57,11 @@ def test_the_record_says_how_far_inside_each_limit_of_the_check_an_object_lies()
               levers_m={"gravity": 0.05, "table_x": -0.03})
     air = margins(plan, scenario="air", **kw)
     assert air == {"weight_n": 2.943, "friction_hold_n": 20.0, "friction_cone_deg": 26.57,
-                   "gravity_torque_nmm": 147.15, "breakaway_grip_n": 18.39,
+                   "friction_left": 1.0, "gravity_torque_nmm": 147.15, "breakaway_grip_n": 18.39,
                    "torsion_at_min_nmm": 8.0, "torsion_at_max_nmm": 160.0}
     contact = margins(plan, scenario="contact", **kw)
     assert contact == {"weight_n": 2.943, "friction_hold_n": 20.0, "friction_cone_deg": 26.57,
-                       "table_lever_mm": 30.0, "table_lever_needed_mm": 8.0}
+                       "friction_left": 1.0, "table_lever_mm": 30.0, "table_lever_needed_mm": 8.0}
     # Where the check refuses, the same numbers show the limit crossed: at a 55 mm lever
     # gravity's 161.9 N·mm exceeds the 160 N·mm the pads resist at the grip's maximum.
     long = margins(plan, scenario="air", **{**kw, "levers_m": {"gravity": 0.055}})
@@ -120,6 +123,40 @@ def test_r_as_the_pads_touch_is_each_pads_points_spread_about_their_centroid():
     assert touched_radius_m([corners, np.zeros((0, 2))]) == pytest.approx(0.005 * math.sqrt(2) / 2)
 
 
+def test_a_pinch_off_the_faces_normals_leaves_less_friction_for_the_objects_loads():
+    """Squeezed with F, each pad pushes the object along faces φ off its normals with F sin φ,
+    which its friction μ F cos φ must hold first: what is left for the weight and gravity's
+    torque is F sqrt(μ² cos² φ - sin² φ), none at the cone's edge. The record counts it, and
+    the check refuses from it what an antipodal pinch of the same object would pass."""
+    from tacframe.sim.feasibility import friction_left
+    assert friction_left(1.0, 0.0) == 1.0
+    assert friction_left(1.0, 45.0) == pytest.approx(0.0, abs=1e-6)
+    assert friction_left(1.0, 30.0) == pytest.approx(math.sqrt(0.5))
+    assert friction_left(0.5, 30.0) == 0.0                      # outside the 26.6° cone
+    flat, steep = (GraspPlan(np.zeros(3), 0.03, 1.0, 0.002, 0.0, True, pinch_deg=p)
+                   for p in (0.0, 26.0))
+    kw = dict(mass_kg=0.1, friction=0.5, spin_m=0.003, force_range_n=(1.0, 20.0))
+    phi = math.radians(26.0)
+    k = math.sqrt(0.25 * math.cos(phi) ** 2 - math.sin(phi) ** 2) / 0.5
+    m = margins(steep, scenario="air", levers_m={"gravity": 0.04}, **kw)
+    assert m["friction_left"] == pytest.approx(k, abs=1e-3)
+    assert m["friction_hold_n"] == pytest.approx(20.0 * k, abs=1e-3)
+    assert m["torsion_at_max_nmm"] == pytest.approx(160.0 * k, abs=0.01)
+    from tacframe.cli import grasp_text
+    limits = grasp_text({**steep.summary(), "margins": m}).splitlines()[1]
+    assert f"pads hold at the grip's maximum (the pinch leaves {k:.0%} of their friction" in limits
+    outside = GraspPlan(np.zeros(3), 0.03, 1.0, 0.002, 0.0, False, pinch_deg=30.0)
+    m = margins(outside, scenario="air", levers_m={"gravity": 0.04}, **kw)
+    assert m["breakaway_grip_n"] is None                        # no grip holds it
+    assert grasp_text({**outside.summary(), "margins": m}).endswith("cannot match at any grip")
+    args = dict(lever_m=0.04, table_lever_m=0.03, scenario="air", max_opening_m=0.11, **kw)
+    assert refusal(flat, **args) is None                        # 39 N·mm of 160 at 20 N
+    why = refusal(steep, **args)
+    assert why.startswith("too heavy for its lever") and (
+        f"2 F_max (μ r + s), of which the pinch 26° off the faces' normals leaves {k:.0%} for the "
+        f"object's own loads: {160.0 * k:.1f} N·mm") in why, why
+
+
 def test_an_object_the_closed_pads_touch_at_one_point_each_is_refused_if_it_would_spin():
     """The mug at 158 mm and 328 g, 40.2 mm of lever: 129 N·mm of gravity against 2 F_max s =
     120 N·mm on one point a pad, and 2 F_max (μ r + s) = 403 N·mm on a 10 mm square's corners."""
@@ -127,6 +164,7 @@ def test_an_object_the_closed_pads_touch_at_one_point_each_is_refused_if_it_woul
         scenario, force_range_n, p = "air", (1.0, 20.0), {"object": "mug.urdf"}
         grasp_physics = {"mass_kg": 0.3276, "friction": PAD_FRICTION, "spin_m": PAD_SPIN_M}
         grasp_levers_m = {"gravity": 0.0402}
+        grasp_plan = GraspPlan(np.zeros(3), 0.03, 1.0, 0.002, 0.0, True)    # antipodal
     point = np.array([[0.0, 0.0]])
     with pytest.raises(ObjectRefused) as e:
         check_touched(World(), [point, point])

@@ -271,3 +271,24 @@ def test_an_object_refused_across_its_narrowest_direction_is_grasped_across_anot
     assert prefer_roll([None, _planned(0.01, 4.0), _planned(-0.05, 0.2)], air=True) == 2
     assert prefer_roll([None, None, _planned(-0.05, 4.0)], air=True) == 2
     assert prefer_roll([None, None, None], air=True) == 0
+
+
+def test_an_object_refused_along_every_direction_is_refused_for_the_physics_of_one_it_fits():
+    """Refused along every roll: the reason given is the least roll's whose pads could hold the
+    object (its fit and pinch within the cone), for the physics beyond the pinch, not the
+    narrowest direction's "no antipodal pinch"."""
+    from tacframe.errors import ObjectRefused
+    from tacframe.sim.rolls import planned_layout
+
+    class World:
+        R_KO, p, scenario, grasp_plan = np.eye(3), {"grasp_rolls": 6}, "air", None
+
+        def initial_layout(self):
+            return np.zeros(3), np.eye(3), np.eye(3)
+
+    def plan_in_world(world, *layout):
+        roll = round(math.degrees(math.atan2(world.R_KO[1, 2], world.R_KO[1, 1])))
+        world.grasp_plan = GraspPlan(np.zeros(3), 0.03, 1.0, 0.002, 0.0, roll in (60.0, 120.0))
+        raise ObjectRefused(f"refused at {roll:g}°", key="world.object")
+    with pytest.raises(ObjectRefused, match="refused at 60°"):
+        planned_layout(World(), plan_in_world)
