@@ -125,8 +125,9 @@ def too_heavy_for_lever(weight_n: float, lever_m: float, force_max_n: float, fri
                         radius_m: float, spin_m: float, as_touched: str = "") -> str | None:
     """Air: why gravity's torque m g d exceeds the pads' torsional friction at the grip's
     maximum (the object turns as soon as it is let go, and no grip stops it at a target), or
-    None. ``force_max_n``: the maximum times the friction the pinch leaves (:func:`friction_left`);
-    ``as_touched`` says where r comes from, when not from the map, and what the pinch leaves."""
+    None. ``force_max_n``: the maximum times the share of the friction the pinch leaves
+    (:func:`friction_left`); ``as_touched`` says where r comes from, when not from the map, and
+    what the pinch leaves."""
     torque = weight_n * lever_m
     grip_max = torsion_nm(force_max_n, friction, radius_m, spin_m)
     if torque <= grip_max:
@@ -148,8 +149,7 @@ def margins(plan_: GraspPlan, *, mass_kg: float, friction: float, spin_m: float,
     torque about the grasp, m g d, against the pads' torsional friction 2 F (μ r + s) at the
     grip's minimum (it must exceed that, or nothing turns it) and maximum (it must stay below,
     or nothing stops it), and the grip at which the two match, below which the object turns; in
-    contact, the table's lever
-    against r + s / μ."""
+    contact, the table's lever against r + s / μ."""
     k = friction_left(friction, plan_.pinch_deg)
     f_min, f_max = k * float(force_range_n[0]), k * float(force_range_n[1])
     weight = mass_kg * 9.81

@@ -12,14 +12,15 @@ from tacframe.method.params import PHASE_PARAMS, TASK_PARAMS  # noqa: E402
 from .conftest import data_file  # noqa: E402
 
 
-def test_a_mug_the_closed_pads_touch_at_one_point_each_is_refused_in_the_air(rig, pybullet_rig):
-    """The mug at 158 mm and 328 g: the map finds a line across each pad (r of 1-2 mm, 2 F_max
-    (μ r + s) of 160-200 N·mm against gravity's 129 N·mm, so the plan's check passes it), but
-    MuJoCo's convex collision touches its hull at one point a pad, 120 N·mm at 20 N: it
-    would turn out of the pads as it is let go. PyBullet, in which it turns and is held, keeps
-    the map's r; in contact the check is the map's in both."""
-    sets = (f"world.object={data_file('objects/mug.urdf')}",
-            "world.object_length_mm=157.628", "world.object_mass_kg=0.32764")
+def test_an_object_the_closed_pads_touch_at_one_point_each_is_refused_in_the_air(rig,
+                                                                                pybullet_rig):
+    """Development object 277 at 191 mm and 281 g: the map finds a line across each pad (r of
+    1.6 mm, so the plan's check passes it against gravity's 129.5 N·mm), but MuJoCo's convex
+    collision touches its hull at one point a pad, 117.8 N·mm at 20 N after its 8° pinch's
+    share: it would turn out of the pads as it is let go. PyBullet keeps the map's r; in
+    contact the check is the map's in both."""
+    sets = (f"world.object={data_file('random_urdfs/277/277.urdf')}",
+            "world.object_length_mm=191.1351", "world.object_mass_kg=0.28055")
     with pytest.raises(ObjectRefused) as e:
         rig("air", *sets)
     assert e.value.key == "world.object"
@@ -223,14 +224,15 @@ def test_a_urdf_object_is_turned_in_both_scenarios(tacframe_manager):
 @pytest.mark.slow
 def test_an_object_the_sensors_lose_while_the_pads_hold_it_is_not_reported_as_dropped(
         tacframe_manager):
-    """Development object 172 at 173 mm and 259 g, in the air: it comes to hang on the pads'
-    corners, whose edges carry it (27.8 and 12.3 N in the engine) while their gels' faces carry
-    less than 1 N. The drop check fires on what the sensors read; the phase ends as stopped,
-    with both readings, not as dropped."""
+    """Development object 189 at 119 mm and 45 g, in contact: the pads hold it (14.5 and 19.0 N
+    in the engine) while one gel's face carries 1.19 N of the 20 N commanded. The drop check
+    fires on what the sensors read; the phase ends as stopped, with both readings, not as
+    dropped."""
     from tacframe.host import Host
-    cfg = config.load("examples/mujoco-air.yaml", tacframe_manager.registry,
-                      [f"world.object={data_file('random_urdfs/172/172.urdf')}",
-                       "world.object_length_mm=172.74", "world.object_mass_kg=0.2589"],
+    cfg = config.load("examples/mujoco-contact.yaml", tacframe_manager.registry,
+                      [f"world.object={data_file('random_urdfs/189/189.urdf')}",
+                       "world.object_length_mm=119.47647531440906",
+                       "world.object_mass_kg=0.04516472726504835"],
                       task_params=TASK_PARAMS, phase_params=PHASE_PARAMS)
     res = Host(cfg, tacframe_manager, seed=1, quiet=True).run()
     assert res["outcome"] == "stopped" and res["failure_modes"] == ["ST"], res

@@ -27,10 +27,12 @@ def _run(tmp_path, scenario, *sets):
 @pytest.mark.parametrize("sets, why", [
     (("world.object={DATA}/jenga/jenga.urdf", "world.object_scale=5"), "too wide"),
     (("world.object={DATA}/jenga/jenga.urdf", "world.object_mass_kg=3.0"), "too heavy"),
-    (("world.object={DATA}/lego/lego.urdf",), "a lever too short: gravity's torque"),
-    # Pinched at the pads' rims, 53 mm from its centre of mass: 207 N·mm of gravity against
-    # 2 F_max s = 120 N·mm of torsion, so it turns as soon as it is let go; no section across
-    # the long axis holds it either (at 318 g one does: test_the_air_moves_across_...).
+    # Grasped through its centre of mass: no lever for gravity to turn it by.
+    (("world.object={DATA}/lego/lego.urdf", "world.grasp_offset_fraction=0"),
+     "a lever too short: gravity's torque"),
+    # 53 mm from its centre of mass: 207 N·mm of gravity against the torsion its pinches leave,
+    # so it turns as soon as it is let go; no section holds it (at 100 g one across the long
+    # axis does: test_the_air_moves_across_...).
     (("world.object={DATA}/duck_vhacd.urdf", "world.object_length_mm=210.56",
       "world.object_mass_kg=0.4"), "too heavy for its lever"),
 ])
@@ -49,13 +51,12 @@ def test_an_object_outside_a_pivot_is_refused_with_the_physics(tmp_path, sets, w
 
 
 def test_the_air_moves_across_the_long_axis_to_a_section_the_check_passes(rig):
-    """The duck at 210 mm and 318 g: on the middle of the material the pads meet it at their
-    rims, 53 mm from its centre of mass, where gravity's 164 N·mm exceeds their 120 N·mm of
-    torsion at the grip's maximum. Across the long axis, at the same place along it (gravity's
-    lever), lies a section whose pivot axis is on the closing axis and that the check passes."""
+    """The duck at 210 mm and 100 g, across its narrowest direction: 53 mm from its centre of
+    mass, the planner moves across the long axis, at the same place along it (gravity's lever),
+    to a section whose pivot axis is on the closing axis and that the check passes."""
     from tacframe.sim.grasp import MAX_AXIS_TILT_DEG, SECTION_SHIFT_M
     w = rig("air", f"world.object={DATA}/duck_vhacd.urdf", "world.object_length_mm=210.56",
-            "world.object_mass_kg=0.318").world
+            "world.object_mass_kg=0.1", "world.grasp_rolls=1").world
     plan = w.grasp_plan
     assert plan.antipodal and plan.axis_tilt_deg <= MAX_AXIS_TILT_DEG
     assert plan.patch_radius_m * 1000 == pytest.approx(1.5, abs=0.1)   # off the rims' points
