@@ -1,6 +1,7 @@
 """The engines the benches run on (``--engine``: the configs each engine's plugin ships,
-:class:`tacframe.registry.EngineSpec`), and ``tacframe bench engines``: the ablation bench and the robustness sweep in each physics engine, with the
-same seeds and draws, and their cells side by side.
+:class:`tacframe.registry.EngineSpec`), and ``tacframe bench engines``: the ablation bench and
+the robustness sweep in each physics engine, with the same seeds and draws, and their cells side
+by side.
 
 Writes DIR/ENGINE/ablation and DIR/ENGINE/sweep (results.json and tables.md, as the benches do)
 and DIR/report.md: the ablation cells of every engine with their agreement cell by cell and

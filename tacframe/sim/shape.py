@@ -108,12 +108,12 @@ def _massless(root: ET.Element) -> set[str]:
 
 
 def check_urdf(path: Path) -> None:
-    """What both engines need of a URDF object, checked with the config (``world.object``'s
-    check), before either opens the file: it parses as a URDF; it holds no soft body and its
-    joints are fixed, since an object to reorient must be rigid; it has collision geometry, every collision mesh is found
-    (:func:`mesh_path`) in a format the engines read (:func:`unread_meshes`), some link carries
-    an ``<inertial>`` (:func:`links_without_inertial`), and the masses are numbers, none
-    negative, not all 0. Raises ValueError with the reason."""
+    """What both engines need of a URDF object, checked with the config (``world.object``'s check),
+    before either opens the file: it parses as a URDF; it holds no soft body and its joints are
+    fixed, since an object to reorient must be rigid; it has collision geometry, every collision
+    mesh is found (:func:`mesh_path`) in a format the engines read (:func:`unread_meshes`), some
+    link carries an ``<inertial>`` (:func:`links_without_inertial`), and the masses are numbers,
+    none negative, not all 0. Raises ValueError with the reason."""
     try:
         root = ET.parse(path).getroot()
     except ET.ParseError as exc:

@@ -92,9 +92,9 @@ def test_a_bad_manifest_exits_2_on_the_command_line(tmp_path):
 
 def test_an_engine_no_plugin_provides_exits_2_naming_the_installed_ones(tmp_path):
     (tmp_path / "x.urdf").write_text("<robot name='x'/>")
-    r = subprocess.run([sys.executable, "-m", "tacframe", "bench", "objects", str(tmp_path / "x.urdf"),
-                        "--engine", "pybulet", "--out", str(tmp_path / "o")], capture_output=True,
-                       text=True, timeout=60)
+    r = subprocess.run([sys.executable, "-m", "tacframe", "bench", "objects",
+                        str(tmp_path / "x.urdf"), "--engine", "pybulet", "--out",
+                        str(tmp_path / "o")], capture_output=True, text=True, timeout=60)
     assert r.returncode == 2 and "no engine named 'pybulet' (did you mean 'pybullet'?); " \
         "installed engines: " in r.stderr, r.stderr
 
