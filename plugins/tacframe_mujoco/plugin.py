@@ -9,8 +9,9 @@ import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import tacframe
-from tacframe import DriverSpec, EngineSpec, Param
+from tacframe import DriverSpec, Param
 from tacframe.errors import ConfigError
+from tacframe.sim import engine_spec
 from tacframe.sim.objects import check_object_params
 from tacframe.sim.params import (ARM_LIMITS, GRIPPER_PARAMS, OBJECT_PARAMS, POSE_PARAMS,
                                  SCENE_PARAMS, TACTILE_PARAMS)
@@ -100,12 +101,6 @@ def tacframe_drivers():
     ]
 
 
-# The configs the benches run on this engine (``--engine mujoco``), shipped with the plugin;
-# examples/ links to them.
-CONFIGS = Path(__file__).with_name("configs")
-
-
 @tacframe.hookimpl
 def tacframe_engines():
-    return [EngineSpec("mujoco", {s: str(CONFIGS / f"{s}.yaml") for s in ("air", "contact")},
-                       "MuJoCo: the rig with a floating arm")]
+    return [engine_spec("mujoco", __file__, "MuJoCo: the rig with a floating arm")]

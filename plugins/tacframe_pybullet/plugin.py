@@ -1,10 +1,9 @@
 """Entry point of the PyBullet plugin (group ``tacframe``, name ``pybullet``)."""
 from __future__ import annotations
 
-from pathlib import Path
-
 import tacframe
-from tacframe import DriverSpec, EngineSpec, Param
+from tacframe import DriverSpec, Param
+from tacframe.sim import engine_spec
 from tacframe.sim.objects import check_object_params
 from tacframe.sim.params import (ARM_LIMITS, GRIPPER_PARAMS, OBJECT_PARAMS, POSE_PARAMS,
                                  SCENE_PARAMS, TACTILE_PARAMS)
@@ -68,12 +67,6 @@ def tacframe_drivers():
     ]
 
 
-# The configs the benches run on this engine (``--engine pybullet``), shipped with the plugin;
-# examples/ links to them.
-CONFIGS = Path(__file__).with_name("configs")
-
-
 @tacframe.hookimpl
 def tacframe_engines():
-    return [EngineSpec("pybullet", {s: str(CONFIGS / f"{s}.yaml") for s in ("air", "contact")},
-                       "PyBullet: the rig with a floating arm")]
+    return [engine_spec("pybullet", __file__, "PyBullet: the rig with a floating arm")]

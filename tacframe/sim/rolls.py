@@ -24,6 +24,12 @@ def rolls_deg(count: int) -> list[float]:
     return [180.0 * i / count for i in range(count)]
 
 
+def _least_rolled(count: int) -> list[int]:
+    """The indices of :func:`rolls_deg`'s ``count`` rolls, the least rolled first either way
+    about the long axis (30° before 150°, then 60° and 120°, ...)."""
+    return sorted(range(count), key=lambda i: (min(i, count - i), i))
+
+
 def _straight(plan: GraspPlan | None) -> bool:
     """A plan whose pivot axis lies within MAX_AXIS_TILT_DEG of the closing axis."""
     return plan is not None and plan.axis_tilt_deg <= MAX_AXIS_TILT_DEG
@@ -42,7 +48,7 @@ def prefer_roll(plans: list, air: bool) -> int:
     first, n = plans[0], len(plans)
     if _straight(first):
         return 0
-    by_roll = sorted(range(1, n), key=lambda i: (min(i, n - i), i))
+    by_roll = _least_rolled(n)[1:]
 
     def same_place(i: int) -> bool:
         return (not air or first is None
@@ -92,7 +98,7 @@ def planned_layout(world, plan_in_world) -> tuple:
     if all(p is None for p in plans):
         # Refused along every direction: say why along the least roll whose pads could hold
         # the object, if any, where the reason is its physics beyond the pinch.
-        pick = next((i for i in sorted(range(len(rolls)), key=lambda i: min(i, len(rolls) - i))
+        pick = next((i for i in _least_rolled(len(rolls))
                      if refused_plans[i].fits and refused_plans[i].antipodal), 0)
     world.R_KO = rot_x(math.radians(rolls[pick])).T @ R_KO
     if pick != len(plans) - 1:
