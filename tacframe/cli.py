@@ -181,6 +181,8 @@ def grasp_text(grasp: dict) -> str:
     text = (f"grasp: {grasp['width_mm']:g} mm across, pinched {grasp['pinch_deg']:g}° off the "
             f"faces' normals{cone}, its pivot axis {grasp['axis_tilt_deg']:g}° off the closing "
             f"axis")
+    if grasp.get("turn_tilt_deg") is not None:
+        text += f" (at most {grasp['turn_tilt_deg']:g}° as it turns to the target)"
     if grasp.get("roll_deg"):
         text += (f", closed across a direction {grasp['roll_deg']:g}° about the long axis from "
                  f"the narrowest")

@@ -54,7 +54,8 @@ def plan_in_world(world, hand_pos: np.ndarray, R_GH: np.ndarray,
                     PAD_HALF_M[0], world.p["max_opening_mm"] / 1000.0,
                     PAD_FRICTION * world.object_friction,
                     table_point_K(points_K, R_GK) if world.scenario == "contact" else None,
-                    feasible(world, points_K, R_GK, R_GH, g.mass_kg, world.object_friction))
+                    feasible(world, points_K, R_GK, R_GH, g.mass_kg, world.object_friction),
+                    world.turn_deg)
     world.grasp_plan = chosen
     check(world, chosen, points_K, R_GK, R_GH, g.mass_kg, world.object_friction)
     return chosen.centre_K, chosen.width_m

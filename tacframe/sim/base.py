@@ -18,6 +18,19 @@ from tacframe.sim.hand import HAND_START_M
 SAMPLE_SLACK_S = 1e-12
 
 
+def turn_about_closing_deg(phase: dict) -> float:
+    """The first phase's turn to its target about the closing axis (the hand's y), in degrees,
+    signed: what the grasp planner plans a section's pivot axis through
+    (tacframe.sim.grasp.turn_tilt_deg). 0 where the phase names no target, or its pivot axis is
+    not the closing axis."""
+    target = phase.get("target_deg")
+    axis = np.asarray(phase.get("pivot_axis_hand") or [0.0, 1.0, 0.0], dtype=float)
+    if not isinstance(target, (int, float)) or not np.isfinite(axis).all() \
+            or abs(axis[1]) < 0.99 * np.linalg.norm(axis):
+        return 0.0
+    return float(target) * math.copysign(1.0, axis[1])
+
+
 class SimWorld:
     """The shared resource of a simulated rig: a fixed-step clock with hooks before each physics
     step (drives, arms) and samplers after it (sensors). Subclasses build the scene in ``open``
@@ -36,6 +49,7 @@ class SimWorld:
         if scenario == "auto":
             scenario = (first or {}).get("scenario") or task.get("scenario") or "air"
         self.scenario = scenario
+        self.turn_deg = turn_about_closing_deg(first or {})
         # The grip's safe range (safety.grip_force_n), for the feasibility check.
         from tacframe.config import SAFETY_PARAMS
         from tacframe.params import default_of

@@ -27,6 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from tacframe.geometry import rot_y
 from tacframe.sim.hand import PAD_FRICTION, PAD_SPIN_M, PAD_TRAVEL_END_M
 
 MAP_PITCH_M = 0.002        # the ray map's spacing in the long-middle plane
@@ -51,6 +52,11 @@ RAYS_AGREE = 0.95          # the share of collision points the ray map must cove
 BEARING_DEPTH_M = 0.002
 MAX_AXIS_TILT_DEG = 1.0
 SECTION_SHIFT_M = 0.012
+# The line moves as the object turns: the pads stay in the hand while the object's faces turn
+# under them, so other face points become each pad's outermost. A section is straight when its
+# line stays within MAX_AXIS_TILT_DEG of the closing axis at every TURN_STEP_DEG of the turn to
+# the target (turn_tilt_deg).
+TURN_STEP_DEG = 2.5
 
 
 @dataclass
@@ -67,6 +73,16 @@ class GraspPlan:
     axis_tilt_deg: float = 0.0  # the pivot axis off the closing axis (axis_tilt_deg())
     rim_m: float = 0.0          # the centroid of a pad's touches from its edge, the nearer pad
     roll_deg: float = 0.0       # the closing direction's roll about the long axis (rolls.py)
+    # The pivot axis's largest tilt off the closing axis through the turn to the target
+    # (turn_tilt_deg()); None where the section is not straight at the start, so never measured.
+    turn_tilt_deg: float | None = None
+
+    @property
+    def straight(self) -> bool:
+        """The pivot axis within MAX_AXIS_TILT_DEG of the closing axis at the start and, where it
+        was measured, through the turn."""
+        return (self.axis_tilt_deg <= MAX_AXIS_TILT_DEG
+                and (self.turn_tilt_deg is None or self.turn_tilt_deg <= MAX_AXIS_TILT_DEG))
 
     def summary(self) -> dict:
         """The plan for a run's record, in mm and degrees; ``centre_mm`` in K, from the
@@ -77,7 +93,9 @@ class GraspPlan:
                 "moved_mm": round(float(self.moved_m) * 1000.0, 2),
                 "pinch_deg": round(self.pinch_deg, 2),
                 "axis_tilt_deg": round(self.axis_tilt_deg, 2),
-                "rim_mm": round(self.rim_m * 1000.0, 2), "roll_deg": round(self.roll_deg, 1)}
+                "rim_mm": round(self.rim_m * 1000.0, 2), "roll_deg": round(self.roll_deg, 1),
+                "turn_tilt_deg": (None if self.turn_tilt_deg is None
+                                  else round(self.turn_tilt_deg, 2))}
 
 
 def rays_agree(xs, zs, hit: np.ndarray, points_K: np.ndarray) -> float:
@@ -148,6 +166,35 @@ def axis_tilt_deg(X, Z, y_plus, y_minus, touching, top: float, bottom: float) ->
     return math.degrees(math.atan2(across, top - bottom))
 
 
+def turn_tilt_deg(xs, zs, y_plus, y_minus, hit, centre_x: float, centre_z: float,
+                  R_HK: np.ndarray, pad_half_m: float, turn_deg: float) -> float:
+    """The pivot axis's largest tilt off the closing axis (:func:`axis_tilt_deg`) as the object
+    turns about the closing axis through the grasp centre from its start to ``turn_deg`` (the
+    target, signed about the hand's y), every TURN_STEP_DEG: turned by θ, the object lies in the
+    hand as R_y(θ) R_HK, so the pad's square falls on other cells of the map, and their outermost
+    face points are where the pads then bear. 90 where a pad's square leaves the material."""
+    steps = max(1, int(math.ceil(abs(turn_deg) / TURN_STEP_DEG)))
+    turned = [rot_y(math.radians(turn_deg * k / steps)) @ R_HK for k in range(steps + 1)]
+    reach = np.max([_pad_reach(R, pad_half_m) for R in turned], axis=0)
+    win = (slice(np.searchsorted(xs, centre_x - reach[0]),
+                 np.searchsorted(xs, centre_x + reach[0], "right")),
+           slice(np.searchsorted(zs, centre_z - reach[1]),
+                 np.searchsorted(zs, centre_z + reach[1], "right")))
+    X, Z = np.meshgrid(xs[win[0]], zs[win[1]], indexing="ij")
+    yp, ym, material = y_plus[win], y_minus[win], hit[win]
+    dx, dz = X - centre_x, Z - centre_z
+    worst = 0.0
+    for R in turned:
+        touching = (material & (np.abs(R[0, 0] * dx + R[0, 2] * dz) <= pad_half_m)
+                    & (np.abs(R[2, 0] * dx + R[2, 2] * dz) <= pad_half_m))
+        if not touching.any():
+            return 90.0
+        top = float(np.maximum.reduce(yp[touching]))
+        bottom = float(np.minimum.reduce(ym[touching]))
+        worst = max(worst, axis_tilt_deg(X, Z, yp, ym, touching, top, bottom))
+    return worst
+
+
 def _pad_reach(R_HK: np.ndarray, pad_half_m: float) -> tuple[float, float]:
     """How far from the centre along K's x and z a map cell under the pad can lie (m), with two
     cells' margin: the pad's square |u|, |v| <= ``pad_half_m`` in its axes (u, v) = A (dx, dz),
@@ -177,7 +224,7 @@ def _centres(xs, zs, hit, x_request_m: float, shift_m: float):
 
 def choose(xs, zs, y_plus, y_minus, hit, x_request_m: float, R_HK: np.ndarray,
            pad_half_m: float, max_opening_m: float, friction: float,
-           table_K: np.ndarray | None = None, accept=None) -> GraspPlan:
+           table_K: np.ndarray | None = None, accept=None, turn_deg: float = 0.0) -> GraspPlan:
     """The grasp centre near ``x_request_m`` along the long axis that the pads can hold,
     from the face map (``y_plus``, ``y_minus``: the faces seen from +y and -y, NaN where
     ``hit`` is False, on the grid ``xs`` x ``zs`` of K's x-z plane). ``R_HK``: K's orientation
@@ -194,7 +241,9 @@ def choose(xs, zs, y_plus, y_minus, hit, x_request_m: float, R_HK: np.ndarray,
     turn's drive), only across it, from the middle of the nearest holdable place. If none lies
     within it, contact takes the least tilted and the air that middle; if ``accept`` passes none,
     the nearest holdable is returned, for the check to refuse (docs/results.md, "The section chosen
-    for its pivot axis")."""
+    for its pivot axis"). ``turn_deg``: the turn to the target about the hand's y; a section
+    straight at the start is taken only if its axis stays so through that turn
+    (:func:`turn_tilt_deg`), else the one whose axis tilts least through it."""
     X, Z = np.meshgrid(xs, zs, indexing="ij")
     normals_plus, normals_minus = face_normals_K(y_plus, 1.0), face_normals_K(y_minus, -1.0)
     cone_deg = math.degrees(math.atan(friction))
@@ -204,6 +253,8 @@ def choose(xs, zs, y_plus, y_minus, hit, x_request_m: float, R_HK: np.ndarray,
     fallback = None
     short = None                                  # antipodal, but the table's lever too short
     tilted = None                                 # holdable, the least tilted pivot axis
+    turning = None                  # straight at the start, the least tilted through the turn
+    unsupported = None              # contact: gravity turns it off the table (rests_on_table)
     holdable = None                               # the nearest holdable, for the check
     squeezed = None
     thin = None                                   # the thickest section too thin to squeeze
@@ -253,9 +304,11 @@ def choose(xs, zs, y_plus, y_minus, hit, x_request_m: float, R_HK: np.ndarray,
                 thin = candidate
         elif opens:
             tilt = None
-            if tilted is not None:      # then only a straighter section can still be chosen
+            if tilted is not None or turning is not None:
+                # then only a straighter section can still be chosen
                 tilt = axis_tilt_deg(Xw, Zw, yp, ym, touching, top, bottom)
-                if tilt >= tilted.axis_tilt_deg:
+                if (tilt > MAX_AXIS_TILT_DEG if turning is not None
+                        else tilt >= tilted.axis_tilt_deg):
                     continue
             candidate.pinch_deg = pinch_angle_deg(
                 np.stack([Xw[on_plus], yp[on_plus], Zw[on_plus]], axis=1),
@@ -271,8 +324,20 @@ def choose(xs, zs, y_plus, y_minus, hit, x_request_m: float, R_HK: np.ndarray,
                         holdable, column = candidate, i
                     if accept is not None and not accept(candidate):
                         continue
+                    if table_K is not None and not rests_on_table(R_HK, table_K,
+                                                                  candidate.centre_K):
+                        if unsupported is None:
+                            unsupported = candidate
+                        continue
                     if candidate.axis_tilt_deg <= MAX_AXIS_TILT_DEG:
-                        return candidate
+                        candidate.turn_tilt_deg = turn_tilt_deg(
+                            xs, zs, y_plus, y_minus, hit, float(xs[i]), zc, R_HK, pad_half_m,
+                            turn_deg)
+                        if candidate.turn_tilt_deg <= MAX_AXIS_TILT_DEG:
+                            return candidate
+                        if turning is None or candidate.turn_tilt_deg < turning.turn_tilt_deg:
+                            turning = candidate
+                        continue
                     if table_K is not None and (tilted is None or
                                                 candidate.axis_tilt_deg < tilted.axis_tilt_deg):
                         tilted = candidate
@@ -285,8 +350,12 @@ def choose(xs, zs, y_plus, y_minus, hit, x_request_m: float, R_HK: np.ndarray,
                 squeezed = candidate
         if fallback is None:
             fallback = candidate
+    if turning is not None:
+        return turning                           # straight at the start, tilting as it turns
     if tilted is not None:
         return tilted                            # holdable, but its pivot axis tilts
+    if unsupported is not None:
+        return unsupported                       # holdable, but not resting on the table
     if holdable is not None:
         return holdable                          # the air's middle, or one the check refuses
     if short is not None:
@@ -303,6 +372,17 @@ def choose(xs, zs, y_plus, y_minus, hit, x_request_m: float, R_HK: np.ndarray,
 def table_point_K(points_K: np.ndarray, R_GK: np.ndarray) -> np.ndarray:
     """The object's lowest collision point in K, posed by R_GK: where a table beneath it pushes."""
     return points_K[np.argmin(points_K @ (R_GK.T @ [0.0, 0.0, 1.0]))]
+
+
+def rests_on_table(R_HK: np.ndarray, table_K: np.ndarray, centre_K: np.ndarray) -> bool:
+    """In contact, whether the table carries gravity's torque about the grasp: the composite
+    centre of mass (K's origin) and the point the object rests on lie on the same side of the
+    grasp centre along the hand's x, so that the table's push up and gravity's pull down turn the
+    object opposite ways about the pivot axis, and it rests on the table as it is let go. On
+    opposite sides both turn it the same way: gravity lifts it off the table, and only the pads'
+    torsion holds it."""
+    com_lever = -float((R_HK @ -centre_K)[0])     # along the hand's -x, as table_lever_m
+    return com_lever * table_lever_m(R_HK, table_K, centre_K) >= 0.0
 
 
 def table_lever_m(R_HK: np.ndarray, table_K: np.ndarray, centre_K: np.ndarray) -> float:

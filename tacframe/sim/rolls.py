@@ -31,7 +31,13 @@ def _least_rolled(count: int) -> list[int]:
 
 
 def _straight(plan: GraspPlan | None) -> bool:
-    """A plan whose pivot axis lies within MAX_AXIS_TILT_DEG of the closing axis."""
+    """A plan whose pivot axis lies within MAX_AXIS_TILT_DEG of the closing axis, at the start
+    and through the turn (GraspPlan.straight)."""
+    return plan is not None and plan.straight
+
+
+def _straight_at_start(plan: GraspPlan | None) -> bool:
+    """A plan whose pivot axis lies within MAX_AXIS_TILT_DEG of the closing axis at the start."""
     return plan is not None and plan.axis_tilt_deg <= MAX_AXIS_TILT_DEG
 
 
@@ -40,23 +46,24 @@ def prefer_roll(plans: list, air: bool) -> int:
     :func:`rolls_deg`, or None where the object was refused along it). K's y (the first) if its
     pivot axis lies within MAX_AXIS_TILT_DEG of the closing axis; otherwise the least roll whose
     axis does, in the air only at the first's place along the long axis (within
-    ROLL_SAME_PLACE_M), which sets gravity's lever; where the first was refused, the least roll
-    that was not. Where none is straight: in contact the first; in the air the least tilted of
+    ROLL_SAME_PLACE_M), which sets gravity's lever: first through the turn to the target, then at
+    the start (GraspPlan.straight); where the first was refused, the least roll that was not. Where none is straight: in contact the first; in the air the least tilted of
     the holdable sections at the first's place where it is less tilted than the first by more
     than MAX_AXIS_TILT_DEG, else the first (docs/results.md, "The closing direction rolled about
     the long axis")."""
     first, n = plans[0], len(plans)
-    if _straight(first):
-        return 0
     by_roll = _least_rolled(n)[1:]
 
     def same_place(i: int) -> bool:
         return (not air or first is None
                 or abs(float(plans[i].centre_K[0] - first.centre_K[0])) <= ROLL_SAME_PLACE_M)
 
-    for i in by_roll:
-        if _straight(plans[i]) and same_place(i):
-            return i
+    for straight in (_straight, _straight_at_start):
+        if straight(first):
+            return 0
+        for i in by_roll:
+            if straight(plans[i]) and same_place(i):
+                return i
     if first is None:
         return next((i for i in by_roll if plans[i] is not None), 0)
     if not air:

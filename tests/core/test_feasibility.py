@@ -81,7 +81,11 @@ def test_the_record_says_how_far_inside_each_limit_of_the_check_an_object_lies()
     assert grasp_text({**report, "margins": contact}).endswith(
         "the table pushes 30 mm from the grasp, beyond r + s / μ = 8 mm needed")
     assert "\n" not in grasp_text(plan.summary())         # a plan the check has not seen
-    assert "about the long axis" not in grasp
+    assert "about the long axis" not in grasp and "as it turns" not in grasp
+    plan.turn_tilt_deg = 2.5
+    assert ("its pivot axis 0° off the closing axis (at most 2.5° as it turns to the target); "
+            "the object") in grasp_text({**plan.summary(), "object": report["object"]})
+    plan.turn_tilt_deg = None
     plan.roll_deg = 30.0
     assert ("its pivot axis 0° off the closing axis, closed across a direction 30° about the "
             "long axis from the narrowest; the object") in grasp_text(

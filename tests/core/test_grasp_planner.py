@@ -9,7 +9,8 @@ import pytest
 from tacframe.sim.feasibility import refusal
 from tacframe.sim.grasp import (BEARING_DEPTH_M, MAP_PITCH_M, MAX_AXIS_TILT_DEG,
                                  SECTION_SHIFT_M, GraspPlan, choose, face_normals_K,
-                                 pinch_angle_deg, table_lever_m)
+                                 pinch_angle_deg, rests_on_table, table_lever_m,
+                                 turn_tilt_deg)
 from tacframe.sim.rolls import ROLL_SAME_PLACE_M, prefer_roll, rolls_deg
 from tacframe.sim.hand import PAD_FRICTION, PAD_SPIN_M
 
@@ -50,15 +51,15 @@ def test_a_box_is_pinched_where_asked():
 
 
 def test_a_pad_rim_on_a_steep_face_moves_the_grasp_to_where_the_faces_are_parallel():
-    """A wedge whose +y face rises 30° for x > 0 and is flat for x < 0: at x = 0 the pad's rim
+    """A wedge whose +y face rises 30° for x < 0 and is flat for x > 0: at x = 0 the pad's rim
     meets the 30° slope (outside atan 0.5 = 26.6°); the nearest section where the pad's outermost
-    point is on the flat lies about a pad's half-width along -x (within a cell of the map: the
+    point is on the flat lies about a pad's half-width along +x (within a cell of the map: the
     slope at the kink is the mean of its two sides)."""
-    m = face_map(lambda X, Z: 0.01 + np.maximum(X, 0.0) * math.tan(math.radians(30)),
-             lambda X, Z: -0.01 + 0 * X)
+    m = face_map(lambda X, Z: 0.01 + np.maximum(-X, 0.0) * math.tan(math.radians(30)),
+                 lambda X, Z: -0.01 + 0 * X)
     plan = choose_on(m, friction=0.5)
     assert plan.antipodal and plan.pinch_deg <= math.degrees(math.atan(0.5))
-    assert plan.centre_K[0] <= -PAD_HALF_M + MAP_PITCH_M + 1e-9
+    assert plan.centre_K[0] >= PAD_HALF_M - MAP_PITCH_M - 1e-9
     # With μ = 1 the cone's half-angle is 45°: the requested section holds. There the +y pad
     # bears on the slope's top, at its rim, about 10 mm along x from where the -y pad bears on
     # the flat, and the pivot axis tilts 20°: in the air the section stands (it sets gravity's
@@ -69,8 +70,27 @@ def test_a_pad_rim_on_a_steep_face_moves_the_grasp_to_where_the_faces_are_parall
     assert plan.axis_tilt_deg > 10.0
     plan = choose_on(m, friction=1.0, table_K=TABLE_K)
     assert plan.antipodal and plan.axis_tilt_deg <= MAX_AXIS_TILT_DEG
-    rise_m = (plan.centre_K[0] + PAD_HALF_M - MAP_PITCH_M) * math.tan(math.radians(30))
-    assert plan.centre_K[0] < 0.0 and rise_m <= BEARING_DEPTH_M
+    rise_m = (PAD_HALF_M - MAP_PITCH_M - plan.centre_K[0]) * math.tan(math.radians(30))
+    assert plan.centre_K[0] > 0.0 and rise_m <= BEARING_DEPTH_M
+
+
+def test_in_contact_the_object_rests_on_the_table_as_it_is_let_go():
+    """The table point lies far along -x: a section on the +x side of the centre of mass leaves
+    gravity's torque about the grasp to the table, one between them (asked for at -30 mm) lets
+    gravity lift the object off it, the same way as the table's push turns it. In contact the
+    planner takes the nearest section that rests (the centre of mass itself, where gravity has no
+    lever); the air keeps the place asked for. Where only sections off the table pass the check,
+    the nearest of them is taken."""
+    assert rests_on_table(np.eye(3), TABLE_K, np.array([0.03, 0.0, 0.0]))
+    assert rests_on_table(np.eye(3), TABLE_K, np.zeros(3))
+    assert not rests_on_table(np.eye(3), TABLE_K, np.array([-0.03, 0.0, 0.0]))
+    box = face_map(lambda X, Z: 0.015 + 0 * X, lambda X, Z: -0.015 + 0 * X)
+    plan = choose_on(box, friction=0.5, x_request_m=-0.03, table_K=TABLE_K)
+    assert plan.centre_K[0] == pytest.approx(0.0, abs=1e-9)
+    assert choose_on(box, friction=0.5, x_request_m=-0.03).centre_K[0] == pytest.approx(-0.03)
+    off = choose(*box, -0.03, np.eye(3), PAD_HALF_M, OPENING_M, 0.5, TABLE_K,
+                 lambda c: c.centre_K[0] < -0.01)
+    assert off.centre_K[0] == pytest.approx(-0.03) and off.fits and off.antipodal
 
 
 def test_the_grasp_moves_to_where_the_pivot_axis_lies_along_the_closing_axis():
@@ -109,6 +129,57 @@ def test_the_grasp_moves_across_the_long_axis_off_a_boss():
     middle = choose(*m, 0.03, np.eye(3), PAD_HALF_M, OPENING_M, 1.0, None,
                     lambda c: abs(c.centre_K[2]) < 1e-9)        # only the middle passes
     assert middle.centre_K[2] == pytest.approx(0.0, abs=1e-9) and middle.axis_tilt_deg > 10.0
+
+
+def _boss_beside_the_pad(z_boss_m):
+    """Ridges along z = 0 on both faces, and on the -y face a boss 3 mm prouder than its ridge
+    at x = 45 mm, z = ``z_boss_m``: beside the pad's square on a section at x = 30 mm, which
+    covers x = 18-42 mm, 15 mm from its centre."""
+    def minus(X, Z):
+        return np.minimum(-0.01 + 20.0 * Z ** 2,
+                          -0.013 + 500.0 * ((X - 0.045) ** 2 + (Z - z_boss_m) ** 2))
+    return face_map(lambda X, Z: 0.01 - 20.0 * Z ** 2, minus)
+
+
+def test_the_pivot_axis_is_planned_through_the_turn_to_the_target():
+    """At the start the pads bear on the ridges, opposite each other: the axis is straight. As
+    the object turns 30° about the closing axis (the hand's y), its faces turn under the pads,
+    and the pad's square sweeps over the boss on the side the turn brings in (z = -3 mm for a
+    positive turn, +3 mm for a negative one): the -y pad then bears on the boss, 11-15 mm from
+    the +y pad's ridge across a 20 mm section."""
+    below = _boss_beside_the_pad(-0.003)
+    assert turn_tilt_deg(*below, 0.03, 0.0, np.eye(3), PAD_HALF_M, 0.0) == pytest.approx(0.0)
+    assert turn_tilt_deg(*below, 0.03, 0.0, np.eye(3), PAD_HALF_M, -30.0) == pytest.approx(0.0)
+    assert turn_tilt_deg(*below, 0.03, 0.0, np.eye(3), PAD_HALF_M, 30.0) > 25.0
+    above = _boss_beside_the_pad(0.003)
+    assert turn_tilt_deg(*above, 0.03, 0.0, np.eye(3), PAD_HALF_M, 30.0) == pytest.approx(0.0)
+    assert turn_tilt_deg(*above, 0.03, 0.0, np.eye(3), PAD_HALF_M, -30.0) > 25.0
+
+
+@pytest.mark.parametrize("table_K", [TABLE_K, None], ids=["contact", "air"])
+def test_a_section_straight_at_the_start_moves_where_the_turn_keeps_it_straight(table_K):
+    """The section asked for keeps its place without a turn; planned for a turn of 30° it moves
+    across the long axis (within SECTION_SHIFT_M, at the same place along it), to where the turn
+    does not bring the boss under the pad."""
+    m = _boss_beside_the_pad(-0.003)
+    still = choose(*m, 0.03, np.eye(3), PAD_HALF_M, OPENING_M, 1.0, table_K, None, 0.0)
+    assert still.centre_K[2] == pytest.approx(0.0, abs=1e-9)
+    assert still.turn_tilt_deg == pytest.approx(0.0) and still.straight
+    turning = choose(*m, 0.03, np.eye(3), PAD_HALF_M, OPENING_M, 1.0, table_K, None, 30.0)
+    assert turning.centre_K[0] == pytest.approx(0.03, abs=1e-9)
+    assert 0.0 < abs(turning.centre_K[2]) <= SECTION_SHIFT_M + 1e-9
+    assert turning.axis_tilt_deg <= MAX_AXIS_TILT_DEG and turning.straight
+    assert turning.turn_tilt_deg <= MAX_AXIS_TILT_DEG
+
+
+def test_where_no_section_stays_straight_the_one_tilting_least_through_the_turn_is_taken():
+    """Only the middle passes (``accept``): it is straight at the start and tilts through the
+    turn, and is still taken, before any section tilted at the start."""
+    m = _boss_beside_the_pad(-0.003)
+    plan = choose(*m, 0.03, np.eye(3), PAD_HALF_M, OPENING_M, 1.0, None,
+                  lambda c: abs(c.centre_K[2]) < 1e-9, 30.0)
+    assert plan.centre_K[2] == pytest.approx(0.0, abs=1e-9)
+    assert plan.axis_tilt_deg <= MAX_AXIS_TILT_DEG < plan.turn_tilt_deg and not plan.straight
 
 
 def test_with_no_section_on_the_axis_the_least_tilted_is_attempted():
@@ -239,6 +310,19 @@ def test_a_tilted_axis_takes_the_least_roll_whose_axis_is_straight():
     assert prefer_roll([tilted, _planned(-0.03, 3.0), straight, straight, None, straight],
                        air=True) == 5
     assert prefer_roll([tilted, straight, None, None, None, straight], air=True) == 1
+
+
+@pytest.mark.parametrize("air", [True, False])
+def test_a_roll_straight_through_the_turn_comes_before_one_straight_at_the_start(air):
+    turning = _planned(-0.03, 0.5)
+    turning.turn_tilt_deg = 4.0
+    through = _planned(-0.03, 0.8)
+    through.turn_tilt_deg = 0.9
+    assert prefer_roll([turning, through], air) == 1
+    assert prefer_roll([turning, _planned(-0.03, 3.0)], air) == 0
+    also = _planned(-0.03, 0.2)
+    also.turn_tilt_deg = 2.0
+    assert prefer_roll([_planned(-0.03, 6.0), also, turning], air) == 1
 
 
 def test_where_no_axis_is_straight_the_air_takes_the_least_tilted_roll_at_its_place():

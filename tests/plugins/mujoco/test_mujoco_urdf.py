@@ -14,13 +14,14 @@ from .conftest import data_file  # noqa: E402
 
 def test_an_object_the_closed_pads_touch_at_one_point_each_is_refused_in_the_air(rig,
                                                                                 pybullet_rig):
-    """Development object 277 at 191 mm and 281 g: the map finds a line across each pad (r of
-    1.6 mm, so the plan's check passes it against gravity's 129.5 N·mm), but MuJoCo's convex
-    collision touches its hull at one point a pad, 117.8 N·mm at 20 N after its 8° pinch's
-    share: it would turn out of the pads as it is let go. PyBullet keeps the map's r; in
-    contact the check is the map's in both."""
-    sets = (f"world.object={data_file('random_urdfs/277/277.urdf')}",
-            "world.object_length_mm=191.1351", "world.object_mass_kg=0.28055")
+    """Development object 452 at 120 mm and 308 g: the map finds the pads' touches spread over
+    r = 0.67 mm, so the plan's check passes it (91.0 N·mm at 20 N after its 34° pinch's share,
+    against gravity's 79.9 N·mm), but MuJoCo's convex collision touches its hull at one point a
+    pad, 74.4 N·mm: it would turn out of the pads as it is let go. PyBullet keeps the map's r;
+    in contact the check is the map's in both. The draws are the object bench's, to the last
+    digit: which closing direction each engine takes turns on the planner's last bits."""
+    sets = (f"world.object={data_file('random_urdfs/452/452.urdf')}",
+            "world.object_length_mm=120.39633713344445", "world.object_mass_kg=0.3079538904041492")
     with pytest.raises(ObjectRefused) as e:
         rig("air", *sets)
     assert e.value.key == "world.object"
