@@ -15,9 +15,11 @@ squeezes it out. The requested centre lies on the long axis at the requested off
 composite centre of mass, at the middle of the material there; if it is not good, the nearest
 good one along the long axis is taken (and how far it moved is reported). Of the good ones the
 feasibility check passes, the nearest whose pivot axis (:func:`axis_tilt_deg`) lies within
-MAX_AXIS_TILT_DEG of the closing axis is taken, the centre moving across the long axis by up to
+MAX_AXIS_TILT_DEG of the closing axis, at the start and through the turn to the target
+(:func:`turn_tilt_deg`), is taken, the centre moving across the long axis by up to
 SECTION_SHIFT_M and, in contact, along it; in the air, where the place along the long axis sets
 gravity's lever, only across it, from the nearest holdable section, which it keeps otherwise.
+In contact a section must also leave the object resting on the table (:func:`rests_on_table`).
 
 """
 from __future__ import annotations
@@ -243,7 +245,9 @@ def choose(xs, zs, y_plus, y_minus, hit, x_request_m: float, R_HK: np.ndarray,
     the nearest holdable is returned, for the check to refuse (docs/results.md, "The section chosen
     for its pivot axis"). ``turn_deg``: the turn to the target about the hand's y; a section
     straight at the start is taken only if its axis stays so through that turn
-    (:func:`turn_tilt_deg`), else the one whose axis tilts least through it."""
+    (:func:`turn_tilt_deg`), else the one whose axis tilts least through it. In contact a section
+    that does not leave the object resting on the table (:func:`rests_on_table`) is taken only
+    where no other passes."""
     X, Z = np.meshgrid(xs, zs, indexing="ij")
     normals_plus, normals_minus = face_normals_K(y_plus, 1.0), face_normals_K(y_minus, -1.0)
     cone_deg = math.degrees(math.atan(friction))
