@@ -47,10 +47,11 @@ def prefer_roll(plans: list, air: bool) -> int:
     pivot axis lies within MAX_AXIS_TILT_DEG of the closing axis; otherwise the least roll whose
     axis does, in the air only at the first's place along the long axis (within
     ROLL_SAME_PLACE_M), which sets gravity's lever: first through the turn to the target, then at
-    the start (GraspPlan.straight); where the first was refused, the least roll that was not. Where none is straight: in contact the first; in the air the least tilted of
-    the holdable sections at the first's place where it is less tilted than the first by more
-    than MAX_AXIS_TILT_DEG, else the first (docs/results.md, "The closing direction rolled about
-    the long axis")."""
+    the start (GraspPlan.straight); where the first was refused, the least roll that was not.
+    Where none is straight: in contact the first; in the air the least tilted of the holdable
+    sections at the first's place where it is less tilted than the first by more than
+    MAX_AXIS_TILT_DEG, else the first (docs/results.md, "The closing direction rolled about the
+    long axis")."""
     first, n = plans[0], len(plans)
     by_roll = _least_rolled(n)[1:]
 

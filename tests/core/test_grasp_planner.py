@@ -6,6 +6,7 @@ import math
 import numpy as np
 import pytest
 
+from tacframe.sim.base import turn_about_closing_deg
 from tacframe.sim.feasibility import refusal
 from tacframe.sim.grasp import (BEARING_DEPTH_M, MAP_PITCH_M, MAX_AXIS_TILT_DEG,
                                  SECTION_SHIFT_M, GraspPlan, choose, face_normals_K,
@@ -376,3 +377,12 @@ def test_an_object_refused_along_every_direction_is_refused_for_the_physics_of_o
         raise ObjectRefused(f"refused at {roll:g}°", key="world.object")
     with pytest.raises(ObjectRefused, match="refused at 60°"):
         planned_layout(World(), plan_in_world)
+
+
+def test_the_turn_planned_for_is_the_first_phases_about_the_closing_axis():
+    assert turn_about_closing_deg({"target_deg": 30.0}) == 30.0
+    assert turn_about_closing_deg({"target_deg": 30.0, "pivot_axis_hand": [0, -1, 0]}) == -30.0
+    assert turn_about_closing_deg({"target_deg": -20, "pivot_axis_hand": [0, 2, 0]}) == -20.0
+    # a pivot axis that is not the closing axis, or no target: nothing to plan the turn for
+    assert turn_about_closing_deg({"target_deg": 30.0, "pivot_axis_hand": [1, 0, 0]}) == 0.0
+    assert turn_about_closing_deg({}) == 0.0
