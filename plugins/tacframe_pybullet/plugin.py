@@ -35,11 +35,11 @@ WORLD_PARAMS = OBJECT_PARAMS[:1] + SCENE_PARAMS[:1] + (
           "solver_iterations (docs/simulation.md: the time step)", min=0.0),
     Param("arm_max_force_n", float, 400.0, "force the floating base's constraint may use", "N",
           min=1.0),
-    Param("pad_face_tiles", int, 0, "split each pad's face into N x N compliant tiles that "
+    Param("pad_face_tiles", int, 4, "split each pad's face into N x N compliant tiles that "
           "share the gel's normal stiffness, with friction anchors, so that a face's load "
-          "spreads over the pad as on the gel; about seven times slower (docs/simulation.md: "
-          "a tiled pad face); at most 4, the 16 shapes a PyBullet compound keeps; 0: one rigid "
-          "box", min=0, max=4),
+          "spreads over the pad as on the gel (docs/simulation.md: a tiled pad face); at most "
+          "4, the 16 shapes a PyBullet compound keeps; 0: one rigid box, which touches a "
+          "tilted facet at a corner and runs about five times faster", min=0, max=4),
 ) + SCENE_PARAMS[1:] + OBJECT_PARAMS[1:]
 
 

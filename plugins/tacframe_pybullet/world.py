@@ -11,14 +11,14 @@ Physics parameters and why (``docs/simulation.md`` has the full table):
 - **solver iterations 60**: a grasp is a stiff, redundant contact set (two pads, a table); fewer
   iterations let the pads creep through the object under a few newtons. The solver may stop
   early below PyBullet's residual threshold, 1e-7 (set explicitly; 1e-5 is not converged).
-- **gel pads**: lateral friction μ_pad = 1.0 (silicone on dry surfaces is grippy); the contact
-  uses PyBullet's default stiff contact so the rigid-body slip law stays Coulomb; the gel's
-  compliance lives in the tactile model, which does not feed back into the physics. With
-  ``pad_face_tiles`` N > 0 each pad's face is N x N compliant tiles instead (:func:`pad_tiles`).
-  A rigid box touches a convex mesh's facet at one point, at a corner or an edge where the gel
-  would spread the load; the tiles spread it by their own sinking, each point's force its share
-  of the gel's stiffness times its depth, and Bullet's friction anchors keep the compliant
-  contact from creeping below the friction cone.
+- **gel pads**: lateral friction μ_pad = 1.0 (silicone on dry surfaces is grippy). Each pad's
+  face is ``pad_face_tiles`` N x N compliant tiles (4 by default; :func:`pad_tiles`). A rigid
+  box touches a convex mesh's facet at one point, at a corner or an edge where the gel would
+  spread the load; the tiles spread it by their own sinking, each point's force its share of
+  the gel's stiffness times its depth, and Bullet's friction anchors keep the compliant
+  contact from creeping below the friction cone. ``pad_face_tiles: 0`` is one rigid box in
+  PyBullet's default stiff contact. Either way the tactile model computes the gel's markers
+  from the contacts, and its own compliance does not feed back into the physics.
 - **spinning friction on the pads only** (``PAD_SPIN_M``, objects 0): the gel patch's torsional
   friction around each contact point. Bullet combines spin_A μ_B + spin_B μ_A, so each point
   resists μ_object (2/3) a N of torsion; without it a line or point contact (a cylinder, the

@@ -39,11 +39,14 @@ def test_tables_count_seeds_and_compare_with_the_paper():
 
 
 def test_results_do_not_depend_on_the_worker_count(tmp_path):
+    """On PyBullet's rigid pad box, the faster face: an episode's determinism on the default
+    physics is tests/plugins/sim/test_engines.py's."""
     def bench(workers):
         out = tmp_path / f"w{workers}"
         r = subprocess.run([sys.executable, "-m", "tacframe", "bench", "ablation", "--workers",
                             str(workers), "--objects", "glue_bottle,stapler", "--groups", "CG,NOA",
-                            "--out", str(out), "--set", "task.budget_s=4", "--no-plots"],
+                            "--out", str(out), "--set", "task.budget_s=4",
+                            "--set", "world.pad_face_tiles=0", "--no-plots"],
                            capture_output=True, text=True, timeout=300)
         assert r.returncode == 0, r.stderr
         keep = ("object", "group", "scenario", "seed", "outcome", "final_error_deg", "cycles",
@@ -162,13 +165,16 @@ def test_an_interrupted_bench_keeps_what_finished(tmp_path):
 
 
 def test_ray_backend_gives_the_same_records(tmp_path):
+    """The same episodes as Ray tasks and in the process pool (on PyBullet's rigid pad box, the
+    faster face)."""
     pytest = __import__("pytest")
     pytest.importorskip("ray", reason="Ray is the optional extra [cluster]; not installed here")
     def bench(*extra):
         out = tmp_path / ("ray" if extra else "pool")
         r = subprocess.run([sys.executable, "-m", "tacframe", "bench", "ablation", "--objects",
                             "glue_bottle,stapler", "--groups", "CG,NOA", "--workers", "2",
-                            "--out", str(out), "--set", "task.budget_s=4", "--no-plots", *extra],
+                            "--out", str(out), "--set", "task.budget_s=4",
+                            "--set", "world.pad_face_tiles=0", "--no-plots", *extra],
                            capture_output=True, text=True, timeout=600)
         assert r.returncode == 0, r.stderr
         keep = ("object", "group", "scenario", "seed", "outcome", "final_error_deg", "cycles")
@@ -216,7 +222,8 @@ def test_each_episode_gets_its_plot_and_the_bar_counts(tmp_path):
 
 def test_a_sweep_on_a_two_node_ray_cluster_reproduces_the_local_outcomes(tmp_path):
     """A local two-node cluster (Ray's own test utility): the sweep's episodes run on both
-    nodes and their records match the process pool's, seed for seed."""
+    nodes and their records match the process pool's, seed for seed (on PyBullet's rigid pad
+    box, the faster face)."""
     pytest = __import__("pytest")
     pytest.importorskip("ray", reason="Ray is the optional extra [cluster]; not installed here")
     from ray.cluster_utils import Cluster
@@ -229,7 +236,8 @@ def test_a_sweep_on_a_two_node_ray_cluster_reproduces_the_local_outcomes(tmp_pat
             out = tmp_path / ("ray" if extra else "pool")
             r = subprocess.run([sys.executable, "-m", "tacframe", "bench", "sweep", "--episodes",
                                 "4", "--scenarios", "air", "--workers", "2", "--no-plots",
-                                "--set", "task.budget_s=3", "--out", str(out), *extra],
+                                "--set", "task.budget_s=3", "--set", "world.pad_face_tiles=0",
+                                "--out", str(out), *extra],
                                capture_output=True, text=True, timeout=600)
             assert r.returncode == 0, r.stderr
             return json.loads((out / "results.json").read_text())

@@ -60,7 +60,9 @@ def test_each_object_has_its_defining_property(rig):
     cps = pb.getContactPoints(bodyA=mouse.object_body, bodyB=mouse.hand, linkIndexB=0,
                               physicsClientId=mouse.client)
     normals = np.array([c[7] for c in cps])
-    assert len(cps) <= 2 and abs(normals[0][0]) > 0.02      # curved: the normal tilts off the pad
+    # curved: the normal tilts off the pad, and it meets a few of the tiled face's points (a flat
+    # face, the eraser's, meets all 64 of the 16 tiles' corners)
+    assert len(cps) <= 8 and abs(normals[:, 0]).max() > 0.02
     stapler = rig("air", "world.object=stapler").world
     com = np.array(pb.getDynamicsInfo(stapler.object_body, -1, physicsClientId=stapler.client)[3])
     assert abs(com[0]) > 0.01                                # the mass sits off the middle

@@ -1,5 +1,6 @@
-"""A tiled pad face (world.pad_face_tiles): compliant tiles that spread a facet's load over the
-pad as the gel does, and friction anchors that keep the compliant contact from creeping."""
+"""The tiled pad face (world.pad_face_tiles, 4 by default): compliant tiles that spread a facet's
+load over the pad as the gel does, and friction anchors that keep the compliant contact from
+creeping; 0 is one rigid box."""
 import math
 
 import numpy as np
@@ -33,7 +34,7 @@ def settled_touches(r):
 
 
 def test_a_tiled_face_spreads_a_facets_load_that_the_rigid_box_takes_on_a_corner(rig):
-    for points, rim_mm, shear in settled_touches(rig("air", *BLOB)):
+    for points, rim_mm, shear in settled_touches(rig("air", *BLOB, "world.pad_face_tiles=0")):
         assert points == 1 and rim_mm < 1.5 and shear > 0.5
     for points, rim_mm, shear in settled_touches(rig("air", *BLOB, "world.pad_face_tiles=4")):
         assert points >= 8 and rim_mm > 3.0 and shear < 0.5

@@ -45,9 +45,11 @@ def test_the_pads_carry_their_friction_spin_and_travel(rig):
 def test_the_pads_close_onto_a_rigid_object_without_sinking_into_it(rig, obj):
     """The pads approach at a closing speed (world.closing_speed_mm_s) rather than under the bare
     grasp force: driven by the force alone they hit at about 1 m/s and sank 1.7 mm into the
-    stapler's base plate, where they stayed, with 12 and 14 N on the pads for 10 N."""
+    stapler's base plate, where they stayed, with 12 and 14 N on the pads for 10 N. Measured on
+    the rigid box, which has no compliance of its own to sink by (the tiles' sinking is their
+    load's share of the gel's stiffness: test_pad_tiles.py)."""
     from tacframe_pybullet.drivers import pad_contacts
-    r = rig("air", f"world.object={obj}")
+    r = rig("air", f"world.object={obj}", "world.pad_face_tiles=0")
     w = r.world
     w.advance(0.5)
     for side in (0, 1):
@@ -145,7 +147,8 @@ def test_a_slim_light_object_does_not_rock_against_the_table(tacframe_manager):
     """The physics step is fine enough for the glue stick (30 g, 3.8e-6 kg·m² about its axis):
     pushed against the table it turns without rocking about its own axis. At 1/240 s its tip
     contact flipped its friction every step and the stick rocked at a median 8.5°/s until it
-    slid out of the grasp (docs/simulation.md)."""
+    slid out of the grasp (docs/simulation.md). Measured on the rigid box, whose contact is the
+    engine's alone; the stick rolls a little more on the compliant tiles (docs/simulation.md)."""
     import tacframe
     rates = []
 
@@ -157,7 +160,7 @@ def test_a_slim_light_object_does_not_rock_against_the_table(tacframe_manager):
             rates.append(abs(math.degrees(w.object_pose()[1][:, 0] @ np.array(omega))))
 
     host = host_of(tacframe_manager, "examples/sim-contact.yaml", "world.object=glue_stick",
-                 observers=[RollRate()])
+                 "world.pad_face_tiles=0", observers=[RollRate()])
     res = host.run()
     assert res["outcome"] == "success", res
     assert np.median(rates) < 3.0
