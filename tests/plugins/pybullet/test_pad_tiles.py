@@ -45,7 +45,7 @@ def test_the_tiles_cover_the_face_each_with_its_share_of_the_gels_stiffness(rig)
     halves, centres, tile_k = pad_tiles(4)
     assert len(centres) == 16 and halves[0] == pytest.approx([0.003, PAD_HALF_M[1], 0.003])
     assert tile_k * 16 == pytest.approx(40_000.0)        # the gel's 40 N/mm over the face
-    w = rig("air", "world.object=stapler", "world.pad_face_tiles=4").world
+    w = rig("air", "world.object=stapler").world                   # the default face
     for side in (0, 1):
         info = pb.getDynamicsInfo(w.hand, side, physicsClientId=w.client)
         assert info[9] == pytest.approx(tile_k) and info[8] > 0.0      # stiffness, damping
