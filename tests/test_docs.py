@@ -63,6 +63,21 @@ def test_the_pages_and_files_the_docs_name_exist():
     assert not missing, missing
 
 
+def _anchor(heading: str) -> str:
+    """A heading's anchor as GitHub renders it: lower case, punctuation dropped, spaces to -."""
+    return re.sub(r"[^\w\- ]", "", heading.lower()).replace(" ", "-")
+
+
+@pytest.mark.parametrize("page", [p for p in PAGES if "On this page:" in p.read_text()],
+                         ids=lambda p: p.name)
+def test_a_contents_list_names_every_section_in_order(page):
+    text = page.read_text()
+    headings = [h.strip() for h in re.findall(r"^#{2,3} (.+)$", text, flags=re.M)]
+    listed = re.findall(r"^ *- \[[^\]]+\]\(#([^)]+)\)$",
+                        text.split("On this page:", 1)[1].split("\n## ", 1)[0], flags=re.M)
+    assert listed == [_anchor(h) for h in headings]
+
+
 def test_the_readme_is_an_entrance():
     text = (ROOT / "README.md").read_text()
     assert len(text.splitlines()) <= 250
