@@ -39,7 +39,7 @@ WORLD_PARAMS = OBJECT_PARAMS[:1] + SCENE_PARAMS[:1] + (
           "share the gel's normal stiffness, with friction anchors, so that a face's load "
           "spreads over the pad as on the gel (docs/simulation.md: a tiled pad face); at most "
           "4, the 16 shapes a PyBullet compound keeps; 0: one rigid box, which touches a "
-          "tilted facet at a corner and runs four to ten times faster", min=0, max=4),
+          "tilted facet at a corner and runs four to fifteen times faster", min=0, max=4),
 ) + SCENE_PARAMS[1:] + OBJECT_PARAMS[1:]
 
 
