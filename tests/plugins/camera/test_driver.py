@@ -49,10 +49,13 @@ def shear_folder(tmp_path_factory):
 
 
 class TestMarkerGelContract(TactileSensorContract):
+    @pytest.fixture(autouse=True)
+    def _folder(self, tmp_path):
+        self.folder = tmp_path
+
     def make(self):
         r, frames, _ = _frames(12, [sy.shear(0.2 * k, 0.0) for k in range(1, 6)], noise_std=2.0)
-        import tempfile
-        folder = sy.write_folder(tempfile.mkdtemp(prefix="tacframe-gel-"), frames)
+        folder = sy.write_folder(self.folder / "gel", frames)
         s = sensor(folder, loop=True, file_rate_hz=100.0)
         return Harness(s, lambda: time.sleep(0.012))
 

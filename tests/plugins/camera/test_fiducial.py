@@ -145,9 +145,12 @@ def test_config_errors_name_the_key(intrinsics, tmp_path, extra, key):
 
 
 class TestFiducialContract(PoseSourceContract):
+    @pytest.fixture(autouse=True)
+    def _folder(self, tmp_path):
+        self.folder = tmp_path
+
     def make(self):
-        import tempfile
-        d = tempfile.mkdtemp(prefix="tacframe-fid-")
+        d = self.folder
         k = save_intrinsics(f"{d}/k.yaml", K, np.zeros(5), (640, 480), 0.1, 20)
         rng = np.random.default_rng(0)
         frames = []
