@@ -7,7 +7,8 @@ Each object of a manifest library is drawn as `tacframe bench objects` draws it 
 by the world's planner, let go at the phase's grip force and left for `host.settle_s`; the
 contacts are then those the tactile drivers feed their gels (`contacts_C`). With `--results`
 (a `tacframe bench objects` results.json of the same library and engine) the figures are split
-by each episode's outcome. `--object NAME|PATH` measures one object instead (a built-in one, a
+by each episode's outcome, and the outcomes counted by the settled line's tilt and by the
+planner's (`grasp_plan.axis_tilt_deg`). `--object NAME|PATH` measures one object instead (a built-in one, a
 URDF, or a mesh with `--set world.object_mass_kg=KG`), and `--bar DEG` a 120 × 40 mm bar of
 100 g whose pinched faces taper by DEG (30 mm apart at the bottom), each pad printed.
 `--winkler` prints what a gel would do: the force centre of a face tilted off the pad on a
@@ -30,6 +31,7 @@ import numpy as np
 from tacframe import config
 from tacframe.bench_engines import engine_configs
 from tacframe.bench_objects import DRAW_KEYS, episode_draw, read_manifest
+from tacframe.bench_tables import off_axis_miss
 from tacframe.errors import ConfigError, ObjectRefused
 from tacframe.method.params import PHASE_PARAMS, TASK_PARAMS
 from tacframe.plugins import default_manager
@@ -38,6 +40,9 @@ from tacframe.sim.gel import GelParams
 from tacframe.sim.hand import PAD_HALF_M
 
 RIM_MM = 1.5          # a force centre this near the pad's edge sits at its rim or corner
+# asin(5° / 30°) = 9.6°: a turn to a 30° target about a line tilted further leaves the object
+# outside the success window about the other axes
+TILT_BINS_DEG = (0.0, 2.0, 6.0, 9.6, 90.0)
 
 
 def touches(m, cfg_path: str, path: str, draw: dict, overrides) -> dict | str:
@@ -77,6 +82,9 @@ def touches(m, cfg_path: str, path: str, draw: dict, overrides) -> dict | str:
             centres.append(o_C + R_GC @ np.array([c[0], c[1], 0.0]) / 1000.0)
             normals.append(R_GC[:, 2])
         out = {"pads": pads}
+        plan = rig.world.grasp_plan
+        if plan is not None:
+            out["planned_tilt_deg"] = round(plan.axis_tilt_deg, 2)
         if len(centres) == 2:
             line = centres[1] - centres[0]
             cos = abs(float(line @ normals[0])) / (np.linalg.norm(line) or 1.0)
@@ -181,11 +189,12 @@ def main():
     if args.library not in manifest:
         ap.error(f"--library {args.library!r}: the manifest has {', '.join(manifest)}")
     objects = manifest[args.library]["objects"][args.first:args.first + args.count]
-    outcomes = {}
+    outcomes, off_axis = {}, {}
     if args.results:
         for r in json.load(open(args.results)):
             if r.get("scenario") == args.scenario and r.get("seed") == 1:
                 outcomes[r["object"]] = outcome_class(r)
+                off_axis[r["object"]] = r["outcome"] == "stopped" and off_axis_miss(r)
     rows, skipped = [], defaultdict(int)
     for i, (label, path, draw) in enumerate(objects, start=args.first):
         t = touches(m, cfg_path, path, episode_draw(1, i, draw), args.overrides)
@@ -193,6 +202,7 @@ def main():
             skipped[t] += 1
             continue
         t["outcome"] = outcomes.get(label, "")
+        t["off_axis"] = off_axis.get(label, False)
         rows.append(t)
     print(f"{args.engine}, {args.scenario}, {args.library} {args.first}-"
           f"{args.first + len(objects) - 1}: "
@@ -204,6 +214,17 @@ def main():
             by[r["outcome"]].append(r)
     for name in sorted(by):
         print(f"{name:22s}", summary(by[name]))
+    if by:
+        print("successes / grasps (stalls ending off the pivot axis) by the line's tilt off the "
+              "closing axis: after settling, and as the planner judged it (grasp.axis_tilt_deg)")
+        for key, label in (("line_tilt_deg", "settled"), ("planned_tilt_deg", "planned")):
+            cells = []
+            for lo, hi in zip(TILT_BINS_DEG, TILT_BINS_DEG[1:]):
+                inside = [r for r in rows if r["outcome"] and key in r and lo <= r[key] < hi]
+                ok = sum(r["outcome"].startswith("success") for r in inside)
+                off = sum(r["off_axis"] for r in inside)
+                cells.append(f"{lo:g}-{hi:g}°: {ok}/{len(inside)} ({off})")
+            print(f"  {label:8s}", " | ".join(cells))
 
 
 if __name__ == "__main__":
