@@ -38,10 +38,11 @@ def face_map(model, data, com_G: np.ndarray, R_GK: np.ndarray, lo_K: np.ndarray,
     return xs, zs, faces[0], faces[1], hit
 
 
-def plan_in_world(world, hand_pos: np.ndarray, R_GH: np.ndarray,
-                  R_GO: np.ndarray) -> tuple[np.ndarray, float]:
+def plan_in_world(world, hand_pos: np.ndarray, R_GH: np.ndarray, R_GO: np.ndarray,
+                  along_side: float | None = None) -> tuple[np.ndarray, float]:
     """A URDF object's grasp centre in K and its section's width, planned on the object posed as
-    it will be held; an object a pivot cannot turn is refused."""
+    it will be held; an object a pivot cannot turn is refused. ``along_side``:
+    tacframe.sim.grasp.choose's."""
     g = world.geometry
     R_GK = R_GO @ world.R_KO.T
     com_G = hand_pos.copy()
@@ -55,7 +56,7 @@ def plan_in_world(world, hand_pos: np.ndarray, R_GH: np.ndarray,
                     PAD_FRICTION * world.object_friction,
                     table_point_K(points_K, R_GK) if world.scenario == "contact" else None,
                     feasible(world, points_K, R_GK, R_GH, g.mass_kg, world.object_friction),
-                    world.turn_deg)
+                    world.turn_deg, along_side)
     world.grasp_plan = chosen
     check(world, chosen, points_K, R_GK, R_GH, g.mass_kg, world.object_friction)
     return chosen.centre_K, chosen.width_m

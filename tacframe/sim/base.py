@@ -31,6 +31,15 @@ def turn_about_closing_deg(phase: dict) -> float:
     return float(target) * math.copysign(1.0, axis[1])
 
 
+def success_tolerance_of(phase: dict) -> float:
+    """The first phase's success window (task.success_tolerance_deg, or its default), degrees."""
+    from tacframe.method.params import TASK_PARAMS
+    from tacframe.params import default_of
+    tolerance = phase.get("success_tolerance_deg")
+    return float(tolerance) if isinstance(tolerance, (int, float)) else float(
+        default_of(TASK_PARAMS, "success_tolerance_deg"))
+
+
 class SimWorld:
     """The shared resource of a simulated rig: a fixed-step clock with hooks before each physics
     step (drives, arms) and samplers after it (sensors). Subclasses build the scene in ``open``
@@ -50,6 +59,7 @@ class SimWorld:
             scenario = (first or {}).get("scenario") or task.get("scenario") or "air"
         self.scenario = scenario
         self.turn_deg = turn_about_closing_deg(first or {})
+        self.success_tolerance_deg = success_tolerance_of(first or {})
         # The grip's safe range (safety.grip_force_n), for the feasibility check.
         from tacframe.config import SAFETY_PARAMS
         from tacframe.params import default_of

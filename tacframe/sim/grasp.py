@@ -226,7 +226,8 @@ def _centres(xs, zs, hit, x_request_m: float, shift_m: float):
 
 def choose(xs, zs, y_plus, y_minus, hit, x_request_m: float, R_HK: np.ndarray,
            pad_half_m: float, max_opening_m: float, friction: float,
-           table_K: np.ndarray | None = None, accept=None, turn_deg: float = 0.0) -> GraspPlan:
+           table_K: np.ndarray | None = None, accept=None, turn_deg: float = 0.0,
+           along_side: float | None = None) -> GraspPlan:
     """The grasp centre near ``x_request_m`` along the long axis that the pads can hold,
     from the face map (``y_plus``, ``y_minus``: the faces seen from +y and -y, NaN where
     ``hit`` is False, on the grid ``xs`` x ``zs`` of K's x-z plane). ``R_HK``: K's orientation
@@ -247,7 +248,10 @@ def choose(xs, zs, y_plus, y_minus, hit, x_request_m: float, R_HK: np.ndarray,
     straight at the start is taken only if its axis stays so through that turn
     (:func:`turn_tilt_deg`), else the one whose axis tilts least through it. In contact a section
     that does not leave the object resting on the table (:func:`rests_on_table`) is taken only
-    where no other passes."""
+    where no other passes. ``along_side`` (the air, :func:`tacframe.sim.rolls.planned_layout`):
+    the centre moves along the long axis as in contact, on that side of the centre of mass only
+    (the sign of K's x), so that gravity turns the object the same way."""
+    along = table_K is not None or along_side is not None
     X, Z = np.meshgrid(xs, zs, indexing="ij")
     normals_plus, normals_minus = face_normals_K(y_plus, 1.0), face_normals_K(y_minus, -1.0)
     cone_deg = math.degrees(math.atan(friction))
@@ -265,9 +269,11 @@ def choose(xs, zs, y_plus, y_minus, hit, x_request_m: float, R_HK: np.ndarray,
     column = None                                 # the holdable section's, along the long axis
     reach_x, reach_z = _pad_reach(R_HK, pad_half_m)
     for i, middle, shift in _centres(xs, zs, hit, x_request_m, SECTION_SHIFT_M):
-        if table_K is None and holdable is not None and i != column:
+        if along_side is not None and np.sign(xs[i]) != along_side:
+            continue                      # the air moving along: on the side asked for only
+        if not along and holdable is not None and i != column:
             break                         # the air keeps the nearest holdable place's lever,
-        if table_K is None and shift and holdable is None:
+        if not along and shift and holdable is None:
             continue                      # and moves across only there
         zc = middle + shift
         # Only the cells around the centre can lie under the pad: every array below is the
@@ -342,7 +348,7 @@ def choose(xs, zs, y_plus, y_minus, hit, x_request_m: float, R_HK: np.ndarray,
                         if turning is None or candidate.turn_tilt_deg < turning.turn_tilt_deg:
                             turning = candidate
                         continue
-                    if table_K is not None and (tilted is None or
+                    if along and (tilted is None or
                                                 candidate.axis_tilt_deg < tilted.axis_tilt_deg):
                         tilted = candidate
                     continue

@@ -76,13 +76,33 @@ def prefer_roll(plans: list, air: bool) -> int:
     return least if plans[least].axis_tilt_deg < first.axis_tilt_deg - MAX_AXIS_TILT_DEG else 0
 
 
+def out_of_reach_deg(turn_deg: float, tolerance_deg: float) -> float:
+    """The pivot axis's tilt off the closing axis from which the target lies out of reach: an
+    object turned θ about a line tilted by α ends about θ sin α off the target about the other
+    axes (docs/results.md, "What a pivot's axis leaves"), outside a window of ``tolerance_deg``
+    once α ≥ asin(tolerance / |θ|); 90 where the turn is within the window."""
+    if abs(turn_deg) <= tolerance_deg:
+        return 90.0
+    return math.degrees(math.asin(tolerance_deg / abs(turn_deg)))
+
+
+def tilt_deg(plan: GraspPlan) -> float:
+    """A plan's pivot axis off the closing axis, at the start or, where it was measured, through
+    the turn, whichever is more."""
+    return max(plan.axis_tilt_deg, plan.turn_tilt_deg or 0.0)
+
+
 def planned_layout(world, plan_in_world) -> tuple:
     """A file object's start in a simulated ``world`` (tacframe.sim.base.SimWorld): (hand
     position, R_GH, R_GO, grasp centre in K, the section's width), planned by the engine's
     ``plan_in_world`` (which refuses what a pivot cannot turn and leaves its plan in
     ``world.grasp_plan``) along each closing direction of ``world.grasp_rolls``
     (:func:`rolls_deg`) until K's own is straight, and laid out along the one
-    :func:`prefer_roll` picks: ``world.R_KO`` rolls with it."""
+    :func:`prefer_roll` picks: ``world.R_KO`` rolls with it. In the air, where the section
+    picked tilts so far that the target lies out of reach (:func:`out_of_reach_deg`), the pick
+    is planned again moving along the long axis on the same side of the centre of mass, and
+    the section found is taken if its tilt is within reach (docs/results.md, "The air's section
+    moved where the target is out of reach")."""
     R_KO = world.R_KO
     rolls = rolls_deg(world.p["grasp_rolls"])
     plans, refusals, layouts, refused_plans = [], [], [], []
@@ -109,7 +129,20 @@ def planned_layout(world, plan_in_world) -> tuple:
         pick = next((i for i in _least_rolled(len(rolls))
                      if refused_plans[i].fits and refused_plans[i].antipodal), 0)
     world.R_KO = rot_x(math.radians(rolls[pick])).T @ R_KO
-    if pick != len(plans) - 1:
+    picked, replanned = plans[pick], False
+    if (world.scenario == "air" and picked is not None and picked.fits and picked.antipodal
+            and tilt_deg(picked) >= (reach := out_of_reach_deg(world.turn_deg,
+                                                               world.success_tolerance_deg))):
+        replanned = True
+        try:
+            moved = plan_in_world(world, *layouts[pick],
+                                  along_side=1.0 if picked.centre_K[0] >= 0.0 else -1.0)
+        except ObjectRefused:
+            moved = None
+        if moved is not None and tilt_deg(world.grasp_plan) < reach:
+            world.grasp_plan.roll_deg = rolls[pick]
+            return (*layouts[pick], *moved)
+    if pick != len(plans) - 1 or replanned:
         # The planner's state (its plan, the levers a refusal reports) is the last roll's:
         # plan the pick again, which refuses again if it was refused.
         grasp_K, width = plan_in_world(world, *layouts[pick])

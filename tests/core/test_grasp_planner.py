@@ -12,7 +12,8 @@ from tacframe.sim.grasp import (BEARING_DEPTH_M, MAP_PITCH_M, MAX_AXIS_TILT_DEG,
                                  SECTION_SHIFT_M, GraspPlan, choose, face_normals_K,
                                  pinch_angle_deg, rests_on_table, table_lever_m,
                                  turn_tilt_deg)
-from tacframe.sim.rolls import ROLL_SAME_PLACE_M, prefer_roll, rolls_deg
+from tacframe.sim.rolls import (ROLL_SAME_PLACE_M, out_of_reach_deg, planned_layout,
+                                prefer_roll, rolls_deg)
 from tacframe.sim.hand import PAD_FRICTION, PAD_SPIN_M
 
 from tests.core.facemaps import OPENING_M, PAD_HALF_M, TABLE_K, choose_on, face_map, ridges
@@ -110,6 +111,62 @@ def test_the_grasp_moves_to_where_the_pivot_axis_lies_along_the_closing_axis():
                        table_K=TABLE_K)
     assert straight.centre_K[0] == pytest.approx(0.03, abs=1e-9)
     assert straight.axis_tilt_deg == pytest.approx(0.0, abs=1e-6)
+
+
+def test_the_air_moves_along_the_long_axis_only_when_asked_and_on_the_side_asked_for():
+    """The ridges cross at x = 10 mm: asked for x = 40 mm the air keeps its place, tilted; asked to
+    move along +x it takes the crossing, as contact does; along -x, where every section tilts,
+    the least tilted on that side."""
+    m = ridges(lambda X: 0.3 * (X - 0.01))
+    keep = choose_on(m, friction=1.0, x_request_m=0.04)
+    assert keep.centre_K[0] == pytest.approx(0.04, abs=1e-9) and keep.axis_tilt_deg > 10.0
+
+    def along(side):
+        return choose(*m, 0.04, np.eye(3), PAD_HALF_M, OPENING_M, 1.0, along_side=side)
+    plus = along(1.0)
+    assert abs(plus.centre_K[0] - 0.01) <= 0.005          # the nearest straight one to 40 mm
+    assert plus.axis_tilt_deg <= MAX_AXIS_TILT_DEG and plus.moved_m > 0.025
+    minus = along(-1.0)
+    assert minus.centre_K[0] < 0.0 and minus.axis_tilt_deg > MAX_AXIS_TILT_DEG
+    assert minus.axis_tilt_deg < keep.axis_tilt_deg
+
+
+def test_the_target_lies_out_of_reach_where_the_turn_about_a_tilted_axis_leaves_the_window():
+    """θ sin α = 5° at θ = 30°: α = asin(1/6) = 9.59°; a turn within the window reaches it about
+    any axis."""
+    assert out_of_reach_deg(30.0, 5.0) == pytest.approx(math.degrees(math.asin(1 / 6)))
+    assert out_of_reach_deg(-30.0, 5.0) == out_of_reach_deg(30.0, 5.0)
+    assert out_of_reach_deg(4.0, 5.0) == 90.0
+
+
+@pytest.mark.parametrize("moved_tilt, taken", [(0.5, True), (9.0, True), (9.7, False)])
+def test_in_the_air_a_section_out_of_reach_is_planned_again_along_the_long_axis(moved_tilt, taken):
+    """The picked section tilts 12°, beyond asin(5° / 30°): planned again moving along the long
+    axis on its side of the centre of mass, the section found is taken only within reach."""
+    calls = []
+
+    class World:
+        R_KO, p, scenario, grasp_plan = np.eye(3), {"grasp_rolls": 1}, "air", None
+        turn_deg, success_tolerance_deg = 30.0, 5.0
+
+        def initial_layout(self):
+            return np.zeros(3), np.eye(3), np.eye(3)
+
+    def plan_in_world(world, *layout, along_side=None):
+        calls.append(along_side)
+        x, tilt = (-0.05, moved_tilt) if along_side else (-0.03, 12.0)
+        world.grasp_plan = GraspPlan(np.array([x, 0.0, 0.0]), 0.03, 1.0, 0.005, 0.0, True,
+                                     axis_tilt_deg=tilt)
+        return world.grasp_plan.centre_K, 0.03
+    world = World()
+    grasp_K = planned_layout(world, plan_in_world)[3]
+    assert calls[:2] == [None, -1.0]
+    assert grasp_K[0] == (-0.05 if taken else -0.03)
+    assert world.grasp_plan.axis_tilt_deg == (moved_tilt if taken else 12.0)
+    world.scenario = "contact"                   # contact moves along the long axis anyway
+    calls.clear()
+    planned_layout(world, plan_in_world)
+    assert calls == [None]
 
 
 def test_the_grasp_moves_across_the_long_axis_off_a_boss():
