@@ -18,7 +18,8 @@ feasibility check passes, the nearest whose pivot axis (:func:`axis_tilt_deg`) l
 MAX_AXIS_TILT_DEG of the closing axis, at the start and through the turn to the target
 (:func:`turn_tilt_deg`), is taken, the centre moving across the long axis by up to
 SECTION_SHIFT_M and, in contact, along it; in the air, where the place along the long axis sets
-gravity's lever, only across it, from the nearest holdable section, which it keeps otherwise.
+gravity's lever, only across it, from the nearest holdable section, which it keeps otherwise
+(unless the target lies out of reach there: ``along_side``, :mod:`tacframe.sim.rolls`).
 In contact a section must also leave the object resting on the table (:func:`rests_on_table`).
 
 """
@@ -348,8 +349,8 @@ def choose(xs, zs, y_plus, y_minus, hit, x_request_m: float, R_HK: np.ndarray,
                         if turning is None or candidate.turn_tilt_deg < turning.turn_tilt_deg:
                             turning = candidate
                         continue
-                    if along and (tilted is None or
-                                                candidate.axis_tilt_deg < tilted.axis_tilt_deg):
+                    if along and (tilted is None
+                                  or candidate.axis_tilt_deg < tilted.axis_tilt_deg):
                         tilted = candidate
                     continue
                 if short is None:
