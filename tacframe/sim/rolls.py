@@ -143,8 +143,9 @@ def planned_layout(world, plan_in_world) -> tuple:
             world.grasp_plan.roll_deg = rolls[pick]
             return (*layouts[pick], *moved)
     if pick != len(plans) - 1 or replanned:
-        # The planner's state (its plan, the levers a refusal reports) is the last roll's:
-        # plan the pick again, which refuses again if it was refused.
+        # The planner's state (its plan, the levers a refusal reports) is the last plan's, a
+        # later roll's or the move along the long axis: plan the pick again, which refuses again
+        # if it was refused.
         grasp_K, width = plan_in_world(world, *layouts[pick])
     elif refusals[pick] is not None:
         raise refusals[pick]
