@@ -8,7 +8,8 @@ import mujoco
 import numpy as np
 
 from tacframe.sim.feasibility import check, feasible
-from tacframe.sim.grasp import MAP_PITCH_M, choose, table_point_K
+from tacframe.sim.facemap import MAP_PITCH_M
+from tacframe.sim.grasp import choose, table_point_K
 from tacframe.sim.hand import PAD_FRICTION, PAD_HALF_M
 from tacframe_mujoco import scene
 

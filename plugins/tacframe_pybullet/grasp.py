@@ -12,8 +12,8 @@ import numpy as np
 import pybullet as pb
 
 from tacframe.sim.feasibility import check, feasible
-from tacframe.sim.grasp import (MAP_PITCH_M, RAYS_AGREE, GraspPlan, choose, rays_agree,
-                                table_point_K)
+from tacframe.sim.facemap import MAP_PITCH_M, RAYS_AGREE, rays_agree
+from tacframe.sim.grasp import GraspPlan, choose, table_point_K
 
 
 def _ray_map(client: int, body: int, com_G: np.ndarray, R_GK: np.ndarray, lo_K: np.ndarray,

@@ -21,7 +21,7 @@ SAMPLE_SLACK_S = 1e-12
 def turn_about_closing_deg(phase: dict) -> float:
     """The first phase's turn to its target about the closing axis (the hand's y), in degrees,
     signed: what the grasp planner plans a section's pivot axis through
-    (tacframe.sim.grasp.turn_tilt_deg). 0 where the phase names no target, or its pivot axis is
+    (tacframe.sim.facemap.turn_tilt_deg). 0 where the phase names no target, or its pivot axis is
     not the closing axis."""
     target = phase.get("target_deg")
     axis = np.asarray(phase.get("pivot_axis_hand") or [0.0, 1.0, 0.0], dtype=float)

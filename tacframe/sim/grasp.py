@@ -1,7 +1,5 @@
 """Where to pinch an object, from a map of its faces: the engine-free half of the grasp planner.
-An engine supplies the map (ray tests along the closing axis, the hand's y and the canonical
-frame K's y, over the object's long-middle plane: where material is and where its two faces
-are), and :func:`choose` picks the centre; whether a two-finger pivot can turn the object from
+An engine supplies the map (:mod:`tacframe.sim.facemap`), and :func:`choose` picks the centre; whether a two-finger pivot can turn the object from
 it at all is :mod:`tacframe.sim.feasibility`'s.
 
 A candidate centre is good when, within the pads' area around it, the map has material on both
@@ -9,14 +7,14 @@ sides over at least ``MIN_COVERAGE`` of the pad, the section (the outermost face
 each pad) fits the opening and is no thinner than ``THINNEST_SECTION_M``, and the pinch is
 antipodal: some line from a point where one pad touches to a point where the other does lies
 within the friction cone (half-angle atan μ) about both faces' normals there
-(:func:`pinch_angle_deg`). A pad that meets a face sloping more steeply
+(:func:`tacframe.sim.facemap.pinch_angle_deg`). A pad that meets a face sloping more steeply
 than that, at its rim, pushes the object sideways harder than friction holds it, and the grip
 squeezes it out. The requested centre lies on the long axis at the requested offset from the
 composite centre of mass, at the middle of the material there; if it is not good, the nearest
 good one along the long axis is taken (and how far it moved is reported). Of the good ones the
-feasibility check passes, the nearest whose pivot axis (:func:`axis_tilt_deg`) lies within
+feasibility check passes, the nearest whose pivot axis (:func:`tacframe.sim.facemap.axis_tilt_deg`) lies within
 MAX_AXIS_TILT_DEG of the closing axis, at the start and through the turn to the target
-(:func:`turn_tilt_deg`), is taken, the centre moving across the long axis by up to
+(:func:`tacframe.sim.facemap.turn_tilt_deg`), is taken, the centre moving across the long axis by up to
 SECTION_SHIFT_M and, in contact, along it; in the air, where the place along the long axis sets
 gravity's lever, only across it, from the nearest holdable section, which it keeps otherwise
 (unless the target lies out of reach there: ``along_side``, :mod:`tacframe.sim.rolls`).
@@ -30,10 +28,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from tacframe.geometry import rot_y
+from tacframe.sim.facemap import (MAP_PITCH_M, axis_tilt_deg, face_normals_K, mean, pad_reach,
+                                  pinch_angle_deg, turn_tilt_deg)
 from tacframe.sim.hand import PAD_FRICTION, PAD_SPIN_M, PAD_TRAVEL_END_M
 
-MAP_PITCH_M = 0.002        # the ray map's spacing in the long-middle plane
 MIN_COVERAGE = 0.25        # the share of the pad's area with material on both sides
 # The engines' pads and objects are rigid: a pad touches the face points within the depth a grip
 # presses it in (under 0.2 mm at 10 N, tests/plugins/pybullet/test_rig.py) of the outermost one.
@@ -43,24 +41,12 @@ CLEARANCE_M = 0.002        # the opening must exceed the section by this
 # the centre, and a pad sinks up to 0.5 mm into what it squeezes (MuJoCo's soft contact at
 # 10 N), so a thinner section leaves the drives at their travel ends, pressing on nothing.
 THINNEST_SECTION_M = 2.0 * (PAD_TRAVEL_END_M + 0.0005)
-RAYS_AGREE = 0.95          # the share of collision points the ray map must cover
-# The pivot axis. The object turns about the line between the pads' contacts, not about the
-# closing axis; a line tilted by α off it turns the object about the other axes by about θ sin α
-# as it turns θ, an error no pivot can take back. Loaded by a push or by gravity, the object
-# rocks onto the face points near each pad's outermost one, so the line is taken between the
-# centroids of the face points within BEARING_DEPTH_M of each pad's outermost, and a section is
-# preferred whose line lies within MAX_AXIS_TILT_DEG of the closing axis (docs/simulation.md).
-# To find one, the centre may move across the long axis (along K's z) by up to a pad's
-# half-width from the middle of the material.
-BEARING_DEPTH_M = 0.002
+# The pivot axis (tacframe.sim.facemap.axis_tilt_deg): a section is preferred whose line lies
+# within MAX_AXIS_TILT_DEG of the closing axis at the start and through the turn to the target
+# (docs/simulation.md). To find one, the centre may move across the long axis (along K's z) by up
+# to a pad's half-width from the middle of the material.
 MAX_AXIS_TILT_DEG = 1.0
 SECTION_SHIFT_M = 0.012
-# The line moves as the object turns: the pads stay in the hand while the object's faces turn
-# under them, so other face points become each pad's outermost. A section is straight when its
-# line stays within MAX_AXIS_TILT_DEG of the closing axis at every TURN_STEP_DEG of the turn to
-# the target (turn_tilt_deg).
-TURN_STEP_DEG = 2.5
-
 
 @dataclass
 class GraspPlan:
@@ -99,116 +85,6 @@ class GraspPlan:
                 "rim_mm": round(self.rim_m * 1000.0, 2), "roll_deg": round(self.roll_deg, 1),
                 "turn_tilt_deg": (None if self.turn_tilt_deg is None
                                   else round(self.turn_tilt_deg, 2))}
-
-
-def rays_agree(xs, zs, hit: np.ndarray, points_K: np.ndarray) -> float:
-    """The share of collision points whose map cell, or a neighbour, has material."""
-    near = hit.copy()
-    near[1:] |= hit[:-1]
-    near[:-1] |= hit[1:]
-    near[:, 1:] |= hit[:, :-1]
-    near[:, :-1] |= hit[:, 1:]
-    ix = np.clip(np.round((points_K[:, 0] - xs[0]) / MAP_PITCH_M).astype(int), 0, len(xs) - 1)
-    iz = np.clip(np.round((points_K[:, 2] - zs[0]) / MAP_PITCH_M).astype(int), 0, len(zs) - 1)
-    return float(near[ix, iz].mean())
-
-
-def _mean(a: np.ndarray) -> float:
-    """``a.mean()`` of a non-empty float array, the same sum and division without the method's
-    Python wrapper (a candidate section takes a dozen)."""
-    return float(np.add.reduce(a) / a.size)
-
-
-def face_normals_K(face: np.ndarray, sign: float) -> np.ndarray:
-    """The outward unit normals (in K) of the face y = ``face``(x, z) seen from ``sign`` y, from
-    the map's slopes (central differences, one-sided at the material's edge; NaN where a cell
-    has no neighbour with material along x or z). The outward normal of y = f(x, z) seen from +y
-    is (-f_x, 1, -f_z) normalised, and from -y (f_x, -1, f_z)."""
-    def slope(axis: int) -> np.ndarray:
-        step = np.diff(face, axis=axis) / MAP_PITCH_M
-        pad = [(0, 0), (0, 0)]
-        pad[axis] = (0, 1)
-        forward = np.pad(step, pad, constant_values=np.nan)
-        pad[axis] = (1, 0)
-        backward = np.pad(step, pad, constant_values=np.nan)
-        return np.where(np.isnan(forward), backward,
-                        np.where(np.isnan(backward), forward, (forward + backward) / 2.0))
-    n = np.stack([-sign * slope(0), np.full(face.shape, sign), -sign * slope(1)], axis=-1)
-    return n / np.linalg.norm(n, axis=-1, keepdims=True)
-
-
-def pinch_angle_deg(points_plus: np.ndarray, normals_plus: np.ndarray,
-                    points_minus: np.ndarray, normals_minus: np.ndarray) -> float:
-    """How far from antipodal a pinch is: over every pair of a point where the +y pad touches
-    and one where the -y pad does, the larger of the angles between the line joining them and
-    the two faces' inward normals there; the smallest over the pairs (degrees). Two rigid
-    contacts squeezed together hold only if their forces, along that line, lie within both
-    friction cones: the pinch holds if this is at most atan μ (Nguyen's antipodal condition for
-    a two-finger frictional grasp). Points as (n, 3) in K; normals outward, NaN where unknown."""
-    keep_p = ~np.isnan(normals_plus).any(axis=1)
-    keep_m = ~np.isnan(normals_minus).any(axis=1)
-    if not keep_p.any() or not keep_m.any():
-        return 0.0                              # a sliver: no slope to judge it by
-    p, n_p = points_plus[keep_p], normals_plus[keep_p]
-    q, n_q = points_minus[keep_m], normals_minus[keep_m]
-    line = p[:, None, :] - q[None, :, :]          # from each -y contact to each +y contact
-    line /= np.linalg.norm(line, axis=-1, keepdims=True)
-    cos_p = np.einsum("ijk,ik->ij", line, n_p)    # the +y face pushed along -line
-    cos_q = -np.einsum("ijk,jk->ij", line, n_q)   # the -y face pushed along +line
-    worst = np.minimum(cos_p, cos_q)
-    return float(np.degrees(np.arccos(np.clip(worst.max(), -1.0, 1.0))))
-
-
-def axis_tilt_deg(X, Z, y_plus, y_minus, touching, top: float, bottom: float) -> float:
-    """The angle between the closing axis and the line the object pivots about: from the centroid
-    of the face points within BEARING_DEPTH_M of the -y pad's outermost one (``bottom``) to the
-    centroid of those within it of the +y pad's (``top``), in degrees."""
-    bear_p = touching & (y_plus >= top - BEARING_DEPTH_M)
-    bear_m = touching & (y_minus <= bottom + BEARING_DEPTH_M)
-    across = math.hypot(_mean(X[bear_p]) - _mean(X[bear_m]), _mean(Z[bear_p]) - _mean(Z[bear_m]))
-    return math.degrees(math.atan2(across, top - bottom))
-
-
-def turn_tilt_deg(xs, zs, y_plus, y_minus, hit, centre_x: float, centre_z: float,
-                  R_HK: np.ndarray, pad_half_m: float, turn_deg: float) -> float:
-    """The pivot axis's largest tilt off the closing axis (:func:`axis_tilt_deg`) as the object
-    turns about the closing axis through the grasp centre from its start to ``turn_deg`` (the
-    target, signed about the hand's y), every TURN_STEP_DEG: turned by θ, the object lies in the
-    hand as R_y(θ) R_HK, so the pad's square falls on other cells of the map, and their outermost
-    face points are where the pads then bear. 90 where a pad's square leaves the material."""
-    steps = max(1, int(math.ceil(abs(turn_deg) / TURN_STEP_DEG)))
-    turned = [rot_y(math.radians(turn_deg * k / steps)) @ R_HK for k in range(steps + 1)]
-    reach = np.max([_pad_reach(R, pad_half_m) for R in turned], axis=0)
-    win = (slice(np.searchsorted(xs, centre_x - reach[0]),
-                 np.searchsorted(xs, centre_x + reach[0], "right")),
-           slice(np.searchsorted(zs, centre_z - reach[1]),
-                 np.searchsorted(zs, centre_z + reach[1], "right")))
-    X, Z = np.meshgrid(xs[win[0]], zs[win[1]], indexing="ij")
-    yp, ym, material = y_plus[win], y_minus[win], hit[win]
-    dx, dz = X - centre_x, Z - centre_z
-    worst = 0.0
-    for R in turned:
-        touching = (material & (np.abs(R[0, 0] * dx + R[0, 2] * dz) <= pad_half_m)
-                    & (np.abs(R[2, 0] * dx + R[2, 2] * dz) <= pad_half_m))
-        if not touching.any():
-            return 90.0
-        top = float(np.maximum.reduce(yp[touching]))
-        bottom = float(np.minimum.reduce(ym[touching]))
-        worst = max(worst, axis_tilt_deg(X, Z, yp, ym, touching, top, bottom))
-    return worst
-
-
-def _pad_reach(R_HK: np.ndarray, pad_half_m: float) -> tuple[float, float]:
-    """How far from the centre along K's x and z a map cell under the pad can lie (m), with two
-    cells' margin: the pad's square |u|, |v| <= ``pad_half_m`` in its axes (u, v) = A (dx, dz),
-    A the hand's x and z rows of ``R_HK`` over K's x and z, so |dx| <= h (|A_zz| + |A_xz|) / |det A|
-    and |dz| <= h (|A_zx| + |A_xx|) / |det A|."""
-    a, b, c, d = R_HK[0, 0], R_HK[0, 2], R_HK[2, 0], R_HK[2, 2]
-    det = abs(a * d - b * c)
-    if det < 1e-9:
-        return math.inf, math.inf
-    return (pad_half_m * (abs(d) + abs(b)) / det + 2 * MAP_PITCH_M,
-            pad_half_m * (abs(c) + abs(a)) / det + 2 * MAP_PITCH_M)
 
 
 def _centres(xs, zs, hit, x_request_m: float, shift_m: float):
@@ -268,7 +144,7 @@ def choose(xs, zs, y_plus, y_minus, hit, x_request_m: float, R_HK: np.ndarray,
     squeezed = None
     thin = None                                   # the thickest section too thin to squeeze
     column = None                                 # the holdable section's, along the long axis
-    reach_x, reach_z = _pad_reach(R_HK, pad_half_m)
+    reach_x, reach_z = pad_reach(R_HK, pad_half_m)
     for i, middle, shift in _centres(xs, zs, hit, x_request_m, SECTION_SHIFT_M):
         if along_side is not None and np.sign(xs[i]) != along_side:
             continue                      # the air moving along: on the side asked for only
@@ -302,12 +178,12 @@ def choose(xs, zs, y_plus, y_minus, hit, x_request_m: float, R_HK: np.ndarray,
         on_plus = touching & (yp >= top - RIGID_CONTACT_M)
         on_minus = touching & (ym <= bottom + RIGID_CONTACT_M)
         # The torsional lever: each pad turns the object about its contacts' centroid.
-        r_plus, r_minus = (_mean(np.hypot(Xw[on] - _mean(Xw[on]), Zw[on] - _mean(Zw[on])))
+        r_plus, r_minus = (mean(np.hypot(Xw[on] - mean(Xw[on]), Zw[on] - mean(Zw[on])))
                            for on in (on_plus, on_minus))
         radius = (r_plus + r_minus) / 2.0
         candidate = GraspPlan(np.array([xs[i], (top + bottom) / 2.0, zc]), width, float(coverage),
                               radius, abs(xs[i] - x_request_m), True,
-                              rim_m=min(pad_half_m - max(abs(_mean(u[on])), abs(_mean(v[on])))
+                              rim_m=min(pad_half_m - max(abs(mean(u[on])), abs(mean(v[on])))
                                         for on in (on_plus, on_minus)))
         opens = width + CLEARANCE_M <= max_opening_m and coverage >= MIN_COVERAGE
         if opens and width < THINNEST_SECTION_M:

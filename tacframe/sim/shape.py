@@ -27,7 +27,7 @@ from tacframe.sim.mesh import stl_is_binary
 
 KEY = "world.object"
 # The longest object taken: far beyond what a two-finger gripper turns in its hand (the bench
-# draws 60-220 mm), and short enough that the grasp's ray map (tacframe.sim.grasp, a ray every
+# draws 60-220 mm), and short enough that the grasp's ray map (tacframe.sim.facemap, a ray every
 # 2 mm) stays small. Its purpose is a mesh in the wrong unit: 120 mm drawn in millimetres is a
 # 120 m object in metres, whose map would take tens of GiB.
 MAX_LENGTH_M = 1.0

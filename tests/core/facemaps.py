@@ -2,7 +2,8 @@
 object's +y and -y faces over its x-z plane, and the planner run on one."""
 import numpy as np
 
-from tacframe.sim.grasp import MAP_PITCH_M, choose
+from tacframe.sim.facemap import MAP_PITCH_M
+from tacframe.sim.grasp import choose
 
 PAD_HALF_M = 0.012
 OPENING_M = 0.11

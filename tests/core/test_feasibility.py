@@ -8,7 +8,8 @@ import pytest
 from tacframe.cli import grasp_text
 from tacframe.errors import ObjectRefused
 from tacframe.sim.feasibility import check_touched, explain, margins, refusal, touched_radius_m
-from tacframe.sim.grasp import MAP_PITCH_M, GraspPlan
+from tacframe.sim.facemap import MAP_PITCH_M
+from tacframe.sim.grasp import GraspPlan
 from tacframe.sim.hand import PAD_FRICTION, PAD_SPIN_M
 
 from tests.core.facemaps import OPENING_M, choose_on, face_map, ridges

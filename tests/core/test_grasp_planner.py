@@ -8,10 +8,10 @@ import pytest
 
 from tacframe.sim.base import turn_about_closing_deg
 from tacframe.sim.feasibility import refusal
-from tacframe.sim.grasp import (BEARING_DEPTH_M, MAP_PITCH_M, MAX_AXIS_TILT_DEG,
-                                 SECTION_SHIFT_M, GraspPlan, choose, face_normals_K,
-                                 pinch_angle_deg, rests_on_table, table_lever_m,
-                                 turn_tilt_deg)
+from tacframe.sim.facemap import (BEARING_DEPTH_M, MAP_PITCH_M, face_normals_K,
+                                   pinch_angle_deg, turn_tilt_deg)
+from tacframe.sim.grasp import (MAX_AXIS_TILT_DEG, SECTION_SHIFT_M, GraspPlan, choose,
+                                rests_on_table, table_lever_m)
 from tacframe.sim.rolls import (ROLL_SAME_PLACE_M, out_of_reach_deg, planned_layout,
                                 prefer_roll, rolls_deg)
 from tacframe.sim.hand import PAD_FRICTION, PAD_SPIN_M

@@ -8,7 +8,7 @@ import pybullet_data
 import pytest
 
 from tacframe.errors import ConfigError
-from tacframe.sim.grasp import MAP_PITCH_M
+from tacframe.sim.facemap import MAP_PITCH_M
 from tacframe.sim.hand import PAD_FRICTION, PAD_SPIN_M
 
 from .urdfs import HELPER_LINK, box_obj, link, urdf
@@ -205,7 +205,7 @@ def test_the_documented_mesh_urdf_is_measured_as_written(rig, tmp_path):
 def test_the_narrow_phase_map_agrees_with_the_ray_map(rig, hammer):
     """Where PyBullet's rays miss a compound mesh the planner maps the faces with a column in
     the narrow phase instead; on an object both see, the two maps agree to 0.3 mm."""
-    from tacframe.sim.grasp import rays_agree
+    from tacframe.sim.facemap import rays_agree
     from tacframe_pybullet import grasp
     from tacframe_pybullet.world import quat
     w = rig("air", f"world.object={hammer}").world
