@@ -62,6 +62,7 @@ class GraspPlan:
     axis_tilt_deg: float = 0.0  # the pivot axis off the closing axis (axis_tilt_deg())
     rim_m: float = 0.0          # the centroid of a pad's touches from its edge, the nearer pad
     roll_deg: float = 0.0       # the closing direction's roll about the long axis (rolls.py)
+    end_deg: float = 0.0        # 180: the object laid out end for end (rolls.py)
     # The pivot axis's largest tilt off the closing axis through the turn to the target
     # (turn_tilt_deg()); None where the section is not straight at the start, so never measured.
     turn_tilt_deg: float | None = None
@@ -83,6 +84,7 @@ class GraspPlan:
                 "pinch_deg": round(self.pinch_deg, 2),
                 "axis_tilt_deg": round(self.axis_tilt_deg, 2),
                 "rim_mm": round(self.rim_m * 1000.0, 2), "roll_deg": round(self.roll_deg, 1),
+                "end_deg": round(self.end_deg, 1),
                 "turn_tilt_deg": (None if self.turn_tilt_deg is None
                                   else round(self.turn_tilt_deg, 2))}
 

@@ -4,9 +4,12 @@ laid out along it (docs/simulation.md, "The grasp")."""
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
+
+import numpy as np
 
 from tacframe.errors import ObjectRefused
-from tacframe.geometry import rot_x
+from tacframe.geometry import rot_x, rot_z
 from tacframe.sim.grasp import MAX_AXIS_TILT_DEG, GraspPlan
 
 # The closing direction. K's y, the narrowest direction across the long axis, is one way to
@@ -92,18 +95,27 @@ def tilt_deg(plan: GraspPlan) -> float:
     return max(plan.axis_tilt_deg, plan.turn_tilt_deg or 0.0)
 
 
-def planned_layout(world, plan_in_world) -> tuple:
-    """A file object's start in a simulated ``world`` (tacframe.sim.base.SimWorld): (hand
-    position, R_GH, R_GO, grasp centre in K, the section's width), planned by the engine's
-    ``plan_in_world`` (which refuses what a pivot cannot turn and leaves its plan in
-    ``world.grasp_plan``) along each closing direction of ``world.grasp_rolls``
-    (:func:`rolls_deg`) until K's own is straight, and laid out along the one
-    :func:`prefer_roll` picks: ``world.R_KO`` rolls with it. In the air, where the section
-    picked tilts so far that the target lies out of reach (:func:`out_of_reach_deg`), the pick
-    is planned again moving along the long axis on the same side of the centre of mass, and
-    the section found is taken if its tilt is within reach (docs/results.md, "The air's section
-    moved where the target is out of reach")."""
-    R_KO = world.R_KO
+@dataclass
+class _Layout:
+    """One way to lay the object out and grasp it: the rolled canonical frame (world.R_KO), the
+    start (hand position, R_GH, R_GO), how the section was planned (``along_side``, as
+    :func:`tacframe.sim.grasp.choose` takes it), and the plan, or the refusal."""
+    R_KO: np.ndarray
+    layout: tuple
+    along_side: float | None
+    roll_deg: float
+    end_deg: float
+    plan: GraspPlan | None
+    refusal: ObjectRefused | None
+
+
+def _lay_out(world, plan_in_world, R_KO: np.ndarray, end_deg: float) -> tuple[_Layout, bool]:
+    """The closing direction and section picked with the object laid out as ``R_KO``: planned
+    along each roll of ``world.grasp_rolls`` (:func:`rolls_deg`) until K's own is straight, the
+    one :func:`prefer_roll` picks, and in the air, where its section tilts so far that the target
+    lies out of reach (:func:`out_of_reach_deg`), the section found moving along the long axis on
+    the same side of the centre of mass if its tilt is within reach. Also whether the planner's
+    state (``world.grasp_plan``, the levers a refusal reports) is the pick's."""
     rolls = rolls_deg(world.p["grasp_rolls"])
     plans, refusals, layouts, refused_plans = [], [], [], []
     for roll in rolls:
@@ -111,7 +123,7 @@ def planned_layout(world, plan_in_world) -> tuple:
         hand_pos, R_GH, R_HO = world.initial_layout()
         layouts.append((hand_pos, R_GH, R_GH @ R_HO))
         try:
-            grasp_K, width = plan_in_world(world, *layouts[-1])
+            plan_in_world(world, *layouts[-1])
         except ObjectRefused as why:
             plans.append(None)
             refusals.append(why)
@@ -128,26 +140,71 @@ def planned_layout(world, plan_in_world) -> tuple:
         # the object, if any, where the reason is its physics beyond the pinch.
         pick = next((i for i in _least_rolled(len(rolls))
                      if refused_plans[i].fits and refused_plans[i].antipodal), 0)
-    world.R_KO = rot_x(math.radians(rolls[pick])).T @ R_KO
-    picked, replanned = plans[pick], False
+    R_KO_pick = rot_x(math.radians(rolls[pick])).T @ R_KO
+    world.R_KO = R_KO_pick
+    picked = plans[pick]
+    chosen = _Layout(R_KO_pick, layouts[pick], None, rolls[pick], end_deg, picked,
+                     refusals[pick])
     if (world.scenario == "air" and picked is not None and picked.fits and picked.antipodal
             and tilt_deg(picked) >= (reach := out_of_reach_deg(world.turn_deg,
                                                                world.success_tolerance_deg))):
-        replanned = True
+        side = 1.0 if picked.centre_K[0] >= 0.0 else -1.0
         try:
-            moved = plan_in_world(world, *layouts[pick],
-                                  along_side=1.0 if picked.centre_K[0] >= 0.0 else -1.0)
+            plan_in_world(world, *layouts[pick], along_side=side)
         except ObjectRefused:
-            moved = None
-        if moved is not None and tilt_deg(world.grasp_plan) < reach:
-            world.grasp_plan.roll_deg = rolls[pick]
-            return (*layouts[pick], *moved)
-    if pick != len(plans) - 1 or replanned:
-        # The planner's state (its plan, the levers a refusal reports) is the last plan's, a
-        # later roll's or the move along the long axis: plan the pick again, which refuses again
-        # if it was refused.
-        grasp_K, width = plan_in_world(world, *layouts[pick])
-    elif refusals[pick] is not None:
-        raise refusals[pick]
-    world.grasp_plan.roll_deg = rolls[pick]
-    return (*layouts[pick], grasp_K, width)
+            return chosen, False
+        if tilt_deg(world.grasp_plan) < reach:
+            chosen.along_side, chosen.plan = side, world.grasp_plan
+            return chosen, True
+        return chosen, False
+    return chosen, pick == len(plans) - 1
+
+
+def prefer_other_end(first: _Layout, other: _Layout) -> bool:
+    """Whether the air grasps the object laid out end for end (:func:`planned_layout`): where
+    the first way is refused and the other is not; else where the other's section is straight
+    (GraspPlan.straight), or its pivot axis tilts less by more than MAX_AXIS_TILT_DEG."""
+    if other.plan is None:
+        return False
+    if first.plan is None:
+        return True
+    return other.plan.straight or tilt_deg(other.plan) < tilt_deg(first.plan) - MAX_AXIS_TILT_DEG
+
+
+def planned_layout(world, plan_in_world) -> tuple:
+    """A file object's start in a simulated ``world`` (tacframe.sim.base.SimWorld): (hand
+    position, R_GH, R_GO, grasp centre in K, the section's width), planned by the engine's
+    ``plan_in_world`` (which refuses what a pivot cannot turn and leaves its plan in
+    ``world.grasp_plan``) along each closing direction of ``world.grasp_rolls``
+    (:func:`rolls_deg`) until K's own is straight, and laid out along the one
+    :func:`prefer_roll` picks: ``world.R_KO`` rolls with it. In the air, where the section
+    picked tilts so far that the target lies out of reach (:func:`out_of_reach_deg`), the pick
+    is planned again moving along the long axis on the same side of the centre of mass, and
+    the section found is taken if its tilt is within reach (docs/results.md, "The air's section
+    moved where the target is out of reach"). In the air, where the section taken is not
+    straight, the object is also planned laid out end for end (K turned 180° about its z, so
+    that the grasp lies at the same distance from the centre of mass on the other side of it,
+    and gravity turns the object the same way in the hand), and that way is taken where
+    :func:`prefer_other_end` prefers it (docs/results.md, "The other end, in the air")."""
+    R_KO = world.R_KO
+    first, current = _lay_out(world, plan_in_world, R_KO, 0.0)
+    chosen = first
+    if world.scenario == "air" and not (first.plan is not None and first.plan.straight):
+        other, current = _lay_out(world, plan_in_world, rot_z(math.pi) @ R_KO, 180.0)
+        if prefer_other_end(first, other):
+            chosen = other
+        else:
+            current = False
+    world.R_KO = chosen.R_KO
+    if not current:
+        # The planner's state is a later roll's, the other end's or the move along the long
+        # axis: plan the pick again, which refuses again if it was refused.
+        grasp_K, width = (plan_in_world(world, *chosen.layout) if chosen.along_side is None
+                          else plan_in_world(world, *chosen.layout, along_side=chosen.along_side))
+    elif chosen.refusal is not None:
+        raise chosen.refusal
+    else:
+        grasp_K, width = world.grasp_plan.centre_K, world.grasp_plan.width_m
+    world.grasp_plan.roll_deg = chosen.roll_deg
+    world.grasp_plan.end_deg = chosen.end_deg
+    return (*chosen.layout, grasp_K, width)

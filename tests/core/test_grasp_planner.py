@@ -6,6 +6,7 @@ import math
 import numpy as np
 import pytest
 
+from tacframe.errors import ObjectRefused
 from tacframe.sim.base import turn_about_closing_deg
 from tacframe.sim.feasibility import refusal
 from tacframe.sim.facemap import (BEARING_DEPTH_M, MAP_PITCH_M, face_normals_K,
@@ -167,6 +168,52 @@ def test_in_the_air_a_section_out_of_reach_is_planned_again_along_the_long_axis(
     calls.clear()
     planned_layout(world, plan_in_world)
     assert calls == [None]
+
+
+@pytest.mark.parametrize("first_tilt, other_tilt, end", [
+    (0.5, 0.0, 0.0),            # straight the first way: the other end is not planned
+    (4.0, 0.5, 180.0),          # the other end straight
+    (4.0, 2.5, 180.0),          # less tilted by more than MAX_AXIS_TILT_DEG
+    (4.0, 3.5, 0.0),            # less tilted, but by less
+    (None, 6.0, 180.0),         # refused the first way only
+    (4.0, None, 0.0)])          # refused the other way
+def test_in_the_air_the_object_is_also_planned_end_for_end(first_tilt, other_tilt, end):
+    """Where the first way's section is not straight, the air plans the object laid out end for
+    end (K turned 180° about its z: its x and y reversed) and takes it where it is straight or
+    less tilted by more than MAX_AXIS_TILT_DEG, or the first way was refused; the planner's state
+    is then the way taken (planned again where it is not the last planned). Contact keeps the
+    first way."""
+    calls = []
+
+    class World:
+        R_KO, p, scenario, grasp_plan = np.eye(3), {"grasp_rolls": 1}, "air", None
+        turn_deg, success_tolerance_deg = 30.0, 5.0
+
+        def initial_layout(self):
+            return np.zeros(3), np.eye(3), self.R_KO.copy()
+
+    def plan_in_world(world, *layout, along_side=None):
+        flipped = world.R_KO[0, 0] < 0.0
+        calls.append(flipped)
+        tilt = other_tilt if flipped else first_tilt
+        world.grasp_plan = GraspPlan(np.array([-0.03, 0.0, 0.0]), 0.03, 1.0, 0.005, 0.0, True,
+                                     axis_tilt_deg=tilt or 0.0)
+        if tilt is None:
+            raise ObjectRefused("refused", key="world.object")
+        return world.grasp_plan.centre_K, 0.03
+    world = World()
+    start = planned_layout(world, plan_in_world)
+    assert world.grasp_plan.end_deg == end
+    assert (world.R_KO[0, 0] < 0.0) == (end == 180.0)
+    assert (start[2][0, 0] < 0.0) == (end == 180.0)              # R_GO laid out that way
+    assert calls[-1] == (end == 180.0)                           # the state is the way taken
+    if first_tilt == 0.5:
+        assert calls == [False]
+    world.scenario, world.R_KO = "contact", np.eye(3)
+    calls.clear()
+    if first_tilt is not None:
+        planned_layout(world, plan_in_world)
+        assert True not in calls
 
 
 def test_the_grasp_moves_across_the_long_axis_off_a_boss():

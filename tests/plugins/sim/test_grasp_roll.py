@@ -55,3 +55,33 @@ def test_a_straight_pivot_axis_across_the_narrowest_direction_is_kept(rig, tmp_p
     plan = rig("air", f"world.object={box}").world.grasp_plan
     assert plan.roll_deg == 0.0 and plan.axis_tilt_deg <= MAX_AXIS_TILT_DEG
     assert plan.width_m == pytest.approx(0.030, abs=0.001)
+
+
+@pytest.fixture
+def half_stepped(tmp_path):
+    """The stepped slab's ribs over its -x half only (x from -75 to 0 mm): the air's grasp, a
+    quarter of the length on the -x side of the centre of mass, bears on the offset ribs; laid
+    out end for end, it pinches the bare slab's flat faces at the same distance from the centre
+    of mass."""
+    path = tmp_path / "half_stepped.urdf"
+    path.write_text("<robot name='half_stepped'>"
+                    + _box("slab", "0.15 0.02 0.08", 0.10)
+                    + _box("up", "0.075 0.003 0.039", 0.01)
+                    + _box("down", "0.075 0.003 0.039", 0.01)
+                    + _fixed("up", "-0.0375 0.0115 0.0155")
+                    + _fixed("down", "-0.0375 -0.0115 -0.0155")
+                    + "</robot>")
+    return str(path)
+
+
+def test_the_air_grasps_the_other_end_where_its_section_is_straight(rig, half_stepped):
+    """Closing across the narrowest direction only (one roll), the section a quarter of the
+    length from the centre of mass tilts where the ribs are; the air lays the object out end for
+    end and takes the straight section on the bare half, at the same distance from the centre
+    of mass. Contact keeps the first way."""
+    plan = rig("air", f"world.object={half_stepped}", "world.grasp_rolls=1").world.grasp_plan
+    assert plan.end_deg == 180.0 and plan.straight
+    assert plan.width_m == pytest.approx(0.020, abs=0.002)          # the bare slab
+    contact = rig("contact", f"world.object={half_stepped}",
+                  "world.grasp_rolls=1").world.grasp_plan
+    assert contact.end_deg == 0.0
