@@ -186,6 +186,8 @@ def grasp_text(grasp: dict) -> str:
     if grasp.get("roll_deg"):
         text += (f", closed across a direction {grasp['roll_deg']:g}° about the long axis from "
                  f"the narrowest")
+    if grasp.get("end_deg"):
+        text += ", the object laid out end for end"
     if obj := grasp.get("object"):
         size = " × ".join(f"{v:g}" for v in obj["size_mm"])
         text += f"; the object {size} mm, {obj['mass_kg'] * 1000:g} g"

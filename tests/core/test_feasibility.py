@@ -91,6 +91,10 @@ def test_the_record_says_how_far_inside_each_limit_of_the_check_an_object_lies()
     assert ("its pivot axis 0° off the closing axis, closed across a direction 30° about the "
             "long axis from the narrowest; the object") in grasp_text(
                 {**plan.summary(), "object": report["object"]})
+    plan.end_deg = 180.0
+    assert ("from the narrowest, the object laid out end for end; the object") in grasp_text(
+        {**plan.summary(), "object": report["object"]})
+    plan.end_deg = 0.0
     # A collision mesh of many points says that it slows the physics; a few hundred do not.
     dense = {**report["object"], "collision_points": 179402}
     assert "; its collision geometry holds 179402 points, which each physics step's contacts " \
