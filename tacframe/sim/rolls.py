@@ -1,6 +1,6 @@
 """Which way to close on an object: the closing directions rolled about its long axis, the one
-taken of the sections :func:`tacframe.sim.grasp.choose` planned along each, and the object's start
-laid out along it (docs/simulation.md, "The grasp")."""
+taken of the sections :func:`tacframe.sim.grasp.choose` planned along each, in the air which end
+of the object is grasped, and the object's start laid out so (docs/simulation.md, "The grasp")."""
 from __future__ import annotations
 
 import math
@@ -96,7 +96,7 @@ def tilt_deg(plan: GraspPlan) -> float:
 
 
 @dataclass
-class _Layout:
+class Layout:
     """One way to lay the object out and grasp it: the rolled canonical frame (world.R_KO), the
     start (hand position, R_GH, R_GO), how the section was planned (``along_side``, as
     :func:`tacframe.sim.grasp.choose` takes it), and the plan, or the refusal."""
@@ -109,7 +109,7 @@ class _Layout:
     refusal: ObjectRefused | None
 
 
-def _lay_out(world, plan_in_world, R_KO: np.ndarray, end_deg: float) -> tuple[_Layout, bool]:
+def _lay_out(world, plan_in_world, R_KO: np.ndarray, end_deg: float) -> tuple[Layout, bool]:
     """The closing direction and section picked with the object laid out as ``R_KO``: planned
     along each roll of ``world.grasp_rolls`` (:func:`rolls_deg`) until K's own is straight, the
     one :func:`prefer_roll` picks, and in the air, where its section tilts so far that the target
@@ -143,7 +143,7 @@ def _lay_out(world, plan_in_world, R_KO: np.ndarray, end_deg: float) -> tuple[_L
     R_KO_pick = rot_x(math.radians(rolls[pick])).T @ R_KO
     world.R_KO = R_KO_pick
     picked = plans[pick]
-    chosen = _Layout(R_KO_pick, layouts[pick], None, rolls[pick], end_deg, picked,
+    chosen = Layout(R_KO_pick, layouts[pick], None, rolls[pick], end_deg, picked,
                      refusals[pick])
     if (world.scenario == "air" and picked is not None and picked.fits and picked.antipodal
             and tilt_deg(picked) >= (reach := out_of_reach_deg(world.turn_deg,
@@ -160,7 +160,7 @@ def _lay_out(world, plan_in_world, R_KO: np.ndarray, end_deg: float) -> tuple[_L
     return chosen, pick == len(plans) - 1
 
 
-def prefer_other_end(first: _Layout, other: _Layout) -> bool:
+def prefer_other_end(first: Layout, other: Layout) -> bool:
     """Whether the air grasps the object laid out end for end (:func:`planned_layout`): where
     the first way is refused and the other is not; else where the other's section is straight
     (GraspPlan.straight), or its pivot axis tilts less by more than MAX_AXIS_TILT_DEG."""
