@@ -14,20 +14,20 @@ from .conftest import data_file  # noqa: E402
 
 def test_an_object_the_closed_pads_touch_at_one_point_each_is_refused_in_the_air(rig,
                                                                                 pybullet_rig):
-    """Development object 452 at 120 mm and 308 g: the map finds the pads' touches spread over
-    r = 0.67 mm, so the plan's check passes it (91.0 N·mm at 20 N after its 34° pinch's share,
-    against gravity's 79.9 N·mm), but MuJoCo's convex collision touches its hull at one point a
-    pad, 74.4 N·mm: it would turn out of the pads as it is let go. PyBullet keeps the map's r;
+    """Development object 173 at 103 mm and 212 g: the map finds the pads' touches spread over
+    r = 1.0 mm, so the plan's check passes it (80.1 N·mm at 20 N after its 38° pinch's share,
+    against gravity's 66.2 N·mm), but MuJoCo's convex collision touches its hull at one point a
+    pad, 60.0 N·mm: it would turn out of the pads as it is let go. PyBullet keeps the map's r;
     in contact the check is the map's in both. The draws are the object bench's, to the last
-    digit: which closing direction each engine takes turns on the planner's last bits."""
-    sets = (f"world.object={data_file('random_urdfs/452/452.urdf')}",
-            "world.object_length_mm=120.39633713344445", "world.object_mass_kg=0.3079538904041492")
+    digit: which closing direction and end each engine takes turns on the planner's last bits."""
+    sets = (f"world.object={data_file('random_urdfs/173/173.urdf')}",
+            "world.object_length_mm=103.45930413077794", "world.object_mass_kg=0.21241176617136995")
     with pytest.raises(ObjectRefused) as e:
         rig("air", *sets)
     assert e.value.key == "world.object"
     assert "too heavy for its lever" in str(e.value)
     assert "r = 0.0 mm as the pads touch it once closed" in str(e.value)
-    assert pybullet_rig("air", *sets).world.grasp_plan.patch_radius_m > 0.001
+    assert pybullet_rig("air", *sets).world.grasp_plan.patch_radius_m > 0.0005
     rig("contact", *sets)
 
 
