@@ -130,15 +130,16 @@ def test_a_pinch_outside_the_friction_cone_is_moved_to_one_inside_it(rig):
     """The teddy at 83 mm and 353 g (an object bench draw): at the requested section the left
     pad's rim meets a face sloping 16° away while the right pad touches 12 mm along the long axis
     from it; the line between them lies 30° off the sloped face's normal, outside atan 0.5 = 27°,
-    and the grip squeezed the teddy out within 0.2 s of letting go. The planner takes the
-    nearest section inside the cone, 3 mm along, where both pads keep their load."""
+    and the grip squeezed the teddy out within 0.2 s of letting go. The planner takes a section
+    inside the cone, at this draw with the teddy laid out end for end (whose section's pivot axis
+    tilts less), and both pads keep their load."""
     from tacframe_pybullet.drivers import pad_contacts
     r = rig("air", f"world.object={DATA}/teddy_vhacd.urdf", "world.object_length_mm=83.47",
             "world.object_mass_kg=0.353")
     w = r.world
     plan = w.grasp_plan
     assert plan.antipodal and plan.pinch_deg <= np.degrees(np.arctan(0.5))
-    assert 0.0 < plan.moved_m < 0.006
+    assert plan.end_deg == 180.0
     w.advance(1.0)
     for side in (0, 1):
         assert sum(cp[9] for cp in pad_contacts(w, side)) > 5.0
