@@ -182,4 +182,3 @@ def test_an_object_refused_along_every_direction_is_refused_for_the_physics_of_o
         raise ObjectRefused(f"refused at {roll:g}°", key="world.object")
     with pytest.raises(ObjectRefused, match="refused at 60°"):
         planned_layout(World(), plan_in_world)
-
