@@ -1,6 +1,7 @@
 """Where to pinch an object, from a map of its faces: the engine-free half of the grasp planner.
-An engine supplies the map (:mod:`tacframe.sim.facemap`), and :func:`choose` picks the centre; whether a two-finger pivot can turn the object from
-it at all is :mod:`tacframe.sim.feasibility`'s.
+An engine supplies the map (:mod:`tacframe.sim.facemap`), and :func:`choose` picks the centre;
+whether a two-finger pivot can turn the object from it at all is
+:mod:`tacframe.sim.feasibility`'s.
 
 A candidate centre is good when, within the pads' area around it, the map has material on both
 sides over at least ``MIN_COVERAGE`` of the pad, the section (the outermost face point under
@@ -12,12 +13,13 @@ than that, at its rim, pushes the object sideways harder than friction holds it,
 squeezes it out. The requested centre lies on the long axis at the requested offset from the
 composite centre of mass, at the middle of the material there; if it is not good, the nearest
 good one along the long axis is taken (and how far it moved is reported). Of the good ones the
-feasibility check passes, the nearest whose pivot axis (:func:`tacframe.sim.facemap.axis_tilt_deg`) lies within
-MAX_AXIS_TILT_DEG of the closing axis, at the start and through the turn to the target
-(:func:`tacframe.sim.facemap.turn_tilt_deg`), is taken, the centre moving across the long axis by up to
-SECTION_SHIFT_M and, in contact, along it; in the air, where the place along the long axis sets
-gravity's lever, only across it, from the nearest holdable section, which it keeps otherwise
-(unless the target lies out of reach there: ``along_side``, :mod:`tacframe.sim.rolls`).
+feasibility check passes, the nearest whose pivot axis
+(:func:`tacframe.sim.facemap.axis_tilt_deg`) lies within MAX_AXIS_TILT_DEG of the closing axis,
+at the start and through the turn to the target (:func:`tacframe.sim.facemap.turn_tilt_deg`),
+is taken, the centre moving across the long axis by up to SECTION_SHIFT_M and, in contact,
+along it; in the air, where the place along the long axis sets gravity's lever, only across it,
+from the nearest holdable section, which it keeps otherwise (unless the target lies out of
+reach there: ``along_side``, :mod:`tacframe.sim.rolls`).
 In contact a section must also leave the object resting on the table (:func:`rests_on_table`).
 
 """
@@ -47,6 +49,7 @@ THINNEST_SECTION_M = 2.0 * (PAD_TRAVEL_END_M + 0.0005)
 # to a pad's half-width from the middle of the material.
 MAX_AXIS_TILT_DEG = 1.0
 SECTION_SHIFT_M = 0.012
+
 
 @dataclass
 class GraspPlan:

@@ -21,7 +21,8 @@ def test_the_target_lies_out_of_reach_where_the_turn_about_a_tilted_axis_leaves_
 
 
 @pytest.mark.parametrize("moved_tilt, taken", [(0.5, True), (9.0, True), (9.7, False)])
-def test_in_the_air_a_section_out_of_reach_is_planned_again_along_the_long_axis(moved_tilt, taken):
+def test_in_the_air_a_section_out_of_reach_is_planned_again_along_the_long_axis(moved_tilt,
+                                                                                 taken):
     """The picked section tilts 12°, beyond asin(5° / 30°): planned again moving along the long
     axis on its side of the centre of mass, the section found is taken only within reach."""
     calls = []
