@@ -9,7 +9,7 @@ import numpy as np
 
 from tacframe.sim.feasibility import check, feasible
 from tacframe.sim.facemap import MAP_PITCH_M
-from tacframe.sim.grasp import choose, table_point_K
+from tacframe.sim.grasp import choose, table_point_K, table_turn_K
 from tacframe.sim.hand import PAD_FRICTION, PAD_HALF_M
 from tacframe_mujoco import scene
 
@@ -57,7 +57,9 @@ def plan_in_world(world, hand_pos: np.ndarray, R_GH: np.ndarray, R_GO: np.ndarra
                     PAD_FRICTION * world.object_friction,
                     table_point_K(points_K, R_GK) if world.scenario == "contact" else None,
                     feasible(world, points_K, R_GK, R_GH, g.mass_kg, world.object_friction),
-                    world.turn_deg, along_side)
+                    world.turn_deg, along_side,
+                    table_turn_K(points_K, R_GH, R_GH.T @ R_GK, world.turn_deg)
+                    if world.scenario == "contact" else None)
     world.grasp_plan = chosen
     check(world, chosen, points_K, R_GK, R_GH, g.mass_kg, world.object_friction)
     return chosen.centre_K, chosen.width_m

@@ -13,7 +13,7 @@ import pybullet as pb
 
 from tacframe.sim.feasibility import check, feasible
 from tacframe.sim.facemap import MAP_PITCH_M, RAYS_AGREE, rays_agree
-from tacframe.sim.grasp import GraspPlan, choose, table_point_K
+from tacframe.sim.grasp import GraspPlan, choose, table_point_K, table_turn_K
 
 
 def _ray_map(client: int, body: int, com_G: np.ndarray, R_GK: np.ndarray, lo_K: np.ndarray,
@@ -90,20 +90,22 @@ def _probe_map(client: int, body: int, com_G: np.ndarray, R_GK: np.ndarray, q_GK
 def plan(client: int, body: int, com_G: np.ndarray, R_GK: np.ndarray, q_GK, points_K: np.ndarray,
          x_request_m: float, R_HK: np.ndarray, pad_half_m: float, max_opening_m: float,
          friction: float, table_K: np.ndarray | None = None, accept=None,
-         turn_deg: float = 0.0, along_side: float | None = None) -> GraspPlan:
+         turn_deg: float = 0.0, along_side: float | None = None,
+         table_turn: list | None = None) -> GraspPlan:
     """The grasp centre near ``x_request_m`` along the long axis that the pads can hold
     (tacframe.sim.grasp.choose). ``q_GK``: R_GK as PyBullet's quaternion; ``points_K``: the
     collision points in K, which bound the map; ``friction``: μ between pad and object;
     ``table_K``: in contact, the point the object rests on; ``accept``: the feasibility check
     a section must pass (tacframe.sim.feasibility.feasible); ``turn_deg``: the turn to the target
     about the closing axis; ``along_side``: the air moving along the long axis, on that side of
-    the centre of mass (tacframe.sim.grasp.choose)."""
+    the centre of mass; ``table_turn``: in contact, where the table pushes as the object turns
+    (tacframe.sim.grasp.choose)."""
     xs, zs, y_plus, y_minus, hit = _ray_map(client, body, com_G, R_GK, points_K.min(axis=0),
                                             points_K.max(axis=0))
     if rays_agree(xs, zs, hit, points_K) < RAYS_AGREE:
         y_plus, y_minus, hit = _probe_map(client, body, com_G, R_GK, q_GK, xs, zs, points_K)
     return choose(xs, zs, y_plus, y_minus, hit, x_request_m, R_HK, pad_half_m, max_opening_m,
-                  friction, table_K, accept, turn_deg, along_side)
+                  friction, table_K, accept, turn_deg, along_side, table_turn)
 
 
 def plan_in_world(world, hand_pos: np.ndarray, R_GH: np.ndarray, R_GO: np.ndarray,
@@ -126,7 +128,9 @@ def plan_in_world(world, hand_pos: np.ndarray, R_GH: np.ndarray, R_GO: np.ndarra
                   world.p["max_opening_mm"] / 1000.0, PAD_FRICTION * object_friction,
                   table_point_K(points_K, R_GK) if world.scenario == "contact" else None,
                   feasible(world, points_K, R_GK, R_GH, g.mass_kg, object_friction),
-                  world.turn_deg, along_side)
+                  world.turn_deg, along_side,
+                  table_turn_K(points_K, R_GH, R_GH.T @ R_GK, world.turn_deg)
+                  if world.scenario == "contact" else None)
     world.grasp_plan = chosen
     check(world, chosen, points_K, R_GK, R_GH, g.mass_kg, object_friction)
     return chosen.centre_K, chosen.width_m

@@ -20,7 +20,9 @@ is taken, the centre moving across the long axis by up to SECTION_SHIFT_M and, i
 along it; in the air, where the place along the long axis sets gravity's lever, only across it,
 from the nearest holdable section, which it keeps otherwise (unless the target lies out of
 reach there: ``along_side``, :mod:`tacframe.sim.rolls`).
-In contact a section must also leave the object resting on the table (:func:`rests_on_table`).
+In contact a section must also leave the object resting on the table (:func:`rests_on_table`),
+and a straight one is taken where the table's lever holds as the object turns
+(:func:`lever_holds`): a rounded or keeled underside rests on other points as it turns.
 
 """
 from __future__ import annotations
@@ -30,8 +32,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from tacframe.sim.facemap import (MAP_PITCH_M, axis_tilt_deg, face_normals_K, mean, pad_reach,
-                                  pinch_angle_deg, turn_tilt_deg)
+from tacframe.geometry import rot_y
+from tacframe.sim.facemap import (MAP_PITCH_M, TURN_STEP_DEG, axis_tilt_deg, face_normals_K, mean,
+                                  pad_reach, pinch_angle_deg, turn_tilt_deg)
 from tacframe.sim.hand import PAD_FRICTION, PAD_SPIN_M, PAD_TRAVEL_END_M
 
 MIN_COVERAGE = 0.25        # the share of the pad's area with material on both sides
@@ -69,6 +72,8 @@ class GraspPlan:
     # The pivot axis's largest tilt off the closing axis through the turn to the target
     # (turn_tilt_deg()); None where the section is not straight at the start, so never measured.
     turn_tilt_deg: float | None = None
+    # Contact: straight, but the table's lever falls short as the object turns (lever_holds).
+    lands: bool = False
 
     @property
     def straight(self) -> bool:
@@ -87,7 +92,7 @@ class GraspPlan:
                 "pinch_deg": round(self.pinch_deg, 2),
                 "axis_tilt_deg": round(self.axis_tilt_deg, 2),
                 "rim_mm": round(self.rim_m * 1000.0, 2), "roll_deg": round(self.roll_deg, 1),
-                "end_deg": round(self.end_deg, 1),
+                "end_deg": round(self.end_deg, 1), "lands": self.lands,
                 "turn_tilt_deg": (None if self.turn_tilt_deg is None
                                   else round(self.turn_tilt_deg, 2))}
 
@@ -109,7 +114,7 @@ def _centres(xs, zs, hit, x_request_m: float, shift_m: float):
 def choose(xs, zs, y_plus, y_minus, hit, x_request_m: float, R_HK: np.ndarray,
            pad_half_m: float, max_opening_m: float, friction: float,
            table_K: np.ndarray | None = None, accept=None, turn_deg: float = 0.0,
-           along_side: float | None = None) -> GraspPlan:
+           along_side: float | None = None, table_turn: list | None = None) -> GraspPlan:
     """The grasp centre near ``x_request_m`` along the long axis that the pads can hold,
     from the face map (``y_plus``, ``y_minus``: the faces seen from +y and -y, NaN where
     ``hit`` is False, on the grid ``xs`` x ``zs`` of K's x-z plane). ``R_HK``: K's orientation
@@ -132,7 +137,10 @@ def choose(xs, zs, y_plus, y_minus, hit, x_request_m: float, R_HK: np.ndarray,
     that does not leave the object resting on the table (:func:`rests_on_table`) is taken only
     where no other passes. ``along_side`` (the air, :func:`tacframe.sim.rolls.planned_layout`):
     the centre moves along the long axis as in contact, on that side of the centre of mass only
-    (the sign of K's x), so that gravity turns the object the same way."""
+    (the sign of K's x), so that gravity turns the object the same way. ``table_turn`` (in
+    contact, :func:`table_turn_K`): where the table pushes as the object turns to the target; a
+    straight section is taken only where its lever stays beyond r + s / μ there
+    (:func:`lever_holds`), else the nearest straight one, marked ``lands``, where none does."""
     along = table_K is not None or along_side is not None
     X, Z = np.meshgrid(xs, zs, indexing="ij")
     normals_plus, normals_minus = face_normals_K(y_plus, 1.0), face_normals_K(y_minus, -1.0)
@@ -144,6 +152,7 @@ def choose(xs, zs, y_plus, y_minus, hit, x_request_m: float, R_HK: np.ndarray,
     short = None                                  # antipodal, but the table's lever too short
     tilted = None                                 # holdable, the least tilted pivot axis
     turning = None                  # straight at the start, the least tilted through the turn
+    landing = None                  # contact: straight, but the table's lever fails as it turns
     unsupported = None              # contact: gravity turns it off the table (rests_on_table)
     holdable = None                               # the nearest holdable, for the check
     squeezed = None
@@ -226,7 +235,14 @@ def choose(xs, zs, y_plus, y_minus, hit, x_request_m: float, R_HK: np.ndarray,
                             xs, zs, y_plus, y_minus, hit, float(xs[i]), zc, R_HK, pad_half_m,
                             turn_deg)
                         if candidate.turn_tilt_deg <= MAX_AXIS_TILT_DEG:
-                            return candidate
+                            if table_turn is None or lever_holds(
+                                    table_turn, candidate.centre_K,
+                                    radius + PAD_SPIN_M / PAD_FRICTION):
+                                return candidate
+                            if landing is None:
+                                landing = candidate
+                                landing.lands = True
+                            continue
                         if turning is None or candidate.turn_tilt_deg < turning.turn_tilt_deg:
                             turning = candidate
                         continue
@@ -242,6 +258,8 @@ def choose(xs, zs, y_plus, y_minus, hit, x_request_m: float, R_HK: np.ndarray,
                 squeezed = candidate
         if fallback is None:
             fallback = candidate
+    if landing is not None:
+        return landing                           # straight, landing on a nearer point
     if turning is not None:
         return turning                           # straight at the start, tilting as it turns
     if tilted is not None:
@@ -275,6 +293,28 @@ def rests_on_table(R_HK: np.ndarray, table_K: np.ndarray, centre_K: np.ndarray) 
     torsion holds it."""
     com_lever = -float((R_HK @ -centre_K)[0])     # along the hand's -x, as table_lever_m
     return com_lever * table_lever_m(R_HK, table_K, centre_K) >= 0.0
+
+
+def table_turn_K(points_K: np.ndarray, R_GH: np.ndarray, R_HK: np.ndarray,
+                 turn_deg: float) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Where a table beneath the object pushes as the object turns in the hand about the hand's y
+    to ``turn_deg`` (the target), every TURN_STEP_DEG after the start: (K's orientation in the
+    hand then, R_y(θ) R_HK, and its lowest collision point in K, :func:`table_point_K`). A
+    convex underside rolls on the table, so that the point it rests on moves toward the grasp,
+    or another part of the object comes down onto it."""
+    steps = max(1, int(math.ceil(abs(turn_deg) / TURN_STEP_DEG)))
+    out = []
+    for k in range(1, steps + 1):
+        R = rot_y(math.radians(turn_deg * k / steps)) @ R_HK
+        out.append((R, table_point_K(points_K, R_GH @ R)))
+    return out
+
+
+def lever_holds(table_turn: list, centre_K: np.ndarray, needed_m: float) -> bool:
+    """Whether the table's lever about a grasp centre stays beyond ``needed_m`` (r + s / μ)
+    at every point of :func:`table_turn_K`, on the side that turns the object toward the target
+    (:func:`table_lever_m`)."""
+    return all(table_lever_m(R, low, centre_K) > needed_m for R, low in table_turn)
 
 
 def table_lever_m(R_HK: np.ndarray, table_K: np.ndarray, centre_K: np.ndarray) -> float:

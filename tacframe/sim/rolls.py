@@ -1,6 +1,6 @@
 """Which way to close on an object: the closing directions rolled about its long axis, the one
-taken of the sections :func:`tacframe.sim.grasp.choose` planned along each, in the air which end
-of the object is grasped, and the object's start laid out so (docs/simulation.md, "The grasp")."""
+taken of the sections :func:`tacframe.sim.grasp.choose` planned along each, which end of the
+object is grasped, and the object's start laid out so (docs/simulation.md, "The grasp")."""
 from __future__ import annotations
 
 import math
@@ -160,12 +160,25 @@ def _lay_out(world, plan_in_world, R_KO: np.ndarray, end_deg: float) -> tuple[La
     return chosen, pick == len(plans) - 1
 
 
-def prefer_other_end(first: Layout, other: Layout) -> bool:
-    """Whether the air grasps the object laid out end for end (:func:`planned_layout`): where
-    the first way is refused and the other is not; else where the other's section is straight
-    (GraspPlan.straight), or its pivot axis tilts less by more than MAX_AXIS_TILT_DEG."""
+def plans_other_end(scenario: str, first: GraspPlan | None) -> bool:
+    """Whether the object is also planned laid out end for end (:func:`planned_layout`), from
+    the first way's plan (None where it was refused): in the air where that is not straight
+    (GraspPlan.straight); in contact where its section lands (GraspPlan.lands: straight, but
+    the table's lever falls short as the object turns)."""
+    if scenario == "contact":
+        return first is not None and first.lands
+    return not (first is not None and first.straight)
+
+
+def prefer_other_end(first: Layout, other: Layout, scenario: str) -> bool:
+    """Whether the object is grasped laid out end for end (:func:`planned_layout`). In contact:
+    where the other way's section is straight and keeps the table's lever through the turn. In
+    the air: where the first way is refused and the other is not; else where the other's section
+    is straight, or its pivot axis tilts less by more than MAX_AXIS_TILT_DEG."""
     if other.plan is None:
         return False
+    if scenario == "contact":
+        return other.plan.straight and not other.plan.lands
     if first.plan is None:
         return True
     return other.plan.straight or tilt_deg(other.plan) < tilt_deg(first.plan) - MAX_AXIS_TILT_DEG
@@ -185,13 +198,16 @@ def planned_layout(world, plan_in_world) -> tuple:
     straight, the object is also planned laid out end for end (K turned 180° about its z, so
     that the grasp lies at the same distance from the centre of mass on the other side of it,
     and gravity turns the object the same way in the hand), and that way is taken where
-    :func:`prefer_other_end` prefers it (docs/results.md, "The other end, in the air")."""
+    :func:`prefer_other_end` prefers it (docs/results.md, "The other end, in the air"); in
+    contact, where the section taken lands (GraspPlan.lands), the object is planned so as well
+    and that way taken where its section is straight and keeps the table's lever through the turn
+    (docs/results.md, "The table's lever through the turn")."""
     R_KO = world.R_KO
     first, current = _lay_out(world, plan_in_world, R_KO, 0.0)
     chosen = first
-    if world.scenario == "air" and not (first.plan is not None and first.plan.straight):
+    if plans_other_end(world.scenario, first.plan):
         other, current = _lay_out(world, plan_in_world, rot_z(math.pi) @ R_KO, 180.0)
-        if prefer_other_end(first, other):
+        if prefer_other_end(first, other, world.scenario):
             chosen = other
         else:
             current = False

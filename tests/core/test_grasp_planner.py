@@ -10,8 +10,9 @@ from tacframe.sim.base import turn_about_closing_deg
 from tacframe.sim.feasibility import refusal
 from tacframe.sim.facemap import (BEARING_DEPTH_M, MAP_PITCH_M, face_normals_K,
                                    pinch_angle_deg, turn_tilt_deg)
-from tacframe.sim.grasp import (MAX_AXIS_TILT_DEG, SECTION_SHIFT_M, choose,
-                                rests_on_table, table_lever_m)
+from tacframe.geometry import rot_y
+from tacframe.sim.grasp import (MAX_AXIS_TILT_DEG, SECTION_SHIFT_M, choose, lever_holds,
+                                rests_on_table, table_lever_m, table_point_K, table_turn_K)
 from tacframe.sim.hand import PAD_FRICTION, PAD_SPIN_M
 
 from tests.core.facemaps import OPENING_M, PAD_HALF_M, TABLE_K, choose_on, face_map, ridges
@@ -274,6 +275,61 @@ def test_in_contact_the_section_puts_the_table_where_its_push_turns_the_object_t
                   max_opening_m=OPENING_M)
     assert why.startswith("a lever too short")
 
+
+
+def _keeled_box():
+    """A 120 x 30 x 40 mm box's corners and a keel 30 mm below its middle, laid out as contact
+    lays an object out: the long axis tilted 45°, its -x end on the table."""
+    corners = [[x, y, z] for x in (-0.06, 0.06) for y in (-0.015, 0.015) for z in (-0.02, 0.02)]
+    return np.array(corners + [[0.0, 0.0, -0.05]]), rot_y(math.radians(-45.0))
+
+
+def test_as_the_object_turns_the_table_pushes_where_its_underside_comes_down():
+    """Turned 30° toward the target, the keeled box flattens from 45° to 15°: its -x end rests on
+    the table until the keel comes down, by 20° of the turn, 21 mm past a grasp at the middle
+    on the hand's +x side (the wrong side); the bare box keeps its end down, and that end's lever
+    grows as it flattens."""
+    points, R_HK = _keeled_box()
+    turn = table_turn_K(points, np.eye(3), R_HK, 30.0)
+    assert len(turn) == 12                                      # every 2.5° after the start
+    middle = np.zeros(3)
+    levers = [table_lever_m(R, low, middle) for R, low in turn]
+    assert table_lever_m(R_HK, table_point_K(points, R_HK), middle) == pytest.approx(0.0283,
+                                                                                     abs=1e-4)
+    assert min(levers[:7]) > 0.03 and levers[7] == pytest.approx(-0.0211, abs=1e-4)
+    assert max(levers[7:]) < -0.01
+    assert turn[-1][1] == pytest.approx([0.0, 0.0, -0.05])      # the keel
+    assert not lever_holds(turn, middle, 0.006)
+    assert lever_holds(turn, np.array([0.03, 0.0, 0.0]), 0.006)  # 30 mm along +x: 6.1 mm past
+    bare = table_turn_K(points[:-1], np.eye(3), R_HK, 30.0)
+    assert lever_holds(bare, middle, 0.006)
+    assert [table_lever_m(R, low, middle) for R, low in bare] == sorted(
+        table_lever_m(R, low, middle) for R, low in bare)
+
+
+def test_in_contact_the_section_keeps_the_tables_lever_through_the_turn():
+    """On the keeled box (a box's face map, straight everywhere), asked for the middle, contact
+    moves along +x to the nearest section whose lever stays beyond r + s / μ as the keel comes
+    down; where no section keeps it, the nearest straight one is taken all the same, marked
+    ``lands``. Without the turn's table points the middle is taken, as before."""
+    points, R_HK = _keeled_box()
+    box = face_map(lambda X, Z: 0.015 + 0 * X, lambda X, Z: -0.015 + 0 * X)
+    start = table_point_K(points, R_HK)
+    turn = table_turn_K(points, np.eye(3), R_HK, 30.0)
+
+    def planned(table_turn):
+        return choose(*box, 0.0, R_HK, PAD_HALF_M, OPENING_M, 1.0, start, None, 30.0, None,
+                      table_turn)
+    plan = planned(turn)
+    needed = plan.patch_radius_m + PAD_SPIN_M / PAD_FRICTION
+    assert lever_holds(turn, plan.centre_K, needed) and not plan.lands and plan.straight
+    assert 0.02 < plan.centre_K[0] < 0.04
+    assert not lever_holds(turn, plan.centre_K - [2 * MAP_PITCH_M, 0.0, 0.0], needed)
+    assert planned(None).centre_K[0] == pytest.approx(0.0, abs=MAP_PITCH_M)
+    wrong_side = [(R, np.array([0.3, 0.0, 0.0])) for R, _ in turn]
+    landing = planned(wrong_side)
+    assert landing.lands and landing.straight
+    assert landing.centre_K[0] == pytest.approx(0.0, abs=MAP_PITCH_M)
 
 def test_a_section_taken_for_its_axis_is_one_the_check_passes():
     """In contact, ``accept`` (the feasibility check, ``feasible``) vets each holdable section:

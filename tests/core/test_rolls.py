@@ -183,3 +183,44 @@ def test_an_object_refused_along_every_direction_is_refused_for_the_physics_of_o
         raise ObjectRefused(f"refused at {roll:g}°", key="world.object")
     with pytest.raises(ObjectRefused, match="refused at 60°"):
         planned_layout(World(), plan_in_world)
+
+
+@pytest.mark.parametrize("other, end", [
+    ("holds", 180.0),           # straight, its lever kept through the turn: taken
+    ("lands", 0.0),             # its lever fails as well: the first way
+    ("tilted", 0.0),            # its lever holds, but its pivot axis tilts: the first way
+    (None, 0.0)])               # refused the other way
+def test_in_contact_the_other_end_is_planned_where_the_tables_lever_fails_in_the_turn(other,
+                                                                                     end):
+    """Contact plans the object laid out end for end only where the first way's section lands
+    (GraspPlan.lands: straight, but the table's lever falls short as the object turns), and
+    takes it only where that way's section is straight and keeps the lever."""
+    calls = []
+
+    class World:
+        R_KO, p, scenario, grasp_plan = np.eye(3), {"grasp_rolls": 1}, "contact", None
+        turn_deg, success_tolerance_deg = 30.0, 5.0
+
+        def initial_layout(self):
+            return np.zeros(3), np.eye(3), self.R_KO.copy()
+
+    def plan_in_world(world, *layout, along_side=None):
+        flipped = world.R_KO[0, 0] < 0.0
+        calls.append(flipped)
+        kind = other if flipped else first
+        world.grasp_plan = GraspPlan(np.array([0.03, 0.0, 0.0]), 0.03, 1.0, 0.005, 0.0, True,
+                                     axis_tilt_deg=4.0 if kind == "tilted" else 0.0,
+                                     lands=kind == "lands")
+        if kind is None:
+            raise ObjectRefused("refused", key="world.object")
+        return world.grasp_plan.centre_K, 0.03
+    first = "lands"
+    world = World()
+    planned_layout(world, plan_in_world)
+    assert world.grasp_plan.end_deg == end and calls[1]          # the other way planned
+    assert calls[-1] == (end == 180.0)                          # the state is the way taken
+    assert world.grasp_plan.lands == (end == 0.0)
+    first, calls[:] = "holds", []
+    world.R_KO = np.eye(3)
+    planned_layout(world, plan_in_world)
+    assert calls == [False]                                     # the first way kept its lever
