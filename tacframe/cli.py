@@ -210,6 +210,9 @@ def grasp_text(grasp: dict) -> str:
         if "table_lever_mm" in m:
             text += (f"; the table pushes {m['table_lever_mm']:g} mm from the grasp, beyond "
                      f"r + s / μ = {m['table_lever_needed_mm']:g} mm needed")
+            if grasp.get("lands"):
+                text += (", and within it once the object has turned on its underside (no "
+                         "straight section keeps the lever through the turn)")
     return text
 
 

@@ -81,6 +81,9 @@ def test_the_record_says_how_far_inside_each_limit_of_the_check_an_object_lies()
             "over the grip's range) matches at 18.39 N: gripped less, it turns") in limits
     assert grasp_text({**report, "margins": contact}).endswith(
         "the table pushes 30 mm from the grasp, beyond r + s / μ = 8 mm needed")
+    assert grasp_text({**report, "margins": contact, "lands": True}).endswith(
+        "8 mm needed, and within it once the object has turned on its underside (no straight "
+        "section keeps the lever through the turn)")
     assert "\n" not in grasp_text(plan.summary())         # a plan the check has not seen
     assert "about the long axis" not in grasp and "as it turns" not in grasp
     plan.turn_tilt_deg = 2.5
