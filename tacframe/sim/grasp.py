@@ -195,6 +195,7 @@ def choose(xs, zs, y_plus, y_minus, hit, x_request_m: float, R_HK: np.ndarray,
         r_plus, r_minus = (mean(np.hypot(Xw[on] - mean(Xw[on]), Zw[on] - mean(Zw[on])))
                            for on in (on_plus, on_minus))
         radius = (r_plus + r_minus) / 2.0
+        lever_needed_m = radius + PAD_SPIN_M / PAD_FRICTION      # in contact, r + s / μ
         candidate = GraspPlan(np.array([xs[i], (top + bottom) / 2.0, zc]), width, float(coverage),
                               radius, abs(xs[i] - x_request_m), True,
                               rim_m=min(pad_half_m - max(abs(mean(u[on])), abs(mean(v[on])))
@@ -220,7 +221,7 @@ def choose(xs, zs, y_plus, y_minus, hit, x_request_m: float, R_HK: np.ndarray,
                 candidate.axis_tilt_deg = (tilt if tilt is not None else
                                            axis_tilt_deg(Xw, Zw, yp, ym, touching, top, bottom))
                 if table_K is None or (table_lever_m(R_HK, table_K, candidate.centre_K)
-                                       > radius + PAD_SPIN_M / PAD_FRICTION):
+                                       > lever_needed_m):
                     if holdable is None:
                         holdable, column = candidate, i
                     if accept is not None and not accept(candidate):
@@ -235,9 +236,8 @@ def choose(xs, zs, y_plus, y_minus, hit, x_request_m: float, R_HK: np.ndarray,
                             xs, zs, y_plus, y_minus, hit, float(xs[i]), zc, R_HK, pad_half_m,
                             turn_deg)
                         if candidate.turn_tilt_deg <= MAX_AXIS_TILT_DEG:
-                            if table_turn is None or lever_holds(
-                                    table_turn, candidate.centre_K,
-                                    radius + PAD_SPIN_M / PAD_FRICTION):
+                            if table_turn is None or lever_holds(table_turn, candidate.centre_K,
+                                                                 lever_needed_m):
                                 return candidate
                             if landing is None:
                                 landing = candidate
