@@ -51,6 +51,19 @@ def test_in_the_air_a_section_out_of_reach_is_planned_again_along_the_long_axis(
     assert calls == [None]
 
 
+class _OneRollWorld:
+    """A simulated world as planned_layout sees it: one closing direction, the object laid out
+    as its canonical frame R_KO says, the target 30° away with a 5° window."""
+    p, grasp_plan = {"grasp_rolls": 1}, None
+    turn_deg, success_tolerance_deg = 30.0, 5.0
+
+    def __init__(self, scenario: str):
+        self.scenario, self.R_KO = scenario, np.eye(3)
+
+    def initial_layout(self):
+        return np.zeros(3), np.eye(3), self.R_KO.copy()
+
+
 @pytest.mark.parametrize("first_tilt, other_tilt, end", [
     (0.5, 0.0, 0.0),            # straight the first way: the other end is not planned
     (4.0, 0.5, 180.0),          # the other end straight
@@ -66,13 +79,6 @@ def test_in_the_air_the_object_is_also_planned_end_for_end(first_tilt, other_til
     first way."""
     calls = []
 
-    class World:
-        R_KO, p, scenario, grasp_plan = np.eye(3), {"grasp_rolls": 1}, "air", None
-        turn_deg, success_tolerance_deg = 30.0, 5.0
-
-        def initial_layout(self):
-            return np.zeros(3), np.eye(3), self.R_KO.copy()
-
     def plan_in_world(world, *layout, along_side=None):
         flipped = world.R_KO[0, 0] < 0.0
         calls.append(flipped)
@@ -82,7 +88,7 @@ def test_in_the_air_the_object_is_also_planned_end_for_end(first_tilt, other_til
         if tilt is None:
             raise ObjectRefused("refused", key="world.object")
         return world.grasp_plan.centre_K, 0.03
-    world = World()
+    world = _OneRollWorld("air")
     start = planned_layout(world, plan_in_world)
     assert world.grasp_plan.end_deg == end
     assert (world.R_KO[0, 0] < 0.0) == (end == 180.0)
@@ -197,13 +203,6 @@ def test_in_contact_the_other_end_is_planned_where_the_tables_lever_fails_in_the
     takes it only where that way's section is straight and keeps the lever."""
     calls = []
 
-    class World:
-        R_KO, p, scenario, grasp_plan = np.eye(3), {"grasp_rolls": 1}, "contact", None
-        turn_deg, success_tolerance_deg = 30.0, 5.0
-
-        def initial_layout(self):
-            return np.zeros(3), np.eye(3), self.R_KO.copy()
-
     def plan_in_world(world, *layout, along_side=None):
         flipped = world.R_KO[0, 0] < 0.0
         calls.append(flipped)
@@ -215,7 +214,7 @@ def test_in_contact_the_other_end_is_planned_where_the_tables_lever_fails_in_the
             raise ObjectRefused("refused", key="world.object")
         return world.grasp_plan.centre_K, 0.03
     first = "lands"
-    world = World()
+    world = _OneRollWorld("contact")
     planned_layout(world, plan_in_world)
     assert world.grasp_plan.end_deg == end and calls[1]          # the other way planned
     assert calls[-1] == (end == 180.0)                          # the state is the way taken
