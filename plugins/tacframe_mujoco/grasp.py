@@ -9,7 +9,7 @@ import numpy as np
 
 from tacframe.sim.feasibility import check, feasible
 from tacframe.sim.facemap import MAP_PITCH_M
-from tacframe.sim.grasp import choose, table_point_K, table_turn_K
+from tacframe.sim.grasp import choose, contact_table_K
 from tacframe.sim.hand import PAD_FRICTION, PAD_HALF_M
 from tacframe_mujoco import scene
 
@@ -52,14 +52,13 @@ def plan_in_world(world, hand_pos: np.ndarray, R_GH: np.ndarray, R_GO: np.ndarra
     points_K = (g.points_B - g.com_B) @ world.R_KO.T
     xs, zs, y_plus, y_minus, hit = face_map(world.model, world.data, com_G, R_GK,
                                             points_K.min(axis=0), points_K.max(axis=0))
+    table_K, table_turn = (contact_table_K(points_K, R_GH, R_GK, world.turn_deg)
+                           if world.scenario == "contact" else (None, None))
     chosen = choose(xs, zs, y_plus, y_minus, hit, world.grasp_x_m(g.size_m[0]), R_GH.T @ R_GK,
                     PAD_HALF_M[0], world.p["max_opening_mm"] / 1000.0,
-                    PAD_FRICTION * world.object_friction,
-                    table_point_K(points_K, R_GK) if world.scenario == "contact" else None,
+                    PAD_FRICTION * world.object_friction, table_K,
                     feasible(world, points_K, R_GK, R_GH, g.mass_kg, world.object_friction),
-                    world.turn_deg, along_side,
-                    table_turn_K(points_K, R_GH, R_GH.T @ R_GK, world.turn_deg)
-                    if world.scenario == "contact" else None)
+                    world.turn_deg, along_side, table_turn)
     world.grasp_plan = chosen
     check(world, chosen, points_K, R_GK, R_GH, g.mass_kg, world.object_friction)
     return chosen.centre_K, chosen.width_m

@@ -13,7 +13,7 @@ import pybullet as pb
 
 from tacframe.sim.feasibility import check, feasible
 from tacframe.sim.facemap import MAP_PITCH_M, RAYS_AGREE, rays_agree
-from tacframe.sim.grasp import GraspPlan, choose, table_point_K, table_turn_K
+from tacframe.sim.grasp import GraspPlan, choose, contact_table_K
 
 
 def _ray_map(client: int, body: int, com_G: np.ndarray, R_GK: np.ndarray, lo_K: np.ndarray,
@@ -123,14 +123,13 @@ def plan_in_world(world, hand_pos: np.ndarray, R_GH: np.ndarray, R_GO: np.ndarra
                                        quat(R_GO), physicsClientId=c)
     points_K = (g.points_B - g.com_B) @ world.R_KO.T
     object_friction = pb.getDynamicsInfo(world.obj.body, -1, physicsClientId=c)[1]
+    table_K, table_turn = (contact_table_K(points_K, R_GH, R_GK, world.turn_deg)
+                           if world.scenario == "contact" else (None, None))
     chosen = plan(c, world.obj.body, com_G, R_GK, quat(R_GK), points_K,
                   world.grasp_x_m(g.size_m[0]), R_GH.T @ R_GK, PAD_HALF_M[0],
-                  world.p["max_opening_mm"] / 1000.0, PAD_FRICTION * object_friction,
-                  table_point_K(points_K, R_GK) if world.scenario == "contact" else None,
+                  world.p["max_opening_mm"] / 1000.0, PAD_FRICTION * object_friction, table_K,
                   feasible(world, points_K, R_GK, R_GH, g.mass_kg, object_friction),
-                  world.turn_deg, along_side,
-                  table_turn_K(points_K, R_GH, R_GH.T @ R_GK, world.turn_deg)
-                  if world.scenario == "contact" else None)
+                  world.turn_deg, along_side, table_turn)
     world.grasp_plan = chosen
     check(world, chosen, points_K, R_GK, R_GH, g.mass_kg, object_friction)
     return chosen.centre_K, chosen.width_m

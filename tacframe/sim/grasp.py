@@ -310,6 +310,14 @@ def table_turn_K(points_K: np.ndarray, R_GH: np.ndarray, R_HK: np.ndarray,
     return out
 
 
+def contact_table_K(points_K: np.ndarray, R_GH: np.ndarray, R_GK: np.ndarray,
+                    turn_deg: float) -> tuple[np.ndarray, list]:
+    """What :func:`choose` needs of the table in contact, for an object posed by R_GK in a hand
+    posed by R_GH: the point it rests on (:func:`table_point_K`) and where the table pushes as
+    it turns to ``turn_deg`` (:func:`table_turn_K`)."""
+    return table_point_K(points_K, R_GK), table_turn_K(points_K, R_GH, R_GH.T @ R_GK, turn_deg)
+
+
 def lever_holds(table_turn: list, centre_K: np.ndarray, needed_m: float) -> bool:
     """Whether the table's lever about a grasp centre stays beyond ``needed_m`` (r + s / μ)
     at every point of :func:`table_turn_K`, on the side that turns the object toward the target
