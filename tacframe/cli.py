@@ -188,6 +188,9 @@ def grasp_text(grasp: dict) -> str:
                  f"the narrowest")
     if grasp.get("end_deg"):
         text += ", the object laid out end for end"
+    if grasp.get("start_tilt_deg") is not None:
+        text += (f", its long axis tilted {grasp['start_tilt_deg']:g}° at the start (steeper, "
+                 f"for the table's lever)")
     if obj := grasp.get("object"):
         size = " × ".join(f"{v:g}" for v in obj["size_mm"])
         text += f"; the object {size} mm, {obj['mass_kg'] * 1000:g} g"
@@ -212,7 +215,8 @@ def grasp_text(grasp: dict) -> str:
                      f"r + s / μ = {m['table_lever_needed_mm']:g} mm needed")
             if grasp.get("lands"):
                 text += (", and within it once the object has turned on its underside (no "
-                         "straight section keeps the lever through the turn)")
+                         "straight section keeps the lever through the turn, either way round "
+                         "or laid out steeper)")
     return text
 
 

@@ -213,12 +213,18 @@ class SimWorld:
             self._step_hooks.remove(fn)
 
     # -- the initial grasp -------------------------------------------------------------------
-    def initial_layout(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def initial_layout(self, tilt_deg: float | None = None
+                       ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(hand position, R_GH, R_HO) at the start, for the scenario. The grasp point is offset
         from the centre of mass along the long axis by ``grasp_offset_fraction`` of the length,
-        so the longer, heavier side is toward +x_H; gravity then turns the object about +y_H."""
-        tilt = self.p["contact_tilt_deg"] if self.scenario == "contact" else self.p["air_tilt_deg"]
-        R_HO = rot_y(math.radians(-tilt)) @ self.R_KO     # R_HK R_KO: O is the base link's frame
+        so the longer, heavier side is toward +x_H; gravity then turns the object about +y_H.
+        ``tilt_deg``: the long axis's tilt instead of the scenario's (``contact_tilt_deg``,
+        ``air_tilt_deg``): a file object in contact laid out steeper
+        (tacframe.sim.rolls.planned_layout)."""
+        if tilt_deg is None:
+            tilt_deg = (self.p["contact_tilt_deg"] if self.scenario == "contact"
+                        else self.p["air_tilt_deg"])
+        R_HO = rot_y(math.radians(-tilt_deg)) @ self.R_KO  # R_HK R_KO: O is the base link's frame
         return np.array(HAND_START_M, dtype=float), np.eye(3), R_HO
 
     def grasp_x_m(self, length_m: float) -> float:

@@ -74,6 +74,9 @@ class GraspPlan:
     turn_tilt_deg: float | None = None
     # Contact: straight, but the table's lever falls short as the object turns (lever_holds).
     lands: bool = False
+    # Contact: the long axis's tilt at the start where laid out steeper than contact_tilt_deg
+    # because the lever lands at it (rolls.py); None: the scenario's tilt.
+    start_tilt_deg: float | None = None
 
     @property
     def straight(self) -> bool:
@@ -93,6 +96,7 @@ class GraspPlan:
                 "axis_tilt_deg": round(self.axis_tilt_deg, 2),
                 "rim_mm": round(self.rim_m * 1000.0, 2), "roll_deg": round(self.roll_deg, 1),
                 "end_deg": round(self.end_deg, 1), "lands": self.lands,
+                "start_tilt_deg": self.start_tilt_deg,
                 "turn_tilt_deg": (None if self.turn_tilt_deg is None
                                   else round(self.turn_tilt_deg, 2))}
 

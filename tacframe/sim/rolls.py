@@ -19,6 +19,13 @@ from tacframe.sim.grasp import MAX_AXIS_TILT_DEG, GraspPlan
 # the long axis"). In the air, a roll's section counts as at the same place within this.
 ROLL_SAME_PLACE_M = 0.005
 
+# The start steepened, in contact. Where no section keeps the table's lever through the turn
+# (GraspPlan.lands), the object is laid out with its long axis tilted steeper, by this step at
+# a time up to the steepest: its far end then stays the lowest point for longer as the turn
+# flattens it (docs/results.md, "The start steepened where the lever lands").
+STEEPER_STEP_DEG = 5.0
+STEEPEST_CONTACT_TILT_DEG = 80.0
+
 
 def rolls_deg(count: int) -> list[float]:
     """The closing directions to plan along, as rolls about K's long axis (x), from its y:
@@ -107,10 +114,20 @@ class Layout:
     end_deg: float
     plan: GraspPlan | None
     refusal: ObjectRefused | None
+    start_tilt_deg: float | None = None    # the long axis's tilt where not the scenario's
 
 
-def _lay_out(world, plan_in_world, R_KO: np.ndarray, end_deg: float) -> tuple[Layout, bool]:
-    """The closing direction and section picked with the object laid out as ``R_KO``: planned
+def steeper_tilts_deg(from_deg: float) -> list[float]:
+    """The steeper starts contact tries where the table's lever lands: from ``from_deg`` on,
+    every STEEPER_STEP_DEG up to STEEPEST_CONTACT_TILT_DEG."""
+    count = int(math.floor((STEEPEST_CONTACT_TILT_DEG - from_deg) / STEEPER_STEP_DEG + 1e-9))
+    return [from_deg + STEEPER_STEP_DEG * k for k in range(1, count + 1)]
+
+
+def _lay_out(world, plan_in_world, R_KO: np.ndarray, end_deg: float,
+             start_tilt_deg: float | None = None) -> tuple[Layout, bool]:
+    """The closing direction and section picked with the object laid out as ``R_KO`` (its long
+    axis tilted ``start_tilt_deg``, where not the scenario's, world.initial_layout): planned
     along each roll of ``world.grasp_rolls`` (:func:`rolls_deg`) until K's own is straight, the
     one :func:`prefer_roll` picks, and in the air, where its section tilts so far that the target
     lies out of reach (:func:`out_of_reach_deg`), the section found moving along the long axis on
@@ -120,7 +137,7 @@ def _lay_out(world, plan_in_world, R_KO: np.ndarray, end_deg: float) -> tuple[La
     plans, refusals, layouts, refused_plans = [], [], [], []
     for roll in rolls:
         world.R_KO = rot_x(math.radians(roll)).T @ R_KO
-        hand_pos, R_GH, R_HO = world.initial_layout()
+        hand_pos, R_GH, R_HO = world.initial_layout(start_tilt_deg)
         layouts.append((hand_pos, R_GH, R_GH @ R_HO))
         try:
             plan_in_world(world, *layouts[-1])
@@ -144,7 +161,7 @@ def _lay_out(world, plan_in_world, R_KO: np.ndarray, end_deg: float) -> tuple[La
     world.R_KO = R_KO_pick
     picked = plans[pick]
     chosen = Layout(R_KO_pick, layouts[pick], None, rolls[pick], end_deg, picked,
-                     refusals[pick])
+                    refusals[pick], start_tilt_deg)
     if (world.scenario == "air" and picked is not None and picked.fits and picked.antipodal
             and tilt_deg(picked) >= (reach := out_of_reach_deg(world.turn_deg,
                                                                world.success_tolerance_deg))):
@@ -158,6 +175,11 @@ def _lay_out(world, plan_in_world, R_KO: np.ndarray, end_deg: float) -> tuple[La
             return chosen, True
         return chosen, False
     return chosen, pick == len(plans) - 1
+
+
+def _keeps_lever(plan: GraspPlan | None) -> bool:
+    """In contact, a section straight through the turn whose table's lever holds through it."""
+    return plan is not None and plan.straight and not plan.lands
 
 
 def plans_other_end(scenario: str, first: GraspPlan | None) -> bool:
@@ -178,10 +200,22 @@ def prefer_other_end(first: Layout, other: Layout, scenario: str) -> bool:
     if other.plan is None:
         return False
     if scenario == "contact":
-        return other.plan.straight and not other.plan.lands
+        return _keeps_lever(other.plan)
     if first.plan is None:
         return True
     return other.plan.straight or tilt_deg(other.plan) < tilt_deg(first.plan) - MAX_AXIS_TILT_DEG
+
+
+def _steeper_layout(world, plan_in_world, R_KO: np.ndarray) -> Layout | None:
+    """In contact, the object laid out at the least of :func:`steeper_tilts_deg` at which a
+    section keeps the table's lever through the turn, either way round (the first way first),
+    or None where none does."""
+    for tilt in steeper_tilts_deg(world.p["contact_tilt_deg"]):
+        for end_deg, R in ((0.0, R_KO), (180.0, rot_z(math.pi) @ R_KO)):
+            layout, _ = _lay_out(world, plan_in_world, R, end_deg, tilt)
+            if _keeps_lever(layout.plan):
+                return layout
+    return None
 
 
 def planned_layout(world, plan_in_world) -> tuple:
@@ -201,7 +235,10 @@ def planned_layout(world, plan_in_world) -> tuple:
     :func:`prefer_other_end` prefers it (docs/results.md, "The other end, in the air"); in
     contact, where the section taken lands (GraspPlan.lands), the object is planned so as well
     and that way taken where its section is straight and keeps the table's lever through the turn
-    (docs/results.md, "The table's lever through the turn")."""
+    (docs/results.md, "The table's lever through the turn"); where neither way keeps it, the
+    object is laid out steeper (:func:`steeper_tilts_deg`), at the least tilt at which a section
+    either way round keeps it (docs/results.md, "The start steepened where the lever lands"),
+    and where none does, as before."""
     R_KO = world.R_KO
     first, current = _lay_out(world, plan_in_world, R_KO, 0.0)
     chosen = first
@@ -211,10 +248,13 @@ def planned_layout(world, plan_in_world) -> tuple:
             chosen = other
         else:
             current = False
+    if world.scenario == "contact" and chosen.plan is not None and chosen.plan.lands:
+        chosen = _steeper_layout(world, plan_in_world, R_KO) or chosen
+        current = False
     world.R_KO = chosen.R_KO
     if not current:
-        # The planner's state is a later roll's, the other end's or the move along the long
-        # axis: plan the pick again, which refuses again if it was refused.
+        # The planner's state is a later roll's, the other end's, a steeper start's or the move
+        # along the long axis: plan the pick again, which refuses again if it was refused.
         grasp_K, width = (plan_in_world(world, *chosen.layout) if chosen.along_side is None
                           else plan_in_world(world, *chosen.layout, along_side=chosen.along_side))
     elif chosen.refusal is not None:
@@ -223,4 +263,5 @@ def planned_layout(world, plan_in_world) -> tuple:
         grasp_K, width = world.grasp_plan.centre_K, world.grasp_plan.width_m
     world.grasp_plan.roll_deg = chosen.roll_deg
     world.grasp_plan.end_deg = chosen.end_deg
+    world.grasp_plan.start_tilt_deg = chosen.start_tilt_deg
     return (*chosen.layout, grasp_K, width)

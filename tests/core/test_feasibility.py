@@ -83,13 +83,17 @@ def test_the_record_says_how_far_inside_each_limit_of_the_check_an_object_lies()
         "the table pushes 30 mm from the grasp, beyond r + s / μ = 8 mm needed")
     assert grasp_text({**report, "margins": contact, "lands": True}).endswith(
         "8 mm needed, and within it once the object has turned on its underside (no straight "
-        "section keeps the lever through the turn)")
+        "section keeps the lever through the turn, either way round or laid out steeper)")
     assert "\n" not in grasp_text(plan.summary())         # a plan the check has not seen
     assert "about the long axis" not in grasp and "as it turns" not in grasp
     plan.turn_tilt_deg = 2.5
     assert ("its pivot axis 0° off the closing axis (at most 2.5° as it turns to the target); "
             "the object") in grasp_text({**plan.summary(), "object": report["object"]})
-    plan.turn_tilt_deg = None
+    plan.start_tilt_deg = 60.0
+    assert ("to the target), its long axis tilted 60° at the start (steeper, for the "
+            "table's lever); the object") in grasp_text({**plan.summary(),
+                                                        "object": report["object"]})
+    plan.turn_tilt_deg, plan.start_tilt_deg = None, None
     plan.roll_deg = 30.0
     assert ("its pivot axis 0° off the closing axis, closed across a direction 30° about the "
             "long axis from the narrowest; the object") in grasp_text(

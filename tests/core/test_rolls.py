@@ -8,8 +8,12 @@ import pytest
 
 from tacframe.errors import ObjectRefused
 from tacframe.sim.grasp import MAX_AXIS_TILT_DEG, GraspPlan
-from tacframe.sim.rolls import (ROLL_SAME_PLACE_M, out_of_reach_deg, planned_layout,
-                                prefer_roll, rolls_deg)
+from tacframe.geometry import rot_y
+from tacframe.sim.grasp import choose, contact_table_K
+from tacframe.sim.rolls import (ROLL_SAME_PLACE_M, STEEPEST_CONTACT_TILT_DEG, out_of_reach_deg,
+                                planned_layout, prefer_roll, rolls_deg, steeper_tilts_deg)
+
+from tests.core.facemaps import OPENING_M, PAD_HALF_M, face_map
 
 
 def test_the_target_lies_out_of_reach_where_the_turn_about_a_tilted_axis_leaves_the_window():
@@ -31,7 +35,7 @@ def test_in_the_air_a_section_out_of_reach_is_planned_again_along_the_long_axis(
         R_KO, p, scenario, grasp_plan = np.eye(3), {"grasp_rolls": 1}, "air", None
         turn_deg, success_tolerance_deg = 30.0, 5.0
 
-        def initial_layout(self):
+        def initial_layout(self, tilt_deg=None):
             return np.zeros(3), np.eye(3), np.eye(3)
 
     def plan_in_world(world, *layout, along_side=None):
@@ -54,13 +58,13 @@ def test_in_the_air_a_section_out_of_reach_is_planned_again_along_the_long_axis(
 class _OneRollWorld:
     """A simulated world as planned_layout sees it: one closing direction, the object laid out
     as its canonical frame R_KO says, the target 30° away with a 5° window."""
-    p, grasp_plan = {"grasp_rolls": 1}, None
+    p, grasp_plan = {"grasp_rolls": 1, "contact_tilt_deg": 45.0}, None
     turn_deg, success_tolerance_deg = 30.0, 5.0
 
     def __init__(self, scenario: str):
         self.scenario, self.R_KO = scenario, np.eye(3)
 
-    def initial_layout(self):
+    def initial_layout(self, tilt_deg=None):
         return np.zeros(3), np.eye(3), self.R_KO.copy()
 
 
@@ -180,7 +184,7 @@ def test_an_object_refused_along_every_direction_is_refused_for_the_physics_of_o
     class World:
         R_KO, p, scenario, grasp_plan = np.eye(3), {"grasp_rolls": 6}, "air", None
 
-        def initial_layout(self):
+        def initial_layout(self, tilt_deg=None):
             return np.zeros(3), np.eye(3), np.eye(3)
 
     def plan_in_world(world, *layout):
@@ -219,7 +223,55 @@ def test_in_contact_the_other_end_is_planned_where_the_tables_lever_fails_in_the
     assert world.grasp_plan.end_deg == end and calls[1]          # the other way planned
     assert calls[-1] == (end == 180.0)                          # the state is the way taken
     assert world.grasp_plan.lands == (end == 0.0)
+    assert world.grasp_plan.start_tilt_deg is None     # no steeper start keeps it either
     first, calls[:] = "holds", []
     world.R_KO = np.eye(3)
     planned_layout(world, plan_in_world)
     assert calls == [False]                                     # the first way kept its lever
+
+
+def test_contact_steepens_the_start_by_steps_up_to_the_steepest():
+    assert steeper_tilts_deg(45.0) == [50.0, 55.0, 60.0, 65.0, 70.0, 75.0, 80.0]
+    assert steeper_tilts_deg(62.0) == [67.0, 72.0, 77.0]
+    assert steeper_tilts_deg(STEEPEST_CONTACT_TILT_DEG) == []
+
+
+class _TiltedWorld(_OneRollWorld):
+    """Contact's layout: the long axis tilted 45° (or ``tilt_deg``), its -x end down."""
+    def initial_layout(self, tilt_deg=None):
+        tilt = self.p["contact_tilt_deg"] if tilt_deg is None else tilt_deg
+        return np.zeros(3), np.eye(3), rot_y(math.radians(-tilt)) @ self.R_KO
+
+
+@pytest.mark.parametrize("keel", [True, False])
+def test_where_no_section_keeps_the_lever_contact_lays_the_object_out_steeper(keel):
+    """A 120 x 30 x 40 mm box held only within 10 mm of its middle, a keel 30 mm below the
+    middle: laid out at 45°, the keel comes down by 20° of the 30° turn, on the grasp's wrong
+    side, either way round (the box is symmetric end for end); from 60° the turn ends at 30° with
+    the -x end still lowest. The least steeper tilt at which a section keeps the lever is taken;
+    the planner's state is its plan. Without the keel, the 45° start is kept."""
+    corners = [[x, y, z] for x in (-0.06, 0.06) for y in (-0.015, 0.015) for z in (-0.02, 0.02)]
+    points_O = np.array(corners + ([[0.0, 0.0, -0.05]] if keel else []))
+    xs, zs, y_plus, y_minus, hit = face_map(lambda X, Z: 0.015 + 0 * X,
+                                            lambda X, Z: -0.015 + 0 * X)
+    hit[np.abs(xs) > 0.01] = False
+    tilts = []
+
+    def plan_in_world(world, hand_pos, R_GH, R_GO, along_side=None):
+        R_GK = R_GO @ world.R_KO.T
+        tilts.append(round(math.degrees(math.atan2(R_GK[2, 0], R_GK[0, 0]))))
+        table_K, turn = contact_table_K(points_O @ world.R_KO.T, R_GH, R_GK, world.turn_deg)
+        world.grasp_plan = choose(xs, zs, y_plus, y_minus, hit, 0.0, R_GH.T @ R_GK, PAD_HALF_M,
+                                  OPENING_M, 1.0, table_K, None, world.turn_deg, None, turn)
+        return world.grasp_plan.centre_K, world.grasp_plan.width_m
+    world = _TiltedWorld("contact")
+    start = planned_layout(world, plan_in_world)
+    if keel:
+        assert tilts[:2] == [45, 45]                     # the first way, then end for end
+        assert tilts[2:-1] == [50, 50, 55, 55, 60] and tilts[-1] == 60
+        assert world.grasp_plan.start_tilt_deg == 60.0 and world.grasp_plan.end_deg == 0.0
+        assert start[2] == pytest.approx(rot_y(math.radians(-60.0)))
+        assert not world.grasp_plan.lands and world.grasp_plan.straight
+    else:
+        assert tilts == [45] and world.grasp_plan.start_tilt_deg is None
+        assert start[2] == pytest.approx(rot_y(math.radians(-45.0)))
