@@ -1,6 +1,9 @@
 """The closing direction rolled about the object's long axis: where the pads, closing across the
 object's narrowest direction, meet faces whose pivot axis tilts, the planner closes across
 another direction at the same place along the long axis, where it does not."""
+import math
+from pathlib import Path
+
 import pytest
 
 from tacframe.sim.grasp import MAX_AXIS_TILT_DEG
@@ -85,3 +88,23 @@ def test_the_air_grasps_the_other_end_where_its_section_is_straight(rig, half_st
     contact = rig("contact", f"world.object={half_stepped}",
                   "world.grasp_rolls=1").world.grasp_plan
     assert contact.end_deg == 0.0
+
+
+def test_contact_lays_an_object_out_steeper_where_no_section_keeps_the_tables_lever(rig):
+    """Development object 428 (drawn to 67 mm and 312 g, as the object bench draws it): laid out
+    at contact's 45°, no straight section keeps the table's lever through the turn, either way
+    round; from 70° one does. The object starts with its long axis tilted so, and the plan is the
+    one contact makes when asked for 70° outright."""
+    path = Path(pytest.importorskip("pybullet_data", reason="needs the sim extra").getDataPath(),
+                "random_urdfs/428/428.urdf")
+    obj = (f"world.object={path}", "world.object_length_mm=67.36",
+           "world.object_mass_kg=0.3115")
+    w = rig("contact", *obj).world
+    plan = w.grasp_plan
+    assert plan.start_tilt_deg == 70.0 and plan.straight and not plan.lands
+    assert w.grasp_report()["start_tilt_deg"] == 70.0
+    _, R_GK = w.object_pose()
+    assert math.degrees(math.asin(abs(R_GK[2, 0]))) == pytest.approx(70.0, abs=1.0)
+    asked = rig("contact", *obj, "world.contact_tilt_deg=70").world.grasp_plan
+    assert asked.start_tilt_deg is None and not asked.lands
+    assert asked.centre_K == pytest.approx(plan.centre_K, abs=1e-6)
