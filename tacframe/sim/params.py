@@ -72,7 +72,9 @@ SCENE_PARAMS = (
     Param("air_tilt_deg", float, 0.0, "initial tilt of the long axis, its longer +x side raised (air)",
           "deg", min=-80, max=80),
     Param("contact_tilt_deg", float, 45.0, "initial tilt of the long axis (contact), its "
-          "contact_end resting on the table", "deg", min=5, max=85),
+          "contact_end resting on the table; a URDF or mesh object on which no section keeps "
+          "the table's lever through the turn is laid out steeper, in 5° steps up to 80° "
+          "(docs/simulation.md, \"The grasp\")", "deg", min=5, max=85),
     Param("contact_end", str, "long", "contact: which end rests on the table, the one far from "
           "the grasp (long: the table's push has a lever of about half the length) or the near "
           "one (short: for a thick object the contact lands almost under the grasp)",
