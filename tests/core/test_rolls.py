@@ -1,15 +1,15 @@
 """Which way the planner closes on an object and lays it out (tacframe.sim.rolls), on plans made
 by hand: the closing directions rolled about the long axis, the air's move along it where the
-target lies out of reach, and the air's other end."""
+target lies out of reach, the other end, and contact's start steepened where the table's lever
+lands."""
 import math
 
 import numpy as np
 import pytest
 
 from tacframe.errors import ObjectRefused
-from tacframe.sim.grasp import MAX_AXIS_TILT_DEG, GraspPlan
 from tacframe.geometry import rot_y
-from tacframe.sim.grasp import choose, contact_table_K
+from tacframe.sim.grasp import MAX_AXIS_TILT_DEG, GraspPlan, choose, contact_table_K
 from tacframe.sim.rolls import (ROLL_SAME_PLACE_M, STEEPEST_CONTACT_TILT_DEG, out_of_reach_deg,
                                 planned_layout, prefer_roll, rolls_deg, steeper_tilts_deg)
 
@@ -238,6 +238,7 @@ def test_contact_steepens_the_start_by_steps_up_to_the_steepest():
 
 class _TiltedWorld(_OneRollWorld):
     """Contact's layout: the long axis tilted 45° (or ``tilt_deg``), its -x end down."""
+
     def initial_layout(self, tilt_deg=None):
         tilt = self.p["contact_tilt_deg"] if tilt_deg is None else tilt_deg
         return np.zeros(3), np.eye(3), rot_y(math.radians(-tilt)) @ self.R_KO
@@ -245,8 +246,8 @@ class _TiltedWorld(_OneRollWorld):
 
 @pytest.mark.parametrize("keel", [True, False])
 def test_where_no_section_keeps_the_lever_contact_lays_the_object_out_steeper(keel):
-    """A 120 x 30 x 40 mm box held only within 10 mm of its middle, a keel 30 mm below the
-    middle: laid out at 45°, the keel comes down by 20° of the 30° turn, on the grasp's wrong
+    """A 120 x 30 x 40 mm box held only within 10 mm of its middle, a keel reaching 30 mm below
+    its underside there: laid out at 45°, the keel comes down by 20° of the 30° turn, on the grasp's wrong
     side, either way round (the box is symmetric end for end); from 60° the turn ends at 30° with
     the -x end still lowest. The least steeper tilt at which a section keeps the lever is taken;
     the planner's state is its plan. Without the keel, the 45° start is kept."""
