@@ -1,6 +1,7 @@
 """Which way to close on an object: the closing directions rolled about its long axis, the one
 taken of the sections :func:`tacframe.sim.grasp.choose` planned along each, which end of the
-object is grasped, and the object's start laid out so (docs/simulation.md, "The grasp")."""
+object is grasped, and the object's start laid out so, in contact steeper where the table's
+lever needs it (docs/simulation.md, "The grasp")."""
 from __future__ import annotations
 
 import math
